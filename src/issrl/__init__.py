@@ -1,0 +1,23 @@
+"""issrl: reinforcement learning with incremental state space segmentation.
+
+After Takahashi, Asada and Hosoda, "Reasonable Performance in Less Learning Time by Real Robot
+Based on Incremental State Space Segmentation", IROS 1996. Importing the package registers the
+soccer shooting task as the Gymnasium environment ``issrl/SoccerShoot-v0``.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+__version__ = "0.1.0"
+
+SOCCER_ENV_ID = "issrl/SoccerShoot-v0"
+SOCCER_MAX_EPISODE_STEPS = 450
+"""Time limit of one trial: 450 control steps of 1/30 s, i.e. 15 s of simulated time."""
+
+if SOCCER_ENV_ID not in registry:
+    register(
+        id=SOCCER_ENV_ID,
+        entry_point="issrl.envs.soccer:SoccerShootEnv",
+        max_episode_steps=SOCCER_MAX_EPISODE_STEPS,
+    )
+
+__all__ = ["SOCCER_ENV_ID", "SOCCER_MAX_EPISODE_STEPS", "__version__"]

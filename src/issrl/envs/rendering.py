@@ -1,0 +1,186 @@
+"""Pictures of the soccer task: the top-down scene with the camera's view, trajectories, animations.
+
+Drawing uses Pillow (fast, headless); trajectory plots use matplotlib with the Agg backend;
+animations are written by imageio (GIF always, MP4 with `pip install "issrl[video]"`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+if TYPE_CHECKING:
+    from issrl.envs.soccer import SoccerShootEnv
+
+__all__ = ["draw_scene", "draw_camera_view", "plot_trajectory", "save_animation"]
+
+PIXELS_PER_M = 150
+MARGIN_PX = 12
+FIELD_RGB = (46, 139, 87)
+LINE_RGB = (235, 235, 235)
+BALL_RGB = (255, 140, 0)
+GOAL_RGB = (70, 130, 230)
+ROBOT_RGB = (40, 40, 40)
+CONE_RGB = (255, 255, 160)
+SKY_RGB = (190, 190, 200)
+
+
+def _to_px(x: float, y: float, env: SoccerShootEnv) -> tuple[float, float]:
+    """World metres to picture pixels (x to the right, +y up the picture)."""
+    half_w = env.field_width_m / 2.0
+    return MARGIN_PX + x * PIXELS_PER_M, MARGIN_PX + (half_w - y) * PIXELS_PER_M
+
+
+def draw_camera_view(env: SoccerShootEnv) -> np.ndarray:
+    """The robot camera's picture of the scene: floor, goal face and ball (noise-free geometry).
+
+    A schematic drawing of what the five features are computed from; the features themselves come
+    from `Camera.view_ball` / `Camera.view_goal`.
+    """
+    cam = env.camera
+    w, h = cam.width_px, cam.height_px
+    image = Image.new("RGB", (w, h), SKY_RGB)
+    draw = ImageDraw.Draw(image)
+    horizon = h / 2.0 - cam.focal_px * math.tan(math.radians(cam.tilt_deg))
+    draw.rectangle([0, max(0.0, horizon), w, h], fill=FIELD_RGB)
+    x, y = env._robot.position
+    heading = env._robot.angle
+    outline = cam.goal_outline(x, y, heading, env.field_length_m, env.mouth_width_m, env.goal_height_m)
+    if outline is not None:
+        us, vs = outline
+        draw.polygon([(u + w / 2.0, v + h / 2.0) for u, v in zip(us, vs)], fill=GOAL_RGB, outline=LINE_RGB)
+    bx, by = env._ball.position
+    r = env._ball_radius
+    xc, yc, zc = cam.to_camera_frame(x, y, heading, bx, by, r)
+    if zc > cam.near_m:
+        u, v = cam.project(xc, yc, zc)
+        rad = cam.focal_px * r / zc
+        cu, cv = u + w / 2.0, v + h / 2.0
+        draw.ellipse([cu - rad, cv - rad, cu + rad, cv + rad], fill=BALL_RGB)
+    return np.asarray(image, dtype=np.uint8)
+
+
+def draw_scene(env: SoccerShootEnv) -> np.ndarray:
+    """Top-down RGB picture: field, goal, ball, robot with its camera cone, camera view inset."""
+    length = env.field_length_m + env.behind_goal_m
+    width_px = int(2 * MARGIN_PX + length * PIXELS_PER_M)
+    height_px = int(2 * MARGIN_PX + env.field_width_m * PIXELS_PER_M)
+    image = Image.new("RGB", (width_px, height_px), (30, 30, 30))
+    draw = ImageDraw.Draw(image)
+    half_w = env.field_width_m / 2.0
+    draw.rectangle([_to_px(0, half_w, env), _to_px(length, -half_w, env)], fill=FIELD_RGB, outline=LINE_RGB, width=2)
+    gx, mouth, depth = env.field_length_m, env.mouth_width_m / 2.0, env.goal_depth_m
+    draw.line([_to_px(gx, half_w, env), _to_px(gx, -half_w, env)], fill=LINE_RGB, width=1)
+    draw.rectangle([_to_px(gx, mouth, env), _to_px(gx + depth, -mouth, env)], fill=GOAL_RGB, outline=LINE_RGB, width=2)
+
+    x, y = env._robot.position
+    heading = env._robot.angle
+    fov = math.radians(env.camera.hfov_deg) / 2.0
+    reach = 1.2
+    cone = [_to_px(x, y, env)] + [
+        _to_px(x + reach * math.cos(heading + a), y + reach * math.sin(heading + a), env) for a in (fov, -fov)
+    ]
+    overlay = image.copy()
+    ImageDraw.Draw(overlay).polygon(cone, fill=CONE_RGB)
+    image = Image.blend(image, overlay, 0.3)
+    draw = ImageDraw.Draw(image)
+
+    bx, by = env._ball.position
+    r = env._ball_radius * PIXELS_PER_M
+    cbx, cby = _to_px(bx, by, env)
+    draw.ellipse([cbx - r, cby - r, cbx + r, cby + r], fill=BALL_RGB, outline=(0, 0, 0))
+
+    half_l, half_b = env.robot_length_m / 2.0, env.robot_width_m / 2.0
+    cos_h, sin_h = math.cos(heading), math.sin(heading)
+    corners = [(half_l, half_b), (half_l, -half_b), (-half_l, -half_b), (-half_l, half_b)]
+    body = [_to_px(x + cx * cos_h - cy * sin_h, y + cx * sin_h + cy * cos_h, env) for cx, cy in corners]
+    draw.polygon(body, fill=ROBOT_RGB, outline=LINE_RGB)
+    nose = _to_px(x + half_l * cos_h, y + half_l * sin_h, env)
+    draw.line([_to_px(x, y, env), nose], fill=(255, 60, 60), width=3)
+
+    inset = Image.fromarray(draw_camera_view(env))
+    image.paste(inset, (MARGIN_PX + 4, MARGIN_PX + 4))
+    draw.rectangle([MARGIN_PX + 3, MARGIN_PX + 3, MARGIN_PX + 5 + inset.width, MARGIN_PX + 5 + inset.height], outline=LINE_RGB)
+    return np.asarray(image, dtype=np.uint8)
+
+
+def plot_trajectory(
+    env: SoccerShootEnv,
+    robot_path: Sequence[tuple[float, float, float]],
+    ball_path: Sequence[tuple[float, float]],
+    path: str | Path,
+    title: str = "",
+    moments: Sequence[int] = (),
+) -> Path:
+    """Save a top-down PNG of the robot's and the ball's paths over one trial.
+
+    Args:
+        env: the environment (for the field geometry).
+        robot_path: robot poses (x, y, heading) per step.
+        ball_path: ball positions per step.
+        path: output PNG.
+        title: plot title.
+        moments: step indices to mark with numbered robot outlines (the paper's Fig. 10 circles).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    length = env.field_length_m + env.behind_goal_m
+    half_w = env.field_width_m / 2.0
+    fig, ax = plt.subplots(figsize=(8, 8 * env.field_width_m / length + 0.6))
+    ax.add_patch(Rectangle((0, -half_w), length, 2 * half_w, facecolor="#2e8b57", edgecolor="k"))
+    mouth = env.mouth_width_m / 2.0
+    ax.add_patch(Rectangle((env.field_length_m, -mouth), env.goal_depth_m, 2 * mouth, facecolor="#4682e6", edgecolor="w"))
+    ax.plot([env.field_length_m] * 2, [-half_w, half_w], color="w", lw=1)
+    robot = np.asarray(robot_path, dtype=float)
+    ball = np.asarray(ball_path, dtype=float)
+    ax.plot(robot[:, 0], robot[:, 1], color="k", lw=1.5, label="robot")
+    ax.plot(ball[:, 0], ball[:, 1], color="#ff8c00", lw=2, label="ball")
+    ax.add_patch(Circle(tuple(ball[0]), env._ball_radius, facecolor="none", edgecolor="#ff8c00", ls="--"))
+    ax.add_patch(Circle(tuple(ball[-1]), env._ball_radius, facecolor="#ff8c00", edgecolor="k"))
+    half_l, half_b = env.robot_length_m / 2.0, env.robot_width_m / 2.0
+    for number, index in enumerate(moments, start=1):
+        x, y, heading = robot[index]
+        c, s = math.cos(heading), math.sin(heading)
+        corners = [(half_l, half_b), (half_l, -half_b), (-half_l, -half_b), (-half_l, half_b)]
+        ax.add_patch(Polygon([(x + a * c - b * s, y + a * s + b * c) for a, b in corners], fill=False, ec="w"))
+        ax.annotate(str(number), (x, y), color="yellow", fontsize=12, fontweight="bold", ha="center", va="center")
+    ax.set_xlim(-0.05, length + 0.05)
+    ax.set_ylim(-half_w - 0.05, half_w + 0.05)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    ax.legend(loc="lower left")
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return out
+
+
+def save_animation(frames: Sequence[np.ndarray], path: str | Path, fps: int = 30) -> Path:
+    """Write RGB frames as an animated GIF or an MP4 (by the file's suffix)."""
+    import imageio.v3 as iio
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    suffix = out.suffix.lower()
+    if suffix == ".gif":
+        iio.imwrite(out, np.stack(frames), duration=1000.0 / fps, loop=0)
+    elif suffix == ".mp4":
+        try:
+            iio.imwrite(out, np.stack(frames), fps=fps, codec="libx264", plugin="FFMPEG")
+        except (ImportError, ValueError, RuntimeError) as exc:
+            raise RuntimeError(f'writing {out} needs imageio-ffmpeg: pip install "issrl[video]" ({exc})') from exc
+    else:
+        raise ValueError(f"unsupported animation format {suffix!r} for {out}; use .gif or .mp4")
+    return out

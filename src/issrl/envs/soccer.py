@@ -1,0 +1,507 @@
+"""The soccer shooting task of Takahashi, Asada and Hosoda (IROS 1996), sections 5-7, on pymunk.
+
+A car-like robot with one forward camera must push or kick a ball into a goal. The learner sees
+only the paper's five image features of the ball and the goal; the geometry, the camera and the
+vehicle are unknown to it. Physics (contacts of robot, ball, walls and goal posts, the ball's
+rolling) is simulated by the pymunk 2D rigid-body engine, seen from above.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+import pymunk
+from gymnasium import spaces
+
+from issrl.envs.camera import Camera, ObjectView
+from issrl.envs.car import CarModel, Primitive
+
+__all__ = ["SoccerShootEnv", "START_PRESETS", "LOST_POSITION"]
+
+START_PRESETS = ("easy", "paper", "anywhere")
+"""Named start distributions (see the class docstring, Starting State)."""
+
+LOST_POSITION = 2.0
+"""The constant L of a lost object's position feature: +L if last seen on the right, -L on the left.
+Visible positions lie in [-1, 1], so L is well outside the visible range (DESIGN.md section 1)."""
+
+_GRAVITY_MPS2 = 9.81
+_MAX_PLACEMENT_TRIES = 10_000
+
+
+class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
+    """Shoot a ball into a goal with a car-like robot that sees five image features.
+
+    ## Description
+    A walled field of `field_length_m` x `field_width_m` metres, x along its length, y across it,
+    origin at the middle of the back wall. The goal is at the far end, x = `field_length_m`: two
+    posts `mouth_width_m` apart, a net box `goal_depth_m` deep behind the goal line, and a strip of
+    floor behind the goal line on both sides of the goal, walled at its back. The ball is a sphere of
+    `ball_radius_m` rolling on the floor (speed loss by `ball_damping_per_s` and rolling resistance
+    `ball_rolling_friction`). The robot is a radio-controlled car (a box `robot_length_m` x
+    `robot_width_m`) driven through pymunk constraints, so it pushes the ball and is stopped by walls
+    and posts by the engine's contacts. The camera looks forward from the robot (65 degree horizontal
+    field of view, tilted down, `camera`).
+
+    ## Observation Space
+    `Box(5,)` float32, the paper's features (section 5):
+
+    | index | feature            | min   | max  | unit                                          |
+    |-------|--------------------|-------|------|-----------------------------------------------|
+    | 0     | ball x-position    | -L    | L    | image x / half image width (right positive)   |
+    | 1     | ball size          | 0     | 1    | sqrt(image area / image area of the frame)    |
+    | 2     | goal x-position    | -L    | L    | image x / half image width (right positive)   |
+    | 3     | goal size          | 0     | 1    | sqrt(image area / image area of the frame)    |
+    | 4     | goal orientation   | -pi/2 | pi/2 | rad, principal axis of the goal's image       |
+
+    L = `LOST_POSITION` = 2. A lost object (outside the field of view, or the ball hidden below the
+    image's lower edge by the robot's own body) has position +L if it was last seen on the right
+    half of the image, -L if on the left (before it was ever seen: the side it lies on), and size
+    and orientation 0. Goal orientation is 0 head-on, positive when the goal is seen from its left
+    (robot at y > 0), negative from its right.
+
+    ## Action Space
+    `Discrete(7)`, the paper's primitives (`issrl.envs.car.Primitive`): 0 forward, 1 forward-left,
+    2 forward-right, 3 backward, 4 backward-left, 5 backward-right, 6 stop. Each is held for one
+    control step of `control_dt_s` (1/30 s, the paper's 30 ms sampling).
+
+    ## Dynamics
+    Bicycle kinematics (`CarModel`): speed approaches the primitive's target under an acceleration
+    limit, curvature is the steering's capped by a grip limit. The commanded motion drives a
+    kinematic control body joined to the robot by a pivot and a gear joint of bounded force, so
+    contacts act on the robot like on any rigid body. `physics_substeps` engine steps per control step.
+
+    ## Reward
+    +1 when the whole ball has crossed the goal line between the posts; `step_penalty` (default 0)
+    subtracted on every other step.
+
+    ## Starting State
+    Robot and ball placed at random (`start`, or `reset(options={"start": ...})`):
+    - `easy`: ball 0.8-2.0 m before the goal, robot 0.25-0.55 m behind it on the goal-ball line,
+      facing the ball within 10 degrees (the predecessor's "learning from easy missions").
+    - `paper` (default): ball 0.4-1.6 m before the goal; robot 0.35-1.0 m from the ball with ball
+      and goal both in view, and not lined up: the robot->ball and ball->goal directions differ by
+      20 to 90 degrees, so it must manoeuvre (the paper's Fig. 10).
+    - `anywhere`: ball and robot pose uniform over the field; objects often out of view.
+
+    ## Episode End
+    Terminated: a goal (reward +1, `info["end_reason"] == "goal"`), or the ball's centre over the
+    goal line outside the mouth (ball out of play, a failure: `"out_of_play"`). Truncated: the time
+    limit, applied by the registry's `max_episode_steps` (450 steps, 15 s) through Gymnasium's
+    `TimeLimit` wrapper; `info["end_reason"]` stays None there and a learner should bootstrap.
+
+    ## Arguments
+    `start`, `ball_radius_m` (also per trial, `reset(options={"ball_radius": r})`, for the paper's
+    Fig. 6), `ball_mass_kg`, `ball_restitution`, `ball_damping_per_s`, `ball_rolling_friction`,
+    `mouth_width_m`, `step_penalty`, `car` (a `CarModel`), `camera` (a `Camera`), and the noise of
+    the "real robot" condition (section 7), all off by default: `sensor_noise_std` (per feature,
+    added to visible features), `missed_detection_prob` (per object per step), `motor_noise_std`
+    (relative noise on speed and steering), `actuation_delay` (each command acts one step late).
+    `render_mode`: "rgb_array" (top-down picture with the camera view inset) or "human" (a pygame
+    window; `pip install issrl[window]`).
+
+    ## Version History
+    - v0: first version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+
+    # Field and goal geometry, metres.
+    field_length_m = 3.5
+    field_width_m = 2.6
+    goal_depth_m = 0.4
+    goal_height_m = 0.40
+    behind_goal_m = 0.5
+    post_radius_m = 0.03
+    wall_radius_m = 0.02
+    # Robot body.
+    robot_length_m = 0.30
+    robot_width_m = 0.20
+    robot_mass_kg = 2.0
+    # Drive constraints: the largest force/torque the motors can exert against contacts.
+    drive_max_force_n = 60.0
+    drive_max_torque_nm = 20.0
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        start: str = "paper",
+        ball_radius_m: float = 0.08,
+        ball_mass_kg: float = 0.3,
+        ball_restitution: float = 0.6,
+        ball_damping_per_s: float = 0.85,
+        ball_rolling_friction: float = 0.02,
+        mouth_width_m: float = 0.9,
+        step_penalty: float = 0.0,
+        control_dt_s: float = 1.0 / 30.0,
+        physics_substeps: int = 3,
+        car: CarModel | None = None,
+        camera: Camera | None = None,
+        sensor_noise_std: float | Sequence[float] = 0.0,
+        missed_detection_prob: float = 0.0,
+        motor_noise_std: float = 0.0,
+        actuation_delay: bool = False,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}")
+        self.render_mode = render_mode
+        self.start = _check_start(start)
+        self.ball_radius_m = _check_positive("ball_radius_m", ball_radius_m)
+        self.ball_mass_kg = _check_positive("ball_mass_kg", ball_mass_kg)
+        self.ball_restitution = _check_fraction("ball_restitution", ball_restitution)
+        self.ball_damping_per_s = _check_fraction("ball_damping_per_s", ball_damping_per_s)
+        self.ball_rolling_friction = _check_nonnegative("ball_rolling_friction", ball_rolling_friction)
+        self.mouth_width_m = _check_positive("mouth_width_m", mouth_width_m)
+        if self.mouth_width_m >= self.field_width_m:
+            raise ValueError(f"mouth_width_m={mouth_width_m!r} must be narrower than the field ({self.field_width_m} m)")
+        self.step_penalty = _check_nonnegative("step_penalty", step_penalty)
+        self.control_dt_s = _check_positive("control_dt_s", control_dt_s)
+        if not isinstance(physics_substeps, int) or physics_substeps < 1:
+            raise ValueError(f"physics_substeps={physics_substeps!r} must be a positive integer")
+        self.physics_substeps = physics_substeps
+        self.car = car if car is not None else CarModel()
+        self.camera = camera if camera is not None else Camera()
+        noise = np.broadcast_to(np.asarray(sensor_noise_std, dtype=np.float64), (5,))
+        if not np.all(np.isfinite(noise)) or np.any(noise < 0):
+            raise ValueError(f"sensor_noise_std={sensor_noise_std!r} must be finite and non-negative")
+        self.sensor_noise_std = tuple(float(s) for s in noise)
+        self.missed_detection_prob = _check_fraction("missed_detection_prob", missed_detection_prob)
+        self.motor_noise_std = _check_nonnegative("motor_noise_std", motor_noise_std)
+        self.actuation_delay = bool(actuation_delay)
+
+        self.action_space = spaces.Discrete(len(Primitive))
+        low = np.array([-LOST_POSITION, 0.0, -LOST_POSITION, 0.0, -math.pi / 2], dtype=np.float32)
+        high = np.array([LOST_POSITION, 1.0, LOST_POSITION, 1.0, math.pi / 2], dtype=np.float32)
+        self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
+        self._obs_low = low.astype(np.float64)
+        self._obs_high = self.observation_space.high.astype(np.float64)
+
+        self._space: pymunk.Space | None = None
+        self._window: Any = None
+        self._clock: Any = None
+
+    # ------------------------------------------------------------------ physics world
+    def _build_world(self, ball_radius: float) -> None:
+        """A fresh pymunk space: walls, goal, ball and robot (placed later by `_place`)."""
+        space = pymunk.Space()
+        space.gravity = (0.0, 0.0)
+        # Seen from above, the floor's drag acts through `damping`: the fraction of velocity a free
+        # body keeps after one second. The robot is held by its drive joints, so only the ball feels it.
+        space.damping = self.ball_damping_per_s
+        length, half_w = self.field_length_m, self.field_width_m / 2.0
+        back = length + self.behind_goal_m
+        mouth, depth = self.mouth_width_m / 2.0, self.goal_depth_m
+        segments = [
+            ((0.0, -half_w), (back, -half_w)),  # right side wall
+            ((0.0, half_w), (back, half_w)),  # left side wall
+            ((0.0, -half_w), (0.0, half_w)),  # own end wall
+            ((back, -half_w), (back, half_w)),  # wall behind the goal-line strip
+            ((length, mouth), (length + depth, mouth)),  # net, left side
+            ((length, -mouth), (length + depth, -mouth)),  # net, right side
+            ((length + depth, -mouth), (length + depth, mouth)),  # net, back
+        ]
+        statics: list[pymunk.Shape] = []
+        for a, b in segments:
+            wall = pymunk.Segment(space.static_body, a, b, self.wall_radius_m)
+            wall.elasticity, wall.friction = 0.5, 0.5
+            statics.append(wall)
+        for y in (mouth, -mouth):
+            post = pymunk.Circle(space.static_body, self.post_radius_m, (length, y))
+            post.elasticity, post.friction = 0.6, 0.5
+            statics.append(post)
+        space.add(*statics)
+
+        ball_moment = pymunk.moment_for_circle(self.ball_mass_kg, 0.0, ball_radius)
+        ball_body = pymunk.Body(self.ball_mass_kg, ball_moment)
+        ball_shape = pymunk.Circle(ball_body, ball_radius)
+        ball_shape.elasticity, ball_shape.friction = self.ball_restitution, 0.3
+        space.add(ball_body, ball_shape)
+
+        size = (self.robot_length_m, self.robot_width_m)
+        robot_body = pymunk.Body(self.robot_mass_kg, pymunk.moment_for_box(self.robot_mass_kg, size))
+        robot_shape = pymunk.Poly.create_box(robot_body, size, radius=0.005)
+        robot_shape.elasticity, robot_shape.friction = 0.7, 0.6
+        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        pivot = pymunk.PivotJoint(control, robot_body, (0.0, 0.0), (0.0, 0.0))
+        pivot.max_bias, pivot.max_force = 0.0, self.drive_max_force_n
+        gear = pymunk.GearJoint(control, robot_body, 0.0, 1.0)
+        gear.max_bias, gear.max_force = 0.0, self.drive_max_torque_nm
+        space.add(robot_body, robot_shape, control, pivot, gear)
+
+        self._space, self._ball, self._robot, self._control = space, ball_body, robot_body, control
+        self._ball_radius = ball_radius
+
+    # ------------------------------------------------------------------ starting state
+    def _sample_start(self, start: str) -> tuple[tuple[float, float, float], tuple[float, float]]:
+        """Robot pose (x, y, heading) and ball position drawn from a start preset."""
+        rng = self.np_random
+        length, half_w = self.field_length_m, self.field_width_m / 2.0
+        r = self._ball_radius
+        margin = r + 0.05
+        robot_clear = r + math.hypot(self.robot_length_m, self.robot_width_m) / 2.0 + 0.05
+        goal = (length, 0.0)
+        for _ in range(_MAX_PLACEMENT_TRIES):
+            if start == "easy":
+                ball = (length - rng.uniform(0.8, 2.0), rng.uniform(-0.4, 0.4))
+                aim = math.atan2(goal[1] - ball[1], goal[0] - ball[0])
+                back = robot_clear + rng.uniform(0.0, 0.3)
+                robot = (
+                    ball[0] - back * math.cos(aim),
+                    ball[1] - back * math.sin(aim),
+                    aim + math.radians(rng.uniform(-10.0, 10.0)),
+                )
+            elif start == "paper":
+                ball = (length - rng.uniform(0.4, 1.6), rng.uniform(-half_w + 0.4, half_w - 0.4))
+                to_goal = math.atan2(goal[1] - ball[1], goal[0] - ball[0])
+                # Off the ball-goal line by 20-90 degrees, on either side, 0.35-1.0 m from the ball.
+                off_line = math.radians(rng.uniform(20.0, 90.0)) * rng.choice((-1.0, 1.0))
+                distance = rng.uniform(0.35, 1.0)
+                rx = ball[0] - distance * math.cos(to_goal + off_line)
+                ry = ball[1] - distance * math.sin(to_goal + off_line)
+                to_ball = math.atan2(ball[1] - ry, ball[0] - rx)
+                robot = (rx, ry, to_ball + math.radians(rng.uniform(-30.0, 30.0)))
+            else:
+                ball = (rng.uniform(margin, length - margin), rng.uniform(-half_w + margin, half_w - margin))
+                robot = (
+                    rng.uniform(0.3, length - 0.3),
+                    rng.uniform(-half_w + 0.3, half_w - 0.3),
+                    rng.uniform(-math.pi, math.pi),
+                )
+            if self._start_is_valid(start, robot, ball, robot_clear):
+                return robot, ball
+        raise RuntimeError(f"no valid start found for preset {start!r} in {_MAX_PLACEMENT_TRIES} tries")
+
+    def _start_is_valid(
+        self, start: str, robot: tuple[float, float, float], ball: tuple[float, float], robot_clear: float
+    ) -> bool:
+        """Robot inside the walls and clear of the ball; for `paper`, ball and goal both in view."""
+        length, half_w = self.field_length_m, self.field_width_m / 2.0
+        robot_margin = math.hypot(self.robot_length_m, self.robot_width_m) / 2.0 + 0.02
+        if not (robot_margin < robot[0] < length - robot_margin and abs(robot[1]) < half_w - robot_margin):
+            return False
+        if math.hypot(robot[0] - ball[0], robot[1] - ball[1]) < robot_clear:
+            return False
+        if start != "paper":
+            return True
+        ball_view = self.camera.view_ball(*robot, *ball, self._ball_radius)
+        goal_view = self.camera.view_goal(*robot, length, self.mouth_width_m, self.goal_height_m)
+        return ball_view.visible and goal_view.visible
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start a trial. Options: "start" (a preset name) and "ball_radius" (metres, kept afterwards)."""
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"start", "ball_radius"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: ['ball_radius', 'start']")
+        start = _check_start(options.get("start", self.start))
+        if "ball_radius" in options:
+            self.ball_radius_m = _check_positive("ball_radius", options["ball_radius"])
+        self._build_world(self.ball_radius_m)
+        (rx, ry, heading), (bx, by) = self._sample_start(start)
+        self._robot.position = (rx, ry)
+        self._robot.angle = heading
+        self._control.position = (rx, ry)
+        self._control.angle = heading
+        self._ball.position = (bx, by)
+        self._speed = 0.0
+        self._pending_action = int(Primitive.STOP)
+        self._elapsed_steps = 0
+        self._end_reason: str | None = None
+        self._start_name = start
+        # Before anything has been seen, the memorised side is the side the object lies on.
+        self._ball_side = self._side_of(bx, by)
+        self._goal_side = self._side_of(self.field_length_m, 0.0)
+        obs = self._get_obs()
+        if self.render_mode == "human":
+            self.render()
+        return obs, self._get_info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._space is None:
+            raise RuntimeError("step() called before reset()")
+        if self._end_reason in ("goal", "out_of_play"):
+            raise RuntimeError(f"step() called after the trial ended ({self._end_reason}); call reset()")
+        if not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} is not in {self.action_space} (0..6, see issrl.envs.car.Primitive)")
+        action = int(action)
+        if self.actuation_delay:
+            action, self._pending_action = self._pending_action, action
+        self._drive(action)
+
+        self._elapsed_steps += 1
+        bx, by = self._ball.position
+        r = self._ball_radius
+        length = self.field_length_m
+        terminated = False
+        reward = -self.step_penalty
+        if bx - r > length and abs(by) < self.mouth_width_m / 2.0:
+            self._end_reason, terminated, reward = "goal", True, 1.0
+        elif bx > length and abs(by) >= self.mouth_width_m / 2.0:
+            self._end_reason, terminated = "out_of_play", True
+        obs = self._get_obs()
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, False, self._get_info()
+
+    def _drive(self, action: int) -> None:
+        """Hold one primitive for one control step: car kinematics drive the control body."""
+        target_speed, steering = self.car.command(action)
+        if self.motor_noise_std > 0.0:
+            target_speed *= 1.0 + self.motor_noise_std * float(self.np_random.standard_normal())
+            steering *= 1.0 + self.motor_noise_std * float(self.np_random.standard_normal())
+        dt = self.control_dt_s
+        self._speed = self.car.next_speed(self._speed, target_speed, dt)
+        turn_rate = self._speed * self.car.path_curvature(self._speed, steering)
+        sub_dt = dt / self.physics_substeps
+        robot, control, space = self._robot, self._control, self._space
+        assert space is not None
+        for _ in range(self.physics_substeps):
+            heading = robot.angle
+            control.velocity = (self._speed * math.cos(heading), self._speed * math.sin(heading))
+            control.angular_velocity = turn_rate
+            space.step(sub_dt)
+        # Rolling resistance: a constant deceleration mu_r g against the ball's motion.
+        vx, vy = self._ball.velocity
+        speed = math.hypot(vx, vy)
+        if speed > 0.0:
+            scale = max(0.0, speed - self.ball_rolling_friction * _GRAVITY_MPS2 * dt) / speed
+            self._ball.velocity = (vx * scale, vy * scale)
+
+    # ------------------------------------------------------------------ sensing
+    def _side_of(self, px: float, py: float) -> float:
+        """+1 if a point lies to the robot's right, -1 to its left (the lost-object sign)."""
+        x, y = self._robot.position
+        heading = self._robot.angle
+        left = -(px - x) * math.sin(heading) + (py - y) * math.cos(heading)
+        return 1.0 if left < 0.0 else -1.0
+
+    def views(self) -> tuple[ObjectView, ObjectView]:
+        """Noise-free camera views of the ball and the goal from the current pose (ground truth)."""
+        x, y = self._robot.position
+        heading = self._robot.angle
+        bx, by = self._ball.position
+        ball = self.camera.view_ball(x, y, heading, bx, by, self._ball_radius)
+        goal = self.camera.view_goal(x, y, heading, self.field_length_m, self.mouth_width_m, self.goal_height_m)
+        return ball, goal
+
+    def _get_obs(self) -> np.ndarray:
+        ball, goal = self.views()
+        if self.missed_detection_prob > 0.0:
+            if ball.visible and self.np_random.random() < self.missed_detection_prob:
+                ball = ObjectView(False)
+            if goal.visible and self.np_random.random() < self.missed_detection_prob:
+                goal = ObjectView(False)
+        if ball.visible:
+            self._ball_side = 1.0 if ball.x >= 0.0 else -1.0
+            ball_feats = [ball.x, ball.size]
+        else:
+            ball_feats = [self._ball_side * LOST_POSITION, 0.0]
+        if goal.visible:
+            self._goal_side = 1.0 if goal.x >= 0.0 else -1.0
+            goal_feats = [goal.x, goal.size, goal.orientation]
+        else:
+            goal_feats = [self._goal_side * LOST_POSITION, 0.0, 0.0]
+        obs = np.array(ball_feats + goal_feats, dtype=np.float64)
+        if any(self.sensor_noise_std):
+            visible = np.array([ball.visible] * 2 + [goal.visible] * 3)
+            noise = self.np_random.standard_normal(5) * np.asarray(self.sensor_noise_std)
+            obs = np.where(visible, np.clip(obs + noise, self._obs_low, self._obs_high), obs)
+        return obs.astype(np.float32)
+
+    def _get_info(self) -> dict[str, Any]:
+        x, y = self._robot.position
+        bx, by = self._ball.position
+        bvx, bvy = self._ball.velocity
+        return {
+            "robot_pose": (x, y, self._robot.angle),
+            "robot_speed": self._speed,
+            "ball_position": (bx, by),
+            "ball_velocity": (bvx, bvy),
+            "ball_radius": self._ball_radius,
+            "start": self._start_name,
+            "elapsed_steps": self._elapsed_steps,
+            "end_reason": self._end_reason,
+        }
+
+    # ------------------------------------------------------------------ rendering
+    def render(self) -> np.ndarray | None:
+        """Top-down picture of field, robot, camera cone, ball and goal, with the camera view inset."""
+        if self._space is None:
+            raise RuntimeError("render() called before reset()")
+        from issrl.envs.rendering import draw_scene
+
+        frame = draw_scene(self)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self.render_mode == "human":
+            self._show_in_window(frame)
+        return None
+
+    def _show_in_window(self, frame: np.ndarray) -> None:
+        try:
+            import pygame
+        except ImportError as exc:
+            raise ImportError('render_mode="human" needs pygame: pip install "issrl[window]"') from exc
+        if self._window is None:
+            pygame.init()
+            self._window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
+            pygame.display.set_caption("issrl SoccerShoot-v0")
+            self._clock = pygame.time.Clock()
+        surface = pygame.surfarray.make_surface(np.transpose(frame, (1, 0, 2)))
+        self._window.blit(surface, (0, 0))
+        pygame.event.pump()
+        pygame.display.flip()
+        self._clock.tick(self.metadata["render_fps"])
+
+    def close(self) -> None:
+        if self._window is not None:
+            import pygame
+
+            pygame.display.quit()
+            pygame.quit()
+            self._window = None
+
+
+def _check_start(start: Any) -> str:
+    if start not in START_PRESETS:
+        raise ValueError(f"unknown start preset {start!r}; known: {list(START_PRESETS)}")
+    return str(start)
+
+
+def _check_number(name: str, value: Any) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r} is not a number") from None
+    if not math.isfinite(number):
+        raise ValueError(f"{name}={value!r} must be finite")
+    return number
+
+
+def _check_positive(name: str, value: Any) -> float:
+    number = _check_number(name, value)
+    if number <= 0.0:
+        raise ValueError(f"{name}={value!r} must be positive")
+    return number
+
+
+def _check_nonnegative(name: str, value: Any) -> float:
+    number = _check_number(name, value)
+    if number < 0.0:
+        raise ValueError(f"{name}={value!r} must be non-negative")
+    return number
+
+
+def _check_fraction(name: str, value: Any) -> float:
+    number = _check_number(name, value)
+    if not 0.0 <= number <= 1.0:
+        raise ValueError(f"{name}={value!r} must lie in [0, 1]")
+    return number
