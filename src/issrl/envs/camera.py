@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 __all__ = ["Camera", "ObjectView", "polygon_moments"]
 
@@ -101,25 +102,37 @@ class Camera:
     forward_offset_m: float = 0.10
     near_m: float = 0.02
 
-    @property
+    @cached_property
     def focal_px(self) -> float:
         """Focal length in pixels: half the image width over tan(hfov / 2)."""
         return (self.width_px / 2.0) / math.tan(math.radians(self.hfov_deg) / 2.0)
+
+    @cached_property
+    def _tilt_cos_sin(self) -> tuple[float, float]:
+        tilt = math.radians(self.tilt_deg)
+        return math.cos(tilt), math.sin(tilt)
 
     def to_camera_frame(
         self, robot_x: float, robot_y: float, robot_heading: float, px: float, py: float, pz: float
     ) -> tuple[float, float, float]:
         """World point (metres) to camera coordinates (x right, y down, z along the optical axis)."""
+        return self._points_in_camera_frame(robot_x, robot_y, robot_heading, ((px, py, pz),))[0]
+
+    def _points_in_camera_frame(
+        self, robot_x: float, robot_y: float, robot_heading: float, points: tuple[tuple[float, float, float], ...]
+    ) -> list[tuple[float, float, float]]:
         cos_h, sin_h = math.cos(robot_heading), math.sin(robot_heading)
         cam_x = robot_x + self.forward_offset_m * cos_h
         cam_y = robot_y + self.forward_offset_m * sin_h
-        dx, dy = px - cam_x, py - cam_y
-        forward = dx * cos_h + dy * sin_h
-        left = -dx * sin_h + dy * cos_h
-        up = pz - self.height_m
-        tilt = math.radians(self.tilt_deg)
-        cos_t, sin_t = math.cos(tilt), math.sin(tilt)
-        return -left, -forward * sin_t - up * cos_t, forward * cos_t - up * sin_t
+        cos_t, sin_t = self._tilt_cos_sin
+        out = []
+        for px, py, pz in points:
+            dx, dy = px - cam_x, py - cam_y
+            forward = dx * cos_h + dy * sin_h
+            left = -dx * sin_h + dy * cos_h
+            up = pz - self.height_m
+            out.append((-left, -forward * sin_t - up * cos_t, forward * cos_t - up * sin_t))
+        return out
 
     def project(self, xc: float, yc: float, zc: float) -> tuple[float, float]:
         """Camera coordinates to pixel offsets (u right, v down) from the image centre."""
@@ -162,17 +175,12 @@ class Camera:
         bottom (left = +y in world coordinates).
         """
         half = mouth_width / 2.0
-        corners = ((half, 0.0), (half, goal_height), (-half, goal_height), (-half, 0.0))
-        us: list[float] = []
-        vs: list[float] = []
-        for y, z in corners:
-            xc, yc, zc = self.to_camera_frame(robot_x, robot_y, robot_heading, goal_x, y, z)
-            if zc <= self.near_m:
-                return None
-            u, v = self.project(xc, yc, zc)
-            us.append(u)
-            vs.append(v)
-        return us, vs
+        corners = ((goal_x, half, 0.0), (goal_x, half, goal_height), (goal_x, -half, goal_height), (goal_x, -half, 0.0))
+        camera_points = self._points_in_camera_frame(robot_x, robot_y, robot_heading, corners)
+        if any(zc <= self.near_m for _, _, zc in camera_points):
+            return None
+        f = self.focal_px
+        return [f * xc / zc for xc, _, zc in camera_points], [f * yc / zc for _, yc, zc in camera_points]
 
     def view_goal(
         self,

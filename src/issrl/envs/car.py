@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from enum import IntEnum
 
 __all__ = ["Primitive", "CarModel"]
@@ -61,12 +62,19 @@ class CarModel:
     acceleration_mps2: float = 2.0
     lateral_acceleration_mps2: float = 1.2
 
+    @cached_property
+    def _command_table(self) -> tuple[tuple[float, float], ...]:
+        curvature = math.tan(math.radians(self.steering_deg)) / self.wheelbase_m
+        table = []
+        for primitive in Primitive:
+            speed_sign, steer_sign = _COMMANDS[primitive]
+            speed = self.forward_speed_mps if speed_sign > 0 else self.backward_speed_mps
+            table.append((speed_sign * speed, steer_sign * curvature))
+        return tuple(table)
+
     def command(self, primitive: int) -> tuple[float, float]:
         """Target speed (m/s, negative backwards) and steering curvature (1/m) of a primitive."""
-        speed_sign, steer_sign = _COMMANDS[Primitive(primitive)]
-        speed = self.forward_speed_mps if speed_sign > 0 else self.backward_speed_mps
-        curvature = math.tan(math.radians(self.steering_deg)) / self.wheelbase_m
-        return speed_sign * speed, steer_sign * curvature
+        return self._command_table[primitive]
 
     def next_speed(self, speed: float, target_speed: float, dt: float) -> float:
         """Speed after dt seconds of accelerating toward the target under the acceleration limit."""

@@ -9,6 +9,7 @@ rolling) is simulated by the pymunk 2D rigid-body engine, seen from above.
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 from typing import Any, SupportsFloat
 
@@ -138,7 +139,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         mouth_width_m: float = 0.9,
         step_penalty: float = 0.0,
         control_dt_s: float = 1.0 / 30.0,
-        physics_substeps: int = 3,
+        physics_substeps: int = 2,
         car: CarModel | None = None,
         camera: Camera | None = None,
         sensor_noise_std: float | Sequence[float] = 0.0,
@@ -181,6 +182,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self._obs_high = self.observation_space.high.astype(np.float64)
 
         self._space: pymunk.Space | None = None
+        self._end_reason: str | None = None
         self._window: Any = None
         self._clock: Any = None
 
@@ -305,39 +307,71 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         if "ball_radius" in options:
             self.ball_radius_m = _check_positive("ball_radius", options["ball_radius"])
         self._build_world(self.ball_radius_m)
-        (rx, ry, heading), (bx, by) = self._sample_start(start)
-        self._robot.position = (rx, ry)
-        self._robot.angle = heading
-        self._control.position = (rx, ry)
-        self._control.angle = heading
-        self._ball.position = (bx, by)
-        self._speed = 0.0
+        robot_pose, ball_position = self._sample_start(start)
         self._pending_action = int(Primitive.STOP)
         self._elapsed_steps = 0
-        self._end_reason: str | None = None
         self._start_name = start
         # Before anything has been seen, the memorised side is the side the object lies on.
-        self._ball_side = self._side_of(bx, by)
-        self._goal_side = self._side_of(self.field_length_m, 0.0)
-        obs = self._get_obs()
+        obs = self.set_state(robot_pose, ball_position)
         if self.render_mode == "human":
             self.render()
         return obs, self._get_info()
+
+    def set_state(
+        self,
+        robot_pose: tuple[float, float, float],
+        ball_position: tuple[float, float],
+        ball_velocity: tuple[float, float] = (0.0, 0.0),
+        robot_speed: float = 0.0,
+    ) -> np.ndarray:
+        """Place robot and ball by hand (after `reset`), for experiments, figures and tests.
+
+        Args:
+            robot_pose: (x, y, heading) in metres and radians.
+            ball_position: (x, y) of the ball's centre, metres.
+            ball_velocity: (vx, vy) of the ball, m/s.
+            robot_speed: the car's current forward speed, m/s.
+
+        Returns:
+            The observation from the new state. The memorised lost-object sides are re-derived
+            from where the objects now lie, as at `reset`.
+        """
+        if self._space is None:
+            raise RuntimeError("set_state() called before reset()")
+        values = [*robot_pose, *ball_position, *ball_velocity, robot_speed]
+        if len(values) != 8 or not all(math.isfinite(float(v)) for v in values):
+            raise ValueError(
+                f"set_state needs finite numbers, got robot_pose={robot_pose!r}, ball_position={ball_position!r}, "
+                f"ball_velocity={ball_velocity!r}, robot_speed={robot_speed!r}"
+            )
+        x, y, heading = (float(v) for v in robot_pose)
+        for body in (self._robot, self._control):
+            body.position, body.angle = (x, y), heading
+            body.velocity, body.angular_velocity = (0.0, 0.0), 0.0
+        self._ball.position = (float(ball_position[0]), float(ball_position[1]))
+        self._ball.velocity = (float(ball_velocity[0]), float(ball_velocity[1]))
+        self._speed = float(robot_speed)
+        self._end_reason = None
+        self._ball_side = self._side_of(*self._ball.position)
+        self._goal_side = self._side_of(self.field_length_m, 0.0)
+        self._space.reindex_shapes_for_body(self._robot)
+        self._space.reindex_shapes_for_body(self._ball)
+        self._read_bodies()
+        return self._get_obs()
 
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._space is None:
             raise RuntimeError("step() called before reset()")
         if self._end_reason in ("goal", "out_of_play"):
             raise RuntimeError(f"step() called after the trial ended ({self._end_reason}); call reset()")
-        if not self.action_space.contains(action):
-            raise ValueError(f"action {action!r} is not in {self.action_space} (0..6, see issrl.envs.car.Primitive)")
-        action = int(action)
+        action = self._check_action(action)
         if self.actuation_delay:
             action, self._pending_action = self._pending_action, action
         self._drive(action)
 
         self._elapsed_steps += 1
-        bx, by = self._ball.position
+        self._read_bodies()
+        bx, by = self._ball_xy
         r = self._ball_radius
         length = self.field_length_m
         terminated = False
@@ -351,6 +385,16 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
             self.render()
         return obs, reward, terminated, False, self._get_info()
 
+    def _check_action(self, action: Any) -> int:
+        """The action as an int, or a ValueError naming it (a faster `action_space.contains`)."""
+        try:
+            index = operator.index(action)
+        except TypeError:
+            index = -1
+        if not 0 <= index < self.action_space.n or isinstance(action, bool):
+            raise ValueError(f"action {action!r} is not in {self.action_space} (0..6, see issrl.envs.car.Primitive)")
+        return index
+
     def _drive(self, action: int) -> None:
         """Hold one primitive for one control step: car kinematics drive the control body."""
         target_speed, steering = self.car.command(action)
@@ -363,10 +407,10 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         sub_dt = dt / self.physics_substeps
         robot, control, space = self._robot, self._control, self._space
         assert space is not None
+        control.angular_velocity = turn_rate
         for _ in range(self.physics_substeps):
             heading = robot.angle
             control.velocity = (self._speed * math.cos(heading), self._speed * math.sin(heading))
-            control.angular_velocity = turn_rate
             space.step(sub_dt)
         # Rolling resistance: a constant deceleration mu_r g against the ball's motion.
         vx, vy = self._ball.velocity
@@ -374,6 +418,15 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         if speed > 0.0:
             scale = max(0.0, speed - self.ball_rolling_friction * _GRAVITY_MPS2 * dt) / speed
             self._ball.velocity = (vx * scale, vy * scale)
+
+    def _read_bodies(self) -> None:
+        """Copy the bodies' state out of the engine once per step (pymunk reads are not free)."""
+        x, y = self._robot.position
+        self._robot_pose = (x, y, self._robot.angle)
+        bx, by = self._ball.position
+        self._ball_xy = (bx, by)
+        bvx, bvy = self._ball.velocity
+        self._ball_vxy = (bvx, bvy)
 
     # ------------------------------------------------------------------ sensing
     def _side_of(self, px: float, py: float) -> float:
@@ -385,9 +438,8 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
 
     def views(self) -> tuple[ObjectView, ObjectView]:
         """Noise-free camera views of the ball and the goal from the current pose (ground truth)."""
-        x, y = self._robot.position
-        heading = self._robot.angle
-        bx, by = self._ball.position
+        x, y, heading = self._robot_pose
+        bx, by = self._ball_xy
         ball = self.camera.view_ball(x, y, heading, bx, by, self._ball_radius)
         goal = self.camera.view_goal(x, y, heading, self.field_length_m, self.mouth_width_m, self.goal_height_m)
         return ball, goal
@@ -417,14 +469,11 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         return obs.astype(np.float32)
 
     def _get_info(self) -> dict[str, Any]:
-        x, y = self._robot.position
-        bx, by = self._ball.position
-        bvx, bvy = self._ball.velocity
         return {
-            "robot_pose": (x, y, self._robot.angle),
+            "robot_pose": self._robot_pose,
             "robot_speed": self._speed,
-            "ball_position": (bx, by),
-            "ball_velocity": (bvx, bvy),
+            "ball_position": self._ball_xy,
+            "ball_velocity": self._ball_vxy,
             "ball_radius": self._ball_radius,
             "start": self._start_name,
             "elapsed_steps": self._elapsed_steps,
