@@ -1,0 +1,22 @@
+"""Calibration measurements of the soccer task."""
+
+import pytest
+
+from issrl.experiments.calibration import calibrate, success_rate
+
+
+def test_scripted_beats_random_on_easy_starts():
+    scripted = success_rate("scripted", "easy", trials=10)
+    random = success_rate("random", "easy", trials=10)
+    assert scripted.success_rate >= 0.8 > random.success_rate
+    assert scripted.trials == 10 and scripted.median_steps < 450
+
+
+def test_calibration_is_reproducible():
+    assert calibrate(["paper"], ["random"], trials=3, seed=5) == calibrate(["paper"], ["random"], trials=3, seed=5)
+
+
+@pytest.mark.parametrize("policy, trials, message", [("psychic", 1, "'psychic'"), ("random", 0, "trials=0")])
+def test_bad_requests_name_the_value(policy, trials, message):
+    with pytest.raises(ValueError, match=message):
+        success_rate(policy, "easy", trials)
