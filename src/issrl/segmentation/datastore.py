@@ -1,0 +1,126 @@
+"""The data store of section 4.1: triplets (primitive, sensor output, gradient) and the merge rule.
+
+Takahashi, Asada and Hosoda (IROS 1996), section 4.1: a datum d_i = (m_i, s_i, sdot_i). When a new
+observation (m_j, s_j, sdot_j) arrives,
+
+    if |s_i - s_j| < eps and m_i == m_j:   sdot_i <- (1 - beta) sdot_j + beta sdot_i
+    else:                                  register s_j as a new datum,
+
+with |.| a weighted Euclidean norm. Note which term carries beta: the stored gradient keeps the
+share beta, the new one gets 1 - beta (the paper's own form). The nearest stored datum of the same
+primitive is the candidate i, found with a k-d tree per primitive (`IncrementalNearest`).
+
+Each datum also counts how often it was observed (`count`) and how the macro actions that passed
+through it ended (`goal_count`, `other_count`, for the reward split of section 4.2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from issrl.segmentation.nearest import IncrementalNearest
+
+__all__ = ["DataStore"]
+
+
+class DataStore:
+    """Stored data with the merge rule, in a weighted Euclidean norm.
+
+    Args:
+        weights: per-feature weights of the norm, |x|_W = sqrt(sum_k (w_k x_k)^2).
+        n_primitives: number of action primitives.
+        eps: similarity threshold of the merge rule, in weighted units.
+        beta: share of the stored gradient kept on a merge, 0 < beta < 1.
+        max_data: hard bound on the number of data; once reached, every new observation merges
+            into its nearest same-primitive datum whatever the distance, so memory stays bounded
+            on arbitrarily long runs (the merge rule alone bounds it on a bounded sensor space).
+    """
+
+    def __init__(self, weights: np.ndarray, n_primitives: int, eps: float, beta: float, max_data: int) -> None:
+        self.weights = np.asarray(weights, dtype=np.float64)
+        self.dim = len(self.weights)
+        self.n_primitives = n_primitives
+        self.eps = eps
+        self.beta = beta
+        self.max_data = max_data
+        capacity = 256
+        self.s = np.empty((capacity, self.dim))
+        self.sdot = np.empty((capacity, self.dim))
+        self.primitive = np.empty(capacity, dtype=np.int64)
+        self.count = np.empty(capacity, dtype=np.int64)
+        self.goal_count = np.empty(capacity, dtype=np.int64)
+        self.other_count = np.empty(capacity, dtype=np.int64)
+        self.n = 0
+        self._by_primitive = [IncrementalNearest(self.dim) for _ in range(n_primitives)]
+
+    def __len__(self) -> int:
+        return self.n
+
+    def scaled(self, s: np.ndarray) -> np.ndarray:
+        """Coordinates in which the weighted norm is the Euclidean one."""
+        return np.asarray(s, dtype=np.float64) * self.weights
+
+    def observe(self, primitive: int, s: np.ndarray, sdot: np.ndarray) -> tuple[int, bool]:
+        """Apply the merge rule to one observation.
+
+        Returns:
+            (index, merged): the datum that now holds the observation, and whether it was merged
+            into an existing datum (True) or registered as a new one (False).
+        """
+        index = self._by_primitive[primitive]
+        distance, nearest = index.nearest(self.scaled(s))
+        if nearest >= 0 and (distance < self.eps or self.n >= self.max_data):
+            self.sdot[nearest] = (1.0 - self.beta) * sdot + self.beta * self.sdot[nearest]
+            self.count[nearest] += 1
+            return nearest, True
+        return self._register(primitive, s, sdot), False
+
+    def _register(self, primitive: int, s: np.ndarray, sdot: np.ndarray) -> int:
+        if self.n == len(self.s):
+            self._grow()
+        i = self.n
+        self.s[i] = s
+        self.sdot[i] = sdot
+        self.primitive[i] = primitive
+        self.count[i] = 1
+        self.goal_count[i] = 0
+        self.other_count[i] = 0
+        self.n += 1
+        self._by_primitive[primitive].add(self.scaled(s), i)
+        return i
+
+    def _grow(self) -> None:
+        for name in ("s", "sdot", "primitive", "count", "goal_count", "other_count"):
+            array = getattr(self, name)
+            setattr(self, name, np.concatenate([array, np.empty_like(array)]))
+
+    def record_outcome(self, indices: np.ndarray, reached_goal: bool) -> None:
+        """Count one macro-action outcome for the data it passed through (reward split, 4.2)."""
+        target = self.goal_count if reached_goal else self.other_count
+        np.add.at(target, np.asarray(indices, dtype=np.int64), 1)
+
+    # ------------------------------------------------------------------ persistence
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The stored data as plain arrays (for saving)."""
+        n = self.n
+        return {
+            "data_s": self.s[:n].copy(),
+            "data_sdot": self.sdot[:n].copy(),
+            "data_primitive": self.primitive[:n].copy(),
+            "data_count": self.count[:n].copy(),
+            "data_goal_count": self.goal_count[:n].copy(),
+            "data_other_count": self.other_count[:n].copy(),
+        }
+
+    @classmethod
+    def from_arrays(
+        cls, arrays: dict[str, np.ndarray], weights: np.ndarray, n_primitives: int, eps: float, beta: float, max_data: int
+    ) -> DataStore:
+        """Rebuild a store from `arrays()` output; the k-d trees are rebuilt in insertion order."""
+        store = cls(weights, n_primitives, eps, beta, max_data)
+        for s, sdot, m in zip(arrays["data_s"], arrays["data_sdot"], arrays["data_primitive"]):
+            store._register(int(m), s, sdot)
+        store.count[: store.n] = arrays["data_count"]
+        store.goal_count[: store.n] = arrays["data_goal_count"]
+        store.other_count[: store.n] = arrays["data_other_count"]
+        return store

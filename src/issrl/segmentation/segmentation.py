@@ -1,0 +1,261 @@
+"""Incremental segmentation of the sensor space into states, section 4.2.
+
+One partition of sensor space is shared by every primitive (Q-learning needs states that do not
+depend on the action; DESIGN.md section 3). Each stored datum belongs to one state; a state is the
+set of sensor outputs whose nearest stored representative belongs to it (NN classification, as in
+the paper). States split, one region at a time, by:
+
+- policy A (prediction): for some primitive with more than `min_model_data` data in the region,
+  the unbiased residual variance of its local linear model exceeds `variance_threshold`; the
+  region's data are divided in two by 2-means in the weighted norm, and both halves are examined
+  again (the paper's steps 1-3 and Fig. 2);
+- policy B (reward): the same primitive from the region led both to the goal and elsewhere, each
+  at least `min_outcome_support` times; the region's data are divided by 2-means seeded at the
+  centroids of the goal-leading and of the other data, and the split is kept only if the halves
+  differ in how often that primitive reached the goal.
+
+Re-segmentation is incremental: a new datum whose gradient its region's model mispredicts by more
+than `prediction_threshold` (or a region whose primitive has gathered enough data for a first or a
+refreshed model) marks only that region for refitting; `resegment()` then refits and splits the
+marked regions. A split never produces a region with fewer than `min_region_data` data, so
+splitting settles once every region is either consistent or too small to divide.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.cluster.vq import kmeans2
+
+from issrl.segmentation.datastore import DataStore
+from issrl.segmentation.local_model import LocalModel, fit_local_model
+from issrl.segmentation.nearest import IncrementalNearest
+
+__all__ = ["Segmentation", "Split"]
+
+
+@dataclass(frozen=True)
+class Split:
+    """One re-segmentation step: `parent` kept some of its data, `child` is the new state."""
+
+    parent: int
+    child: int
+    policy: str  # "A" (prediction) or "B" (reward)
+
+
+class Segmentation:
+    """States of the sensor space built from the data store.
+
+    Args:
+        store: the data store (section 4.1) whose data are the representatives.
+        variance_threshold: policy A threshold on the unbiased residual variance (weighted units^2 / s^2).
+        prediction_threshold: squared prediction error (weighted, per component) that marks a region.
+        min_model_data: a primitive's local model is fitted from this many data in a region
+            (at least dim + 2, so that the unbiased variance exists).
+        min_region_data: no split leaves a region with fewer data.
+        min_outcome_support: policy B needs this many goal and this many other outcomes.
+        min_goal_share_gap: policy B keeps a split only if the halves' goal shares differ this much.
+        max_states: the partition never grows past this many states.
+        rng: the owner's random generator (2-means initialisation).
+    """
+
+    def __init__(
+        self,
+        store: DataStore,
+        variance_threshold: float,
+        prediction_threshold: float,
+        min_model_data: int,
+        min_region_data: int,
+        min_outcome_support: int,
+        min_goal_share_gap: float,
+        max_states: int,
+        rng: np.random.Generator,
+    ) -> None:
+        self.store = store
+        self.variance_threshold = variance_threshold
+        self.prediction_threshold = prediction_threshold
+        self.min_model_data = max(min_model_data, store.dim + 2)
+        self.min_region_data = min_region_data
+        self.min_outcome_support = min_outcome_support
+        self.min_goal_share_gap = min_goal_share_gap
+        self.max_states = max_states
+        self.rng = rng
+        self.labels = np.empty(len(store.s), dtype=np.int64)
+        self.n_states = 1
+        self._index = IncrementalNearest(store.dim)
+        self._models: dict[tuple[int, int], LocalModel] = {}
+        self._fitted_size: dict[tuple[int, int], int] = {}
+        self._model_data = np.zeros((1, store.n_primitives), dtype=np.int64)
+        self._dirty: set[int] = set()
+        self._reward_checked: dict[tuple[int, int], int] = {}
+        self._centroids: dict[int, np.ndarray] = {}
+
+    # ------------------------------------------------------------------ lookups
+    def classify(self, s: np.ndarray) -> int:
+        """The state of a sensor output: the state of its nearest stored representative (NN)."""
+        if self.store.n == 0:
+            return 0
+        _, nearest = self._index.nearest(self.store.scaled(s))
+        return int(self.labels[nearest])
+
+    def members(self, state: int) -> np.ndarray:
+        """Indices of the data that belong to a state."""
+        return np.flatnonzero(self.labels[: self.store.n] == state)
+
+    def representative(self, state: int) -> np.ndarray:
+        """The centroid of a state's data, the target s_d of eq. 2."""
+        if state not in self._centroids:
+            members = self.members(state)
+            self._centroids[state] = self.store.s[members].mean(axis=0) if len(members) else np.zeros(self.store.dim)
+        return self._centroids[state]
+
+    def model(self, state: int, primitive: int) -> LocalModel | None:
+        """The local model of a primitive in a state, if one has been fitted."""
+        return self._models.get((state, primitive))
+
+    # ------------------------------------------------------------------ data
+    def add(self, primitive: int, s: np.ndarray, sdot: np.ndarray, state: int | None = None) -> tuple[int, int]:
+        """Store one observation (merge rule) and check it against its region's model.
+
+        Args:
+            primitive, s, sdot: the observation (m_j, s_j, sdot_j).
+            state: `classify(s)` if the caller already knows it.
+
+        Returns:
+            (datum index, state of the datum).
+        """
+        if state is None:
+            state = self.classify(s)
+        index, merged = self.store.observe(primitive, s, sdot)
+        if not merged:
+            if index >= len(self.labels):
+                self.labels = np.concatenate([self.labels, np.empty_like(self.labels)])
+            self.labels[index] = state
+            self._index.add(self.store.scaled(s), index)
+            self._model_data[state, primitive] += 1
+            self._centroids.pop(state, None)
+        state = int(self.labels[index])
+        key = (state, primitive)
+        model = self._models.get(key)
+        count = self._model_data[state, primitive]
+        if model is None:
+            if count >= self.min_model_data and self._fitted_size.get(key, 0) < count:
+                self._dirty.add(state)
+        elif count >= 2 * self._fitted_size.get(key, 0):
+            self._dirty.add(state)
+        else:
+            error = (np.asarray(sdot) - model.predict(s)) * self.store.weights
+            if float(error @ error) / self.store.dim > self.prediction_threshold:
+                self._dirty.add(state)
+        return index, state
+
+    # ------------------------------------------------------------------ re-segmentation
+    def _fit(self, state: int, members: np.ndarray) -> list[LocalModel]:
+        """(Re)fit every primitive's model of a state; return the fitted models."""
+        store = self.store
+        fitted = []
+        primitives = store.primitive[members]
+        for m in range(store.n_primitives):
+            key = (state, m)
+            rows = members[primitives == m]
+            self._fitted_size[key] = len(rows)
+            model = None
+            if len(rows) >= self.min_model_data:
+                model = fit_local_model(store.s[rows], store.sdot[rows], store.weights, store.count[rows])
+            if model is None:
+                self._models.pop(key, None)
+            else:
+                self._models[key] = model
+                fitted.append(model)
+        return fitted
+
+    def resegment(self) -> list[Split]:
+        """Refit the marked regions and split those whose models are inconsistent (policy A)."""
+        splits: list[Split] = []
+        queue = sorted(self._dirty)
+        self._dirty.clear()
+        while queue:
+            state = queue.pop(0)
+            members = self.members(state)
+            models = self._fit(state, members)
+            if not any(model.residual_variance > self.variance_threshold for model in models):
+                continue
+            halves = self._two_means(members, seeds=None)
+            if halves is None:
+                continue
+            child = self._apply_split(state, halves[1])
+            splits.append(Split(state, child, "A"))
+            queue.extend([state, child])
+        return splits
+
+    def reward_resegment(self) -> list[Split]:
+        """Split regions where one primitive led both to the goal and elsewhere (policy B)."""
+        store = self.store
+        splits: list[Split] = []
+        n, n_primitives = store.n, store.n_primitives
+        goal, other = store.goal_count[:n], store.other_count[:n]
+        labels, primitives = self.labels[:n], store.primitive[:n]
+        # Outcome totals per (state, primitive) in one pass; only pairs with support are examined.
+        pair = labels * n_primitives + primitives
+        size = self.n_states * n_primitives
+        goals_by = np.bincount(pair, weights=goal, minlength=size)
+        others_by = np.bincount(pair, weights=other, minlength=size)
+        candidates = np.flatnonzero(np.minimum(goals_by, others_by) >= self.min_outcome_support)
+        split_states: set[int] = set()
+        for flat in candidates:
+            state, m = divmod(int(flat), n_primitives)
+            if state in split_states:
+                continue
+            support = int(goals_by[flat] + others_by[flat])
+            key = (state, m)
+            if support < 1.5 * self._reward_checked.get(key, 0):
+                continue  # examined before, and too few new outcomes since
+            self._reward_checked[key] = support
+            rows = np.flatnonzero(pair == flat)
+            leads_to_goal = goal[rows] > other[rows]
+            if leads_to_goal.all() or not leads_to_goal.any():
+                continue
+            scaled = store.scaled(store.s[rows])
+            seeds = np.stack([scaled[leads_to_goal].mean(axis=0), scaled[~leads_to_goal].mean(axis=0)])
+            halves = self._two_means(self.members(state), seeds=seeds)
+            if halves is None:
+                continue
+            in_second = np.isin(rows, halves[1])
+            outcomes = goal + other
+            share = [goal[rows[side]].sum() / max(1, outcomes[rows[side]].sum()) for side in (~in_second, in_second)]
+            if abs(share[0] - share[1]) < self.min_goal_share_gap:
+                continue
+            child = self._apply_split(state, halves[1])
+            splits.append(Split(state, child, "B"))
+            split_states.add(state)
+            self._dirty.update((state, child))
+        return splits
+
+    def _two_means(self, members: np.ndarray, seeds: np.ndarray | None) -> tuple[np.ndarray, np.ndarray] | None:
+        """2-means of the members' sensor outputs in the weighted norm; None if a half is too small."""
+        if self.n_states >= self.max_states or len(members) < 2 * self.min_region_data:
+            return None
+        points = self.store.scaled(self.store.s[members])
+        if seeds is None:
+            _, assignment = kmeans2(points, 2, minit="++", seed=self.rng)
+        else:
+            _, assignment = kmeans2(points, seeds, minit="matrix", seed=self.rng)
+        first, second = members[assignment == 0], members[assignment == 1]
+        if min(len(first), len(second)) < self.min_region_data:
+            return None
+        return first, second
+
+    def _apply_split(self, state: int, moved: np.ndarray) -> int:
+        """Give the `moved` data of a state to a new state; return the new state's id."""
+        child = self.n_states
+        self.n_states += 1
+        self.labels[moved] = child
+        counts = np.zeros((1, self.store.n_primitives), dtype=np.int64)
+        np.add.at(counts[0], self.store.primitive[moved], 1)
+        self._model_data = np.vstack([self._model_data, counts])
+        self._model_data[state] -= counts[0]
+        for key in [k for k in self._models if k[0] == state]:
+            del self._models[key]
+        self._centroids.pop(state, None)
+        return child

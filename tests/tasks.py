@@ -1,0 +1,38 @@
+"""Small deterministic tasks written for the learner's tests."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+class PointRobot2D(gym.Env):
+    """A point in the unit square moved by five primitives (+x, -x, +y, -y, stay) of 0.05.
+
+    The goal is the corner square x > 0.8 and y > 0.8 (reward 1, terminated). Walls clip the
+    position, so a primitive's gradient drops to zero at a wall: the local models change there.
+    Trials start in the lower-left quarter and are truncated after 80 steps.
+    """
+
+    metadata = {"render_modes": []}
+    step_size = 0.05
+    moves = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [0, 0]], dtype=np.float64)
+
+    def __init__(self) -> None:
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(2,), dtype=np.float32)
+        self.action_space = spaces.Discrete(5)
+        self._position = np.zeros(2)
+        self._steps = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._position = self.np_random.uniform(0.0, 0.5, size=2)
+        self._steps = 0
+        return self._position.astype(np.float32), {}
+
+    def step(self, action):
+        self._position = np.clip(self._position + self.step_size * self.moves[int(action)], 0.0, 1.0)
+        self._steps += 1
+        goal = bool(np.all(self._position > 0.8))
+        return self._position.astype(np.float32), float(goal), goal, self._steps >= 80 and not goal, {}

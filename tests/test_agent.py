@@ -1,0 +1,259 @@
+"""The learner (sections 2-4): equations by hand, contract, persistence, bad input, learning."""
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from issrl.agent import ISSAgent, ISSConfig, eq2_primitive, q_learning_update
+from tests.tasks import PointRobot2D
+
+POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04}
+
+
+def trained(trials=20, seed=0, **settings) -> tuple[ISSAgent, PointRobot2D]:
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, seed=seed, **{**POINT_SETTINGS, **settings})
+    agent.train(env, trials)
+    return agent, env
+
+
+# ---------------------------------------------------------------- equations by hand
+def test_eq1_on_a_two_state_chain_by_hand():
+    # s0 --a--> s1 --a--> goal, r = -0.1 then +1; alpha 0.5, gamma 0.9, Q starts at 0.
+    q0 = q1 = 0.0
+    for _ in range(2):
+        q0 = q_learning_update(q0, -0.1, q1, alpha=0.5, gamma=0.9, terminal=False)
+        q1 = q_learning_update(q1, 1.0, 0.0, alpha=0.5, gamma=0.9, terminal=True)
+    # Pass 1: q0 = 0.5 * (-0.1 + 0) = -0.05, q1 = 0.5. Pass 2: q0 = 0.5 * -0.05 + 0.5 * (-0.1 + 0.45) = 0.15, q1 = 0.75.
+    assert q0 == pytest.approx(0.15) and q1 == pytest.approx(0.75)
+
+
+def test_eq1_bootstraps_unless_terminal():
+    assert q_learning_update(1.0, 0.0, 10.0, alpha=1.0, gamma=0.5, terminal=False) == 5.0
+    assert q_learning_update(1.0, 0.0, 10.0, alpha=1.0, gamma=0.5, terminal=True) == 0.0
+
+
+def test_eq2_chooses_the_primitive_whose_predicted_gradient_points_to_the_target():
+    primitives = np.array([0, 1, 2])
+    coef = np.zeros((3, 2, 2))
+    intercept = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])  # +x, +y, -x
+    s = np.array([0.5, 0.5])
+    weights = np.ones(2)
+    assert eq2_primitive(np.array([0.5, 2.5]), s, primitives, coef, intercept, weights) == 1
+    assert eq2_primitive(np.array([-1.0, 0.6]), s, primitives, coef, intercept, weights) == 2
+    # A state-dependent model: A s + b for primitive 0 at s is (0.5, 0.5) + (1, 0).
+    coef[0] = np.eye(2)
+    assert eq2_primitive(np.array([2.0, 1.0]), s, primitives, coef, intercept, weights) == 0
+
+
+def test_eq2_respects_the_weighted_norm():
+    primitives = np.array([4, 7])
+    coef = np.zeros((2, 2, 2))
+    intercept = np.array([[1.0, 0.0], [0.0, 0.3]])
+    target, s = np.array([1.0, 1.0]), np.zeros(2)
+    assert eq2_primitive(target, s, primitives, coef, intercept, np.array([1.0, 1.0])) == 4
+    assert eq2_primitive(target, s, primitives, coef, intercept, np.array([0.1, 10.0])) == 7
+
+
+# ---------------------------------------------------------------- contract
+def test_queries_before_training_are_clear_errors():
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space)
+    with pytest.raises(RuntimeError, match="not been trained"):
+        agent.classify(np.zeros(2))
+    with pytest.raises(RuntimeError, match="not been trained"):
+        agent.n_states
+
+
+def test_hyperparameters_are_stored_as_given():
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, seed=3, alpha=0.5, action_mode="primitive")
+    assert agent.seed == 3 and agent.config.alpha == 0.5 and agent.config.action_mode == "primitive"
+    assert not hasattr(agent, "q_")
+
+
+def test_same_seed_same_log_and_q_table():
+    a, _ = trained(trials=30, seed=4)
+    b, _ = trained(trials=30, seed=4)
+    assert a.q_.shape == b.q_.shape and np.array_equal(a.q_, b.q_)
+    assert np.array_equal(a.store_.s[: a.n_data], b.store_.s[: b.n_data])
+    c, _ = trained(trials=30, seed=5)
+    assert not (c.q_.shape == a.q_.shape and np.array_equal(c.q_, a.q_))
+
+
+def test_training_log_has_one_row_per_trial():
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, **POINT_SETTINGS)
+    log = agent.train(env, 7)
+    assert len(log) == 7 and log.trial == list(range(7))
+    row = log.rows()[0]
+    assert set(row) == {"trial", "success", "steps", "env_return", "n_states", "n_data", "wall_time_s"}
+    assert agent.train(env, 2).trial == [7, 8], "training continues where it stopped"
+
+
+def test_callback_sees_every_trial_and_can_stop_training():
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, **POINT_SETTINGS)
+    seen = []
+    log = agent.train(env, 10, callback=lambda trial, row: seen.append(trial) or trial < 3)
+    assert seen == [0, 1, 2, 3] and len(log) == 4
+
+
+def test_split_states_inherit_their_parents_q():
+    agent, _ = trained(trials=10)
+    seg = agent.segmentation_
+    parent = int(np.argmax(np.bincount(seg.labels[: agent.n_data])))
+    agent.q_[parent, :5] = [0.1, 0.2, 0.3, 0.4, 0.5]
+    old_labels, n_old = seg.labels[: agent.n_data].copy(), seg.n_states
+    members = seg.members(parent)
+    child = seg._apply_split(parent, members[: len(members) // 2])
+    agent._transfer(old_labels, n_old)
+    assert agent.q_[child, :5] == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5])
+    assert agent.q_[parent, :5] == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5])
+
+
+def test_act_follows_the_learned_policy():
+    agent, env = trained(trials=20)
+    obs, _ = env.reset(seed=123)
+    agent.reset_policy()
+    action = agent.act(obs)
+    assert env.action_space.contains(action)
+
+
+# ---------------------------------------------------------------- persistence
+def test_save_and_load_give_back_exactly_what_was_saved(tmp_path):
+    agent, env = trained(trials=25)
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert loaded.config == agent.config and loaded.trials_done_ == agent.trials_done_
+    assert np.array_equal(loaded.q_, agent.q_) and np.array_equal(loaded.targets_, agent.targets_)
+    assert np.array_equal(loaded.segmentation_.labels[: agent.n_data], agent.segmentation_.labels[: agent.n_data])
+    for probe in np.random.default_rng(0).uniform(0, 1, size=(20, 2)):
+        assert loaded.classify(probe) == agent.classify(probe)
+    # Training on from the loaded copy is training on from the original.
+    assert loaded.train(env, 10).rows()[0]["n_data"] == agent.train(env, 10).rows()[0]["n_data"]
+    assert np.array_equal(loaded.q_, agent.q_)
+
+
+def test_saved_model_is_plain_json_and_pickle_free_npz(tmp_path):
+    agent, _ = trained(trials=5)
+    agent.save(tmp_path)
+    document = json.loads((tmp_path / "agent.json").read_text())
+    assert document["format"] == "issrl.ISSAgent/1"
+    with np.load(tmp_path / "agent.npz", allow_pickle=False) as archive:
+        assert "q" in archive.files
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda p: (p / "agent.json").write_text("{not json"), "not a valid JSON"),
+        (lambda p: (p / "agent.json").write_text('{"format": "sklearn"}'), "not an issrl ISSAgent"),
+        (lambda p: (p / "agent.npz").write_bytes(b"garbage"), "not a valid .npz"),
+        (lambda p: (p / "agent.npz").unlink(), "does not exist"),
+    ],
+)
+def test_corrupt_or_foreign_model_files_are_refused(tmp_path, damage, message):
+    agent, _ = trained(trials=5)
+    agent.save(tmp_path)
+    damage(tmp_path)
+    with pytest.raises((ValueError, FileNotFoundError), match=message):
+        ISSAgent.load(tmp_path)
+
+
+def test_inconsistent_arrays_are_refused(tmp_path):
+    agent, _ = trained(trials=5)
+    agent.save(tmp_path)
+    with np.load(tmp_path / "agent.npz") as archive:
+        arrays = dict(archive)
+    arrays["q"] = arrays["q"][:, :-1]
+    np.savez(tmp_path / "agent.npz", **arrays)
+    with pytest.raises(ValueError, match="'q'"):
+        ISSAgent.load(tmp_path)
+
+
+# ---------------------------------------------------------------- bad input
+def test_spaces_must_be_box_and_discrete():
+    with pytest.raises(TypeError, match="Box"):
+        ISSAgent(spaces.Discrete(3), spaces.Discrete(2))
+    with pytest.raises(TypeError, match="Discrete"):
+        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Box(0, 1, (1,)))
+
+
+def test_unknown_hyperparameter_is_named():
+    with pytest.raises(ValueError, match="learning_rate"):
+        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), learning_rate=0.1)
+
+
+@pytest.mark.parametrize(
+    "settings, message",
+    [
+        ({"alpha": 1.5}, "alpha=1.5"),
+        ({"beta": 1.0}, "beta=1.0"),
+        ({"action_mode": "macro"}, "'macro'"),
+        ({"eps": float("nan")}, "eps=nan"),
+        ({"min_region_data": 0}, "min_region_data=0"),
+        ({"feature_weights": (1.0, -1.0)}, "feature_weights"),
+        ({"feature_weights": (1.0,)}, "feature_weights has 1"),
+        ({"lost_position_features": (5,)}, "entry 5"),
+    ],
+)
+def test_bad_hyperparameter_values_are_named(settings, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(")):
+        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), **settings)
+
+
+def test_nan_and_wrongly_shaped_observations_are_refused():
+    agent, _ = trained(trials=2)
+    with pytest.raises(ValueError, match="NaN"):
+        agent.classify(np.array([np.nan, 0.5]))
+    with pytest.raises(ValueError, match=r"shape \(3,\)"):
+        agent.classify(np.zeros(3))
+
+
+def test_unbounded_observations_need_explicit_weights():
+    env = gym.make("CartPole-v1")
+    agent = ISSAgent(env.observation_space, env.action_space)
+    with pytest.raises(ValueError, match="feature_weights"):
+        agent.train(env, 1)
+
+
+def test_an_environment_with_other_spaces_is_refused():
+    agent = ISSAgent(spaces.Box(0, 1, (3,)), spaces.Discrete(5))
+    with pytest.raises(ValueError, match="differ"):
+        agent.train(PointRobot2D(), 1)
+
+
+def test_config_round_trips_through_a_dict():
+    config = ISSConfig(feature_weights=(1.0, 2.0), lost_position_features=(0,))
+    from dataclasses import asdict
+
+    assert ISSConfig.from_dict(json.loads(json.dumps(asdict(config)))) == config
+
+
+# ---------------------------------------------------------------- learning
+@pytest.mark.slow
+def test_learns_the_point_task_with_far_fewer_states_than_a_grid():
+    # Random play scores a few per cent; the 0.05 resolution grid of the unit square has 400 cells.
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0, **POINT_SETTINGS)
+    log = agent.train(env, 300)
+    success = np.array(log.success, dtype=float)
+    assert success[:20].mean() <= 0.2
+    assert success[-50:].mean() >= 0.8
+    assert agent.n_states <= 40
+
+
+@pytest.mark.slow
+def test_mountain_car_reaches_the_goal_and_episodes_shorten():
+    env = gym.make("MountainCar-v0")
+    agent = ISSAgent(
+        env.observation_space, env.action_space, seed=0, success_when="terminated", variance_threshold=1e-6, eps=0.02
+    )
+    log = agent.train(env, 150)
+    steps = np.array(log.steps)
+    assert any(log.success)
+    assert steps[50:150].mean() < steps[:50].mean() - 10
