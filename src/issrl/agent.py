@@ -629,9 +629,8 @@ def eq2_primitive(
         horizon_s: time over which the desired gradient should close the gap (1: the paper's form).
     """
     desired = (np.asarray(target) - s) / horizon_s
-    predicted = coef @ s + intercept
-    error = ((predicted - desired) * weights) ** 2
-    return int(primitives[int(np.argmin(error.sum(axis=1)))])
+    gap = (np.matmul(coef, s) + intercept - desired) * weights
+    return int(primitives[np.einsum("ij,ij->i", gap, gap).argmin()])
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:

@@ -60,20 +60,45 @@ class DataStore:
         """Coordinates in which the weighted norm is the Euclidean one."""
         return np.asarray(s, dtype=np.float64) * self.weights
 
-    def observe(self, primitive: int, s: np.ndarray, sdot: np.ndarray) -> tuple[int, bool]:
+    def observe(
+        self,
+        primitive: int,
+        s: np.ndarray,
+        sdot: np.ndarray,
+        candidates: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[int, bool]:
         """Apply the merge rule to one observation.
+
+        Args:
+            primitive, s, sdot: the observation (m_j, s_j, sdot_j).
+            candidates: optionally, every stored datum of any primitive closer than eps, as
+                (distances, indices). They settle the rule without a lookup of the store's own:
+                the nearest listed datum of the same primitive is the one to merge into, and if
+                none is listed the observation is new (unless the store is full).
 
         Returns:
             (index, merged): the datum that now holds the observation, and whether it was merged
             into an existing datum (True) or registered as a new one (False).
         """
-        index = self._by_primitive[primitive]
-        distance, nearest = index.nearest(self.scaled(s))
+        distance, nearest = self._nearest_same_primitive(primitive, s, candidates)
         if nearest >= 0 and (distance < self.eps or self.n >= self.max_data):
             self.sdot[nearest] = (1.0 - self.beta) * sdot + self.beta * self.sdot[nearest]
             self.count[nearest] += 1
             return nearest, True
         return self._register(primitive, s, sdot), False
+
+    def _nearest_same_primitive(
+        self, primitive: int, s: np.ndarray, candidates: tuple[np.ndarray, np.ndarray] | None
+    ) -> tuple[float, int]:
+        if candidates is not None:
+            distances, indices = candidates
+            same = np.flatnonzero(self.primitive[indices] == primitive)
+            if len(same):
+                j = same[distances[same].argmin()]
+                return float(distances[j]), int(indices[j])
+            if self.n < self.max_data:
+                return np.inf, -1
+        return self._by_primitive[primitive].nearest(self.scaled(s))
 
     def _register(self, primitive: int, s: np.ndarray, sdot: np.ndarray) -> int:
         if self.n == len(self.s):

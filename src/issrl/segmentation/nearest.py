@@ -23,14 +23,15 @@ class IncrementalNearest:
 
     Args:
         dim: dimension of the points.
-        min_buffer: the buffer is folded into the tree once it holds this many points and at
-            least `buffer_fraction` of the tree's size.
-        buffer_fraction: see `min_buffer`.
+        min_buffer, max_buffer, buffer_fraction: the buffer is folded into the tree once it
+            holds `buffer_fraction` of the tree's size, clamped to [min_buffer, max_buffer]
+            (amortised rebuild cost against the cost of scanning the buffer at every query).
     """
 
-    def __init__(self, dim: int, min_buffer: int = 64, buffer_fraction: float = 0.125) -> None:
+    def __init__(self, dim: int, min_buffer: int = 32, max_buffer: int = 256, buffer_fraction: float = 0.125) -> None:
         self.dim = dim
         self.min_buffer = min_buffer
+        self.max_buffer = max_buffer
         self.buffer_fraction = buffer_fraction
         self._tree: cKDTree | None = None
         self._tree_ids = np.empty(0, dtype=np.int64)
@@ -38,6 +39,8 @@ class IncrementalNearest:
         self._buffer_ids = np.empty(16, dtype=np.int64)
         self._buffered = 0
         self._tree_points = np.empty((0, dim))
+        self.version = 0
+        """Bumped by every insertion, so callers can tell whether a cached answer is current."""
 
     def __len__(self) -> int:
         return len(self._tree_ids) + self._buffered
@@ -50,7 +53,8 @@ class IncrementalNearest:
         self._buffer[self._buffered] = point
         self._buffer_ids[self._buffered] = payload
         self._buffered += 1
-        if self._buffered >= max(self.min_buffer, self.buffer_fraction * len(self._tree_ids)):
+        self.version += 1
+        if self._buffered >= min(self.max_buffer, max(self.min_buffer, self.buffer_fraction * len(self._tree_ids))):
             self._rebuild()
 
     def _rebuild(self) -> None:
@@ -58,6 +62,29 @@ class IncrementalNearest:
         self._tree_ids = np.concatenate([self._tree_ids, self._buffer_ids[: self._buffered]])
         self._tree = cKDTree(self._tree_points)
         self._buffered = 0
+
+    def within(self, point: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """Distances and payloads of every stored point closer than `radius` (in no set order).
+
+        A ball query costs far less than a nearest-neighbour query in scipy, and in a long run
+        most sensor outputs fall within the merge radius of stored data, so this is the hot path.
+        """
+        distances, payloads = np.empty(0), np.empty(0, dtype=np.int64)
+        if self._tree is not None:
+            hits = self._tree.query_ball_point(point, radius)
+            if hits:
+                diff = self._tree_points[hits] - point
+                distances = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+                payloads = self._tree_ids[hits]
+        if self._buffered:
+            diff = self._buffer[: self._buffered] - point
+            dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+            close = dist < radius
+            if close.any():
+                distances = np.concatenate([distances, dist[close]])
+                payloads = np.concatenate([payloads, self._buffer_ids[: self._buffered][close]])
+        inside = distances < radius  # the tree's ball is closed, the merge rule's is open
+        return distances[inside], payloads[inside]
 
     def nearest(self, point: np.ndarray) -> tuple[float, int]:
         """(distance, payload) of the nearest stored point; (inf, -1) when empty.

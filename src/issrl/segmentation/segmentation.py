@@ -90,14 +90,26 @@ class Segmentation:
         self._dirty: set[int] = set()
         self._reward_checked: dict[tuple[int, int], int] = {}
         self._centroids: dict[int, np.ndarray] = {}
+        self._last_query: tuple[tuple[int, bytes], tuple[tuple[np.ndarray, np.ndarray], int]] | None = None
 
     # ------------------------------------------------------------------ lookups
+    def _neighbours(self, s: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], int]:
+        """Representatives within the merge radius of s, and the nearest representative (-1: none).
+
+        Cached for the last point: the control loop classifies s' and then stores it.
+        """
+        scaled = self.store.scaled(s)
+        key = (self._index.version, scaled.tobytes())
+        if self._last_query is None or self._last_query[0] != key:
+            distances, ids = self._index.within(scaled, self.store.eps)
+            nearest = int(ids[np.argmin(distances)]) if len(ids) else self._index.nearest(scaled)[1]
+            self._last_query = (key, ((distances, ids), nearest))
+        return self._last_query[1]
+
     def classify(self, s: np.ndarray) -> int:
         """The state of a sensor output: the state of its nearest stored representative (NN)."""
-        if self.store.n == 0:
-            return 0
-        _, nearest = self._index.nearest(self.store.scaled(s))
-        return int(self.labels[nearest])
+        _, nearest = self._neighbours(s)
+        return int(self.labels[nearest]) if nearest >= 0 else 0
 
     def members(self, state: int) -> np.ndarray:
         """Indices of the data that belong to a state."""
@@ -125,9 +137,10 @@ class Segmentation:
         Returns:
             (datum index, state of the datum).
         """
+        candidates, nearest = self._neighbours(s)
         if state is None:
-            state = self.classify(s)
-        index, merged = self.store.observe(primitive, s, sdot)
+            state = int(self.labels[nearest]) if nearest >= 0 else 0
+        index, merged = self.store.observe(primitive, s, sdot, candidates)
         if not merged:
             if index >= len(self.labels):
                 self.labels = np.concatenate([self.labels, np.empty_like(self.labels)])
