@@ -89,7 +89,8 @@ def main() -> None:
         medians[n_data] = statistics.median(runs)
         print(f"{n_data:>7,} data: median {medians[n_data]:6.1f} us/step  (runs: {', '.join(f'{r:.1f}' for r in runs)})")
     reference = statistics.median(mountain_car_step_us(args.steps, seed) for seed in range(args.repeats))
-    print(f"reference: MountainCar-v0 step {reference:.1f} us; learner step at 10k data = {medians[10_000] / reference:.1f} env steps")
+    ratio = medians[10_000] / reference
+    print(f"reference: MountainCar-v0 step {reference:.1f} us; learner step at 10k data = {ratio:.1f} env steps")
     print(f"growth per 10x data: {medians[10_000] / medians[1_000]:.2f}x (1k->10k), "
           f"{medians[100_000] / medians[10_000]:.2f}x (10k->100k)  (targets: <= 2x, < 100 us at 10k)")
 

@@ -36,3 +36,29 @@ class PointRobot2D(gym.Env):
         self._steps += 1
         goal = bool(np.all(self._position > 0.8))
         return self._position.astype(np.float32), float(goal), goal, self._steps >= 80 and not goal, {}
+
+
+class Flicker(gym.Env):
+    """A 1-D sensor that alternates between two readings for 20 steps, whatever the action.
+
+    With `lost=True` the second reading is +2, the lost-object constant of a feature declared
+    in `lost_position_features`: every step then crosses a visibility change.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, lost: bool) -> None:
+        self.observation_space = spaces.Box(-2.0, 2.0, shape=(1,), dtype=np.float32)
+        self.action_space = spaces.Discrete(2)
+        self.readings = (0.5, 2.0 if lost else 0.6)
+        self._steps = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._steps = 0
+        return np.array([self.readings[0]], dtype=np.float32), {}
+
+    def step(self, action):
+        self._steps += 1
+        reading = self.readings[self._steps % 2]
+        return np.array([reading], dtype=np.float32), 0.0, False, self._steps >= 20, {}

@@ -8,7 +8,7 @@ import pytest
 from gymnasium import spaces
 
 from issrl.agent import ISSAgent, ISSConfig, eq2_primitive, q_learning_update
-from tests.tasks import PointRobot2D
+from tests.tasks import Flicker, PointRobot2D
 
 POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04}
 
@@ -65,7 +65,7 @@ def test_queries_before_training_are_clear_errors():
     with pytest.raises(RuntimeError, match="not been trained"):
         agent.classify(np.zeros(2))
     with pytest.raises(RuntimeError, match="not been trained"):
-        agent.n_states
+        _ = agent.n_states
 
 
 def test_hyperparameters_are_stored_as_given():
@@ -76,6 +76,12 @@ def test_hyperparameters_are_stored_as_given():
 
 
 def test_same_seed_same_log_and_q_table():
+    logs = []
+    for _ in range(2):
+        env = PointRobot2D()
+        agent = ISSAgent(env.observation_space, env.action_space, seed=4, **POINT_SETTINGS)
+        logs.append([{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 30).rows()])
+    assert logs[0] == logs[1]
     a, _ = trained(trials=30, seed=4)
     b, _ = trained(trials=30, seed=4)
     assert a.q_.shape == b.q_.shape and np.array_equal(a.q_, b.q_)
@@ -113,6 +119,15 @@ def test_split_states_inherit_their_parents_q():
     agent._transfer(old_labels, n_old)
     assert agent.q_[child, :5] == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5])
     assert agent.q_[parent, :5] == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5])
+
+
+def test_steps_across_a_visibility_change_never_enter_the_models():
+    settings = {"lost_position_features": (0,), "lost_position_threshold": 1.5}
+    for lost, stored in ((True, False), (False, True)):
+        env = Flicker(lost=lost)
+        agent = ISSAgent(env.observation_space, env.action_space, **settings)
+        agent.train(env, 2)
+        assert (agent.n_data > 0) == stored
 
 
 def test_act_follows_the_learned_policy():

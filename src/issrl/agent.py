@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -34,7 +35,7 @@ from issrl.persistence import read_json, read_npz, write_json, write_npz
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.local_model import LocalModel
 from issrl.segmentation.segmentation import Segmentation, Split
-from issrl.segmentation.transfer import count_matrix, transfer_weights
+from issrl.segmentation.transfer import count_matrix, transfer_q
 
 __all__ = ["ISSAgent", "ISSConfig", "TrainingLog", "eq2_primitive", "q_learning_update"]
 
@@ -365,16 +366,14 @@ class ISSAgent:
         self._grow_tables()
         n_new = self.segmentation_.n_states
         t = count_matrix(old_labels, self.segmentation_.labels[: self.store_.n], n_old, n_new)
-        w = transfer_weights(t)  # w[j, i]: share of new state i's data that old state j held
-        has_data = w.sum(axis=0) > 0
-        p = self.n_primitives
-        old_q = self.q_[:n_old, : p + n_old]
-        mixed_rows = w.T @ old_q  # eq. 3 over rows (states)
-        q = np.full((n_new, p + n_new), self.config.initial_q)
-        q[:, :p] = np.where(has_data[:, None], mixed_rows[:, :p], self.config.initial_q)
-        q[:, p:] = np.where(has_data[:, None] & has_data[None, :], mixed_rows[:, p:] @ w, self.config.initial_q)
-        links = (w.T > 0).astype(np.int64) @ self.targets_[:n_old, :n_old].astype(np.int64) @ (w > 0).astype(np.int64)
-        targets = links > 0
+        p, default = self.n_primitives, self.config.initial_q
+        rows = transfer_q(self.q_[:n_old, : p + n_old], t, default)  # eq. 3 over the states
+        q = np.empty((n_new, p + n_new))
+        q[:, :p] = rows[:, :p]
+        q[:, p:] = transfer_q(rows[:, p:].T, t, default).T  # and over the target states
+        # A new state offers a target where one of its old states offered one of the target's.
+        moved = (t > 0).astype(np.int64)
+        targets = (moved.T @ self.targets_[:n_old, :n_old].astype(np.int64) @ moved) > 0
         np.fill_diagonal(targets, False)
         self.q_, self.targets_ = q, targets
 
@@ -548,7 +547,8 @@ class ISSAgent:
             observation_space = spaces.Box(
                 low=np.array(box["low"], dtype=box["dtype"]), high=np.array(box["high"], dtype=box["dtype"]), dtype=box["dtype"]
             )
-            agent = cls(observation_space, spaces.Discrete(int(document["action_space"]["n"])), int(document["seed"]), **document["config"])
+            action_space = spaces.Discrete(int(document["action_space"]["n"]))
+            agent = cls(observation_space, action_space, int(document["seed"]), **document["config"])
             agent._restore(document, arrays)
         except (KeyError, TypeError, IndexError) as exc:
             raise ValueError(f"{folder} holds an incomplete or inconsistent ISSAgent model: {exc!r}") from None
