@@ -68,6 +68,10 @@ class ISSConfig:
     """Reward of an action that reaches the goal (section 6)."""
     action_reward: float = -0.1
     """Reward of every other action (section 6)."""
+    failure_reward: float | None = None
+    """Reward of an action that ends the trial without the goal (the soccer task: ball out of
+    play). None: `action_reward`, the paper's "otherwise" (which makes failing cheaper than
+    going on); a value well below the return of going on makes failure unattractive."""
     reward_source: str = "paper"
     """"paper": goal_reward / action_reward per action; "environment": the sum of the task's
     own rewards over the action's steps."""
@@ -121,6 +125,8 @@ class ISSConfig:
         for name in ("eps", "dt_s", "variance_threshold", "prediction_factor", "target_horizon_s"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a positive finite number")
+        if self.failure_reward is not None and not math.isfinite(self.failure_reward):
+            raise ValueError(f"failure_reward={self.failure_reward!r} must be finite or None")
         if self.min_model_data is not None and (not isinstance(self.min_model_data, int) or self.min_model_data < 1):
             raise ValueError(f"min_model_data={self.min_model_data!r} must be a positive integer or None")
         for name in ("max_data", "min_region_data", "min_outcome_support", "max_states", "max_macro_steps"):
@@ -387,10 +393,15 @@ class ISSAgent:
             self._transfer(old_labels, n_old)
         return splits
 
-    def _macro_reward(self, macro: _Macro, success: bool) -> float:
-        if self.config.reward_source == "environment":
+    def _macro_reward(self, macro: _Macro, success: bool, terminated: bool) -> float:
+        cfg = self.config
+        if cfg.reward_source == "environment":
             return macro.env_reward
-        return self.config.goal_reward if success else self.config.action_reward
+        if success:
+            return cfg.goal_reward
+        if terminated and cfg.failure_reward is not None:
+            return cfg.failure_reward
+        return cfg.action_reward
 
     def train(
         self, env: gym.Env, trials: int, callback: Callable[[int, dict[str, Any]], Any] | None = None
@@ -461,7 +472,7 @@ class ISSAgent:
             success = terminated and (cfg.success_when == "terminated" or float(reward) > 0.0)
             done = terminated or truncated
             if next_state != macro.state or done or macro.steps >= cfg.max_macro_steps:
-                self._q_update(macro, self._macro_reward(macro, success), next_state, s_next, terminated)
+                self._q_update(macro, self._macro_reward(macro, success, terminated), next_state, s_next, terminated)
                 if (
                     cfg.action_mode == "paper"
                     and next_state != macro.state

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tomllib
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
+import numpy as np
 from rich.console import Console
 from rich.progress import (
     BarColumn,
@@ -18,6 +22,7 @@ from rich.table import Table
 
 from issrl.envs.soccer import START_PRESETS
 from issrl.experiments.calibration import POLICIES, calibrate
+from issrl.experiments.config import ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
 
 __all__ = ["main"]
@@ -46,6 +51,158 @@ def _calibrate(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _parse_settings(pairs: Sequence[str]) -> dict[str, Any]:
+    """`--set name=value` pairs, each value read as TOML (0.2, "easy", [1, 2], true)."""
+    settings: dict[str, Any] = {}
+    for pair in pairs:
+        name, sep, text = pair.partition("=")
+        if not sep or not name:
+            raise ValueError(f"--set {pair!r} is not name=value")
+        try:
+            settings[name.strip()] = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            settings[name.strip()] = text
+    return settings
+
+
+def _shoot_config(args: argparse.Namespace) -> ShootConfig:
+    config = load_config(args.config) if args.config else ShootConfig()
+    overrides = _parse_settings(args.set)
+    for name in ("start", "trials", "action_mode"):
+        if getattr(args, name, None) is not None:
+            overrides[name] = getattr(args, name)
+    return config.with_overrides(overrides)
+
+
+class _TrialProgress:
+    """A rich progress bar per run: trial, successes in the last 20, states, data, time left."""
+
+    def __init__(self, console: Console) -> None:
+        columns = (
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
+            TimeRemainingColumn(),
+        )
+        self.progress = Progress(*columns, console=console)
+        self.tasks: dict[int, Any] = {}
+        self.recent: dict[int, list[bool]] = {}
+
+    def __enter__(self) -> _TrialProgress:
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.__exit__(*exc)
+
+    def callback(self, total: int) -> Any:
+        def on_trial(seed: int, row: dict[str, Any]) -> None:
+            if seed not in self.tasks:
+                self.tasks[seed] = self.progress.add_task(f"seed {seed}", total=total, info="")
+                self.recent[seed] = []
+            recent = self.recent[seed]
+            recent.append(bool(row["success"]))
+            del recent[:-20]
+            info = f"last 20: {sum(recent):2d} | states {row['states']} | data {row['data']}"
+            self.progress.update(self.tasks[seed], completed=row["trial"] + 1, info=info)
+
+        return on_trial
+
+
+def _shoot(args: argparse.Namespace, console: Console) -> int:
+    from issrl.experiments.figures import figure_4
+    from issrl.experiments.runner import run_shoot
+
+    config = _shoot_config(args)
+    with _TrialProgress(console) as progress:
+        on_trial = progress.callback(config.trials)
+        for seed in args.seeds:
+            run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row))
+        result = figure_4(args.out, args.seeds, config, runs_dir=args.out)
+    _summarise(config, args.seeds, Path(args.out), console)
+    console.print(f"wrote {result['png']} and the run folders under {args.out}/")
+    return 0
+
+
+def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, console: Console) -> None:
+    from issrl.experiments.runner import read_metrics, success_last
+
+    table = Table(title=f"{config.task}, {config.agent_name}: {config.trials} trials")
+    for column in ("seed", "trials to 80 % (last 20)", "success, last 200", "states", "data", "wall time"):
+        table.add_column(column)
+    for seed in seeds:
+        rows = read_metrics(runs_dir / config.run_name(seed) / "metrics.csv")
+        success = np.array([r["success"] for r in rows])
+        reached = np.flatnonzero(success_last(success) >= 16)
+        table.add_row(
+            str(seed),
+            str(int(reached[0]) + 1) if len(reached) else "not reached",
+            f"{100 * success[-200:].mean():.1f} %",
+            str(rows[-1]["states"]),
+            str(rows[-1]["data"]),
+            f"{sum(r['wall_time_s'] for r in rows):.0f} s",
+        )
+    console.print(table)
+
+
+def _figure(args: argparse.Namespace, console: Console) -> int:
+    from issrl.experiments import figures
+
+    config = _shoot_config(args)
+    with _TrialProgress(console) as progress:
+        on_trial = progress.callback(config.trials)
+        for number in args.numbers:
+            common = {"config": config, "runs_dir": args.runs, "on_trial": on_trial}
+            if number == "4":
+                result = figures.figure_4(args.out, args.seeds, **common)
+            elif number == "6":
+                result = figures.figure_6(args.out, args.seeds, **common)
+            elif number == "5":
+                result = figures.figure_5(args.out, args.seeds[0], **common)
+            else:
+                result = figures.figure_10(args.out, args.seeds[0], **common)
+            progress.progress.console.print(f"Fig. {number}: wrote {result['png']}")
+    return 0
+
+
+def _play(args: argparse.Namespace, console: Console) -> int:
+    import gymnasium as gym
+
+    import issrl
+    from issrl.agent import ISSAgent
+    from issrl.envs.rendering import save_animation
+
+    agent = ISSAgent.load(args.model)
+    mode = "rgb_array" if args.video else "human"
+    env = gym.make(issrl.SOCCER_ENV_ID, render_mode=mode, start=args.start)
+    frames, goals = [], 0
+    for episode in range(args.episodes):
+        obs, _ = env.reset(seed=args.seed + episode)
+        agent.reset_policy()
+        if args.video:
+            frames.append(env.render())
+        while True:
+            obs, reward, terminated, truncated, _ = env.step(agent.act(obs))
+            if args.video:
+                frames.append(env.render())
+            if terminated or truncated:
+                break
+        goals += int(float(reward) > 0)
+    env.close()
+    console.print(f"{goals} goal(s) in {args.episodes} episode(s)")
+    if args.video:
+        console.print(f"wrote {save_animation(frames, args.video, fps=30)}")
+    return 0
+
+
+def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Sequence[int]) -> None:
+    parser.add_argument("--seeds", nargs="+", type=int, default=list(seeds_default), help="learner seeds")
+    parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
+    parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
+    parser.add_argument("--action-mode", dest="action_mode", choices=["paper", "primitive"], help="learner action mode")
+    parser.add_argument("--config", help="TOML file of ShootConfig settings")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a setting, e.g. --set agent.variance_threshold=0.3 --set env.sensor_noise_std=0.01")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="issrl", description="Incremental state space segmentation RL (IROS 1996).")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -63,16 +220,48 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--policy", nargs="+", choices=sorted(POLICIES), default=["scripted", "random"])
     cal.add_argument("--seed", type=int, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
+
+    shoot = sub.add_parser("shoot", help="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
+    _add_experiment_arguments(shoot, [0])
+    shoot.add_argument("--out", default="runs", help="folder of the run folders (default: runs)")
+    shoot.add_argument("--resume", action="store_true", help="continue interrupted runs from their checkpoints")
+    shoot.set_defaults(handler=_shoot)
+
+    figure = sub.add_parser("figure", help="make the paper's figures from runs on disk (running what is missing)")
+    figure.add_argument("numbers", nargs="+", choices=["4", "5", "6", "10"], help="figure number(s)")
+    _add_experiment_arguments(figure, [0, 1, 2, 3, 4])
+    figure.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
+    figure.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
+    figure.set_defaults(handler=_figure)
+
+    reproduce = sub.add_parser("reproduce", help="all of the paper's figures: 4, 5, 6 and 10")
+    _add_experiment_arguments(reproduce, [0, 1, 2, 3, 4])
+    reproduce.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
+    reproduce.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
+    reproduce.set_defaults(handler=_figure, numbers=["4", "5", "6", "10"])
+
+    play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video")
+    play.add_argument("model", help="a saved model folder (e.g. runs/<run>/model)")
+    play.add_argument("--episodes", type=int, default=3)
+    play.add_argument("--seed", type=int, default=0, help="seed of the first episode's start")
+    play.add_argument("--start", choices=START_PRESETS, default="paper")
+    play.add_argument("--video", help="write a .gif or .mp4 instead of opening a window")
+    play.set_defaults(handler=_play)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `issrl` console script."""
     args = build_parser().parse_args(argv)
-    if getattr(args, "trials", 1) < 1:
-        print(f"issrl: error: --trials={args.trials} must be at least 1", file=sys.stderr)
+    trials = getattr(args, "trials", None)
+    if trials is not None and trials < 1:
+        print(f"issrl: error: --trials={trials} must be at least 1", file=sys.stderr)
         return 2
-    return args.handler(args, Console())
+    try:
+        return args.handler(args, Console())
+    except (ValueError, FileNotFoundError, FileExistsError) as exc:
+        print(f"issrl: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

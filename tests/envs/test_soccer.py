@@ -9,6 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import issrl
+from issrl.envs.camera import Camera
 from issrl.envs.car import Primitive
 from issrl.envs.soccer import LOST_POSITION, START_PRESETS, SoccerShootEnv
 
@@ -165,9 +166,18 @@ def test_lost_ball_takes_the_side_where_it_was_last_seen(env):
     assert obs[0] == pytest.approx(-LOST_POSITION)
 
 
-def test_ball_at_the_bumper_is_occluded_by_the_robot(env):
-    contact = env.robot_length_m / 2 + env.ball_radius_m + 0.01
+def test_ball_at_the_bumper_stays_in_view_with_the_default_camera(env):
+    # The default mount sees the top of a ball touching the bumper: pushing is not "ball lost".
+    contact = env.robot_length_m / 2 + env.ball_radius_m + 0.005
     obs = env.set_state((1.0, 0.0, 0.0), (1.0 + contact, 0.0))
+    assert abs(obs[0]) < 0.01 and obs[1] > 0.3
+
+
+def test_ball_at_the_bumper_is_occluded_by_the_robot_under_a_high_camera():
+    high = SoccerShootEnv(camera=Camera(height_m=0.6, tilt_deg=10.0, forward_offset_m=0.1))
+    high.reset(seed=0)
+    contact = high.robot_length_m / 2 + high.ball_radius_m + 0.005
+    obs = high.set_state((1.0, 0.0, 0.0), (1.0 + contact, 0.0))
     assert abs(obs[0]) == pytest.approx(LOST_POSITION) and obs[1] == 0.0
 
 

@@ -97,9 +97,9 @@ class Camera:
     hfov_deg: float = 65.0
     width_px: int = 160
     height_px: int = 120
-    height_m: float = 0.40
-    tilt_deg: float = 20.0
-    forward_offset_m: float = 0.10
+    height_m: float = 0.30
+    tilt_deg: float = 15.0
+    forward_offset_m: float = -0.05
     near_m: float = 0.02
 
     @cached_property
@@ -144,16 +144,21 @@ class Camera:
     ) -> ObjectView:
         """Features of a sphere resting on the floor.
 
-        The ball is detected while the projection of its centre is inside the image; below the
-        lower edge it is hidden by the robot's own body (the paper's Fig. 10, moment 2). Its
-        image radius is f r / z, so its size falls monotonically with depth.
+        The ball is detected while its centre is inside the image horizontally and its top is
+        above the image's lower edge (a colour detector still finds a ball that is partly cut
+        off); lower than that it is hidden by the robot's own body (the paper's Fig. 10, moment 2).
+        Its image radius is f r / z, so its size falls monotonically with depth.
         """
-        xc, yc, zc = self.to_camera_frame(robot_x, robot_y, robot_heading, ball_x, ball_y, radius)
-        if zc <= self.near_m:
+        centre, top = self._points_in_camera_frame(
+            robot_x, robot_y, robot_heading, ((ball_x, ball_y, radius), (ball_x, ball_y, 2.0 * radius))
+        )
+        xc, yc, zc = centre
+        if zc <= self.near_m or top[2] <= self.near_m:
             return LOST
         u, v = self.project(xc, yc, zc)
+        _, v_top = self.project(*top)
         half_w, half_h = self.width_px / 2.0, self.height_px / 2.0
-        if abs(u) > half_w or abs(v) > half_h:
+        if abs(u) > half_w or v_top > half_h or v < -half_h:
             return LOST
         radius_px = self.focal_px * radius / zc
         size = min(1.0, radius_px * math.sqrt(math.pi / (self.width_px * self.height_px)))

@@ -1,0 +1,165 @@
+"""Configuration of the paper's shooting experiment (section 6): one dataclass for CLI, files and plots.
+
+The same `ShootConfig` is read from the command line and from TOML, written into every run folder
+as `config.toml` (everything needed to rerun it), and quoted in plot titles.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+import issrl
+from issrl.agent import ISSConfig
+from issrl.envs.soccer import START_PRESETS
+from issrl.persistence import atomic_write_bytes
+
+__all__ = ["ShootConfig", "SOCCER_AGENT_DEFAULTS", "load_config", "save_config"]
+
+SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
+    "dt_s": 1.0 / 30.0,
+    "lost_position_features": (0, 2),
+    "lost_position_threshold": 1.5,
+    # 1 / typical range: visible positions span [-1, 1]; sizes mostly 0-0.3; the goal's
+    # orientation mostly within +-0.05 rad (the bounds +-pi/2 would make it invisible).
+    "feature_weights": (0.5, 4.0, 0.5, 4.0, 10.0),
+    "variance_threshold": 0.2,
+    "eps": 0.1,
+    "min_region_data": 30,
+    # Kicking the ball out of play ends a trial; at the paper's -0.1 it would be cheaper than
+    # going on (about -0.5 over the following actions), so the learner learned to kick it out.
+    "failure_reward": -1.0,
+    "gamma": 0.95,
+}
+"""The learner's settings for the soccer task: what the task's features and time step call for."""
+
+
+@dataclass(frozen=True)
+class ShootConfig:
+    """One shooting experiment: the task, the learner, the trial budget and what to save."""
+
+    start: str = "paper"
+    """Start preset of the soccer task: easy, paper or anywhere."""
+    trials: int = 1500
+    """Trials per run (the paper's Fig. 4 spans about 1,500)."""
+    action_mode: str = "paper"
+    """The learner's action mode: "paper" (target states, 4.3) or "primitive"."""
+    ball_change_trial: int | None = None
+    """From this trial on the ball's radius is `ball_change_radius_m` (Fig. 6: trial 500)."""
+    ball_change_radius_m: float = 0.16
+    """The changed ball radius (twice the default 0.08 m: the diameter doubles)."""
+    checkpoint_every: int = 100
+    """Trials between checkpoints (the model and the metrics so far, written atomically)."""
+    snapshot_trials: tuple[int, ...] = (1110,)
+    """Trials after which a copy of the model is kept (Fig. 5 shows the state space at 1,110)."""
+    env: dict[str, Any] = field(default_factory=dict)
+    """Extra arguments of the soccer environment (noise of the real-robot condition, ...)."""
+    agent: dict[str, Any] = field(default_factory=dict)
+    """Learner hyperparameters (fields of `issrl.agent.ISSConfig`) over `SOCCER_AGENT_DEFAULTS`."""
+
+    def __post_init__(self) -> None:
+        if self.start not in START_PRESETS:
+            raise ValueError(f"start={self.start!r} is not one of {list(START_PRESETS)}")
+        for name in ("trials", "checkpoint_every"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name}={value!r} must be a positive integer")
+        if self.ball_change_trial is not None and (not isinstance(self.ball_change_trial, int) or self.ball_change_trial < 0):
+            raise ValueError(f"ball_change_trial={self.ball_change_trial!r} must be a non-negative integer or absent")
+        if not (math.isfinite(self.ball_change_radius_m) and self.ball_change_radius_m > 0):
+            raise ValueError(f"ball_change_radius_m={self.ball_change_radius_m!r} must be positive")
+        object.__setattr__(self, "snapshot_trials", tuple(int(t) for t in self.snapshot_trials))
+        self.agent_config()  # validates the learner's settings now, not mid-run
+
+    @property
+    def task(self) -> str:
+        """The task's name in run folders: the environment and its start preset."""
+        change = "" if self.ball_change_trial is None else f"-ballx2at{self.ball_change_trial}"
+        return f"SoccerShoot-{self.start}{change}"
+
+    @property
+    def agent_name(self) -> str:
+        return f"iss-{self.action_mode}"
+
+    def run_name(self, seed: int) -> str:
+        """Folder name of one run: `{task}__{agent}__seed{n}`."""
+        return f"{self.task}__{self.agent_name}__seed{seed}"
+
+    def agent_config(self) -> ISSConfig:
+        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "action_mode": self.action_mode, **self.agent})
+
+    def env_kwargs(self) -> dict[str, Any]:
+        return {"start": self.start, **self.env}
+
+    def ball_radius_for(self, trial: int, default: float) -> float:
+        """The ball's radius in a trial (the environment change of Fig. 6)."""
+        if self.ball_change_trial is not None and trial >= self.ball_change_trial:
+            return self.ball_change_radius_m
+        return default
+
+    def with_overrides(self, overrides: dict[str, Any]) -> ShootConfig:
+        """A copy with top-level fields, or `agent.NAME` / `env.NAME` entries, replaced."""
+        top: dict[str, Any] = {}
+        agent, env = dict(self.agent), dict(self.env)
+        for key, value in overrides.items():
+            if key.startswith("agent."):
+                agent[key[6:]] = value
+            elif key.startswith("env."):
+                env[key[4:]] = value
+            else:
+                top[key] = value
+        known = {f.name for f in fields(self)}
+        unknown = sorted(set(top) - known)
+        if unknown:
+            raise ValueError(f"unknown setting(s) {unknown}; known: {sorted(known)} and agent.NAME, env.NAME")
+        return replace(self, agent=agent, env=env, **top)
+
+    def to_document(self) -> dict[str, Any]:
+        """Plain TOML-ready data, the learner's settings resolved in full so that the file alone
+        reruns the experiment; None fields are left out (TOML has no null)."""
+        document = {key: value for key, value in asdict(self).items() if value is not None}
+        resolved = asdict(self.agent_config())
+        del resolved["action_mode"]
+        document["agent"] = resolved
+        document["snapshot_trials"] = list(self.snapshot_trials)
+        document["issrl_version"] = issrl.__version__
+        document["env_id"] = issrl.SOCCER_ENV_ID
+        return document
+
+
+def save_config(config: ShootConfig, path: str | Path) -> None:
+    """Write `config.toml` atomically."""
+    atomic_write_bytes(path, tomli_w.dumps(_tomlable(config.to_document())).encode("utf-8"))
+
+
+def load_config(path: str | Path) -> ShootConfig:
+    """Read a TOML experiment file, naming the file and the problem when it is wrong."""
+    try:
+        document = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path} does not exist") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path} is not valid TOML: {exc}") from None
+    document.pop("issrl_version", None)
+    document.pop("env_id", None)
+    known = {f.name for f in fields(ShootConfig)}
+    unknown = sorted(set(document) - known)
+    if unknown:
+        raise ValueError(f"{path}: unknown setting(s) {unknown}; known: {sorted(known)}")
+    try:
+        return ShootConfig(**document)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
+
+
+def _tomlable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _tomlable(v) for k, v in value.items() if v is not None}
+    if isinstance(value, tuple | list):
+        return [_tomlable(v) for v in value]
+    return value

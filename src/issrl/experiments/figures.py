@@ -1,0 +1,224 @@
+"""The paper's figures, one function each (DESIGN.md section 7), made from runs on disk.
+
+Each `figure_N` runs what is missing (through `run_shoot`, which reuses finished runs), averages
+over seeds, saves a PNG under `out_dir` and returns the numbers it plotted.
+
+- Fig. 4: successes in the last 20 trials, and the number of states, against trials.
+- Fig. 5: the state space after 1,110 trials on (ball size, goal size), ball and goal centred
+  and the goal frontal.
+- Fig. 6: Fig. 4 when the ball's diameter doubles at trial 500.
+- Fig. 10: one learned shooting trial drawn top-down with numbered moments, and its animation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import gymnasium as gym  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import issrl  # noqa: E402
+from issrl.agent import ISSAgent  # noqa: E402
+from issrl.envs.rendering import plot_trajectory, save_animation  # noqa: E402
+from issrl.experiments.config import ShootConfig  # noqa: E402
+from issrl.experiments.runner import run_shoot, success_last  # noqa: E402
+
+__all__ = ["bootstrap_band", "figure_4", "figure_5", "figure_6", "figure_10", "plot_run_curves"]
+
+OnTrial = Callable[[int, dict[str, Any]], None]
+
+
+def bootstrap_band(curves: np.ndarray, seed: int = 0, draws: int = 1000, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+    """Pointwise bootstrap interval of the mean over seeds (rows) of a set of curves."""
+    curves = np.asarray(curves, dtype=np.float64)
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(len(curves), size=(draws, len(curves)))
+    means = curves[picks].mean(axis=1)
+    tail = (1.0 - level) / 2.0
+    return np.quantile(means, tail, axis=0), np.quantile(means, 1.0 - tail, axis=0)
+
+
+def plot_run_curves(rows: Sequence[dict[str, Any]], path: str | Path, title: str) -> Path:
+    """Success in the last 20 trials and number of states of one run (its folder's curves.png)."""
+    success = success_last(np.array([r["success"] for r in rows]))
+    states = np.array([r["states"] for r in rows])
+    return _plot_curves(success[None, :], states[None, :], path, title, change_trial=None)
+
+
+def _plot_curves(
+    success: np.ndarray, states: np.ndarray, path: str | Path, title: str, change_trial: int | None
+) -> Path:
+    trials = np.arange(1, success.shape[1] + 1)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for ax, curves, label, color in ((top, success, "successes in last 20 trials", "tab:blue"), (bottom, states, "number of states", "tab:green")):
+        mean = curves.mean(axis=0)
+        ax.plot(trials, mean, color=color, lw=1.5, label=f"mean of {len(curves)} seed(s)")
+        if len(curves) > 1:
+            low, high = bootstrap_band(curves)
+            ax.fill_between(trials, low, high, color=color, alpha=0.25, label="95 % bootstrap interval")
+        if change_trial is not None:
+            ax.axvline(change_trial, color="k", ls="--", lw=1, label="ball diameter doubled")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", fontsize=8)
+    top.set_ylim(0, 20)
+    bottom.set_xlabel("trials")
+    top.set_title(title)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return out
+
+
+def _runs(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, on_trial: OnTrial | None) -> list[list[dict[str, Any]]]:
+    results = []
+    for seed in seeds:
+        callback = None if on_trial is None else (lambda row, s=seed: on_trial(s, row))
+        results.append(run_shoot(config, seed, runs_dir, resume=True, on_trial=callback).metrics)
+    return results
+
+
+def _curves_figure(
+    config: ShootConfig, seeds: Sequence[int], out_dir: Path, runs_dir: Path, name: str, on_trial: OnTrial | None
+) -> dict[str, Any]:
+    metrics = _runs(config, seeds, runs_dir, on_trial)
+    success = np.array([success_last(np.array([r["success"] for r in rows])) for rows in metrics])
+    states = np.array([[r["states"] for r in rows] for rows in metrics])
+    title = f"{name}: start '{config.start}', {config.agent_name}, seeds {list(seeds)}"
+    png = _plot_curves(success, states, out_dir / f"{name.lower().replace('. ', '')}.png", title, config.ball_change_trial)
+    return {"png": png, "success_last20": success.mean(axis=0), "states": states.mean(axis=0), "seeds": list(seeds)}
+
+
+def figure_4(
+    out_dir: str | Path, seeds: Sequence[int] = (0,), config: ShootConfig | None = None,
+    runs_dir: str | Path = "runs", on_trial: OnTrial | None = None,
+) -> dict[str, Any]:
+    """Fig. 4: success rate (successes in the last 20 trials) and number of states against trials."""
+    config = config or ShootConfig()
+    return _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 4", on_trial)
+
+
+def figure_6(
+    out_dir: str | Path, seeds: Sequence[int] = (0,), config: ShootConfig | None = None,
+    runs_dir: str | Path = "runs", on_trial: OnTrial | None = None, change_trial: int = 500,
+) -> dict[str, Any]:
+    """Fig. 6: Fig. 4 when the ball's diameter doubles at `change_trial` (the paper: 500)."""
+    base = config or ShootConfig()
+    config = replace(base, ball_change_trial=min(change_trial, base.trials - 1))
+    result = _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 6", on_trial)
+    result["change_trial"] = config.ball_change_trial
+    return result
+
+
+def _model_at(config: ShootConfig, seed: int, runs_dir: Path, trial: int, on_trial: OnTrial | None) -> tuple[ISSAgent, int]:
+    result = run_shoot(config, seed, runs_dir, resume=True, on_trial=None if on_trial is None else lambda r: on_trial(seed, r))
+    snapshot = result.run_dir / f"model-trial{trial}"
+    if (snapshot / "agent.json").exists():
+        return ISSAgent.load(snapshot), trial
+    return result.agent, len(result.metrics)
+
+
+def figure_5(
+    out_dir: str | Path, seed: int = 0, config: ShootConfig | None = None, runs_dir: str | Path = "runs",
+    on_trial: OnTrial | None = None, trial: int = 1110, resolution: int = 160,
+) -> dict[str, Any]:
+    """Fig. 5: the states on the (ball size, goal size) plane, ball and goal centred, goal frontal.
+
+    The map colours each point of the plane by the state it is classified into; black lines are
+    the state boundaries; dots are the stored data near that slice (both objects seen within
+    0.25 of the image centre, goal orientation within 0.02 rad), coloured by their own state.
+    """
+    config = config or ShootConfig()
+    agent, at_trial = _model_at(config, seed, Path(runs_dir), trial, on_trial)
+    ball_sizes = np.linspace(0.0, 0.35, resolution)
+    goal_sizes = np.linspace(0.0, 0.6, resolution)
+    labels = np.array([[agent.classify(np.array([0.0, b, 0.0, g, 0.0])) for b in ball_sizes] for g in goal_sizes])
+    seen = np.unique(labels)
+    palette = plt.get_cmap("tab20", max(20, len(seen)))
+    colour_of = {state: i % palette.N for i, state in enumerate(seen)}
+    image = np.vectorize(colour_of.get)(labels)
+    fig, ax = plt.subplots(figsize=(7, 6))
+    extent = (ball_sizes[0], ball_sizes[-1], goal_sizes[0], goal_sizes[-1])
+    ax.imshow(image, origin="lower", extent=extent, aspect="auto", cmap=palette, vmin=0, vmax=palette.N - 1, alpha=0.75)
+    edges = (np.diff(labels, axis=0, prepend=labels[:1]) != 0) | (np.diff(labels, axis=1, prepend=labels[:, :1]) != 0)
+    ax.imshow(np.ma.masked_where(~edges, edges), origin="lower", extent=extent, aspect="auto", cmap="gray_r", vmin=0, vmax=1)
+    store = agent.store_
+    s = store.s[: store.n]
+    near = (np.abs(s[:, 0]) < 0.25) & (np.abs(s[:, 2]) < 0.25) & (np.abs(s[:, 4]) < 0.02)
+    data_labels = agent.segmentation_.labels[: store.n][near]
+    ax.scatter(s[near, 1], s[near, 3], s=9, c=[palette(colour_of.get(int(k), 0)) for k in data_labels], edgecolors="k", linewidths=0.3)
+    ax.set_xlabel("ball size (sqrt of image area fraction)")
+    ax.set_ylabel("goal size (sqrt of image area fraction)")
+    ax.set_title(
+        f"Fig. 5: state space after {at_trial} trials ({agent.n_states} states, {agent.n_data} data)\n"
+        f"ball and goal centred, goal frontal; {len(seen)} states meet this plane; seed {seed}"
+    )
+    out = Path(out_dir) / "fig5.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return {"png": out, "trial": at_trial, "states": agent.n_states, "data": agent.n_data, "states_on_plane": len(seen)}
+
+
+def figure_10(
+    out_dir: str | Path, seed: int = 0, config: ShootConfig | None = None, runs_dir: str | Path = "runs",
+    on_trial: OnTrial | None = None, candidates: int = 40, animate: bool = True,
+) -> dict[str, Any]:
+    """Fig. 10: one shooting trial of the learned policy, top-down, with numbered moments.
+
+    Among `candidates` seeded starts it shows the first goal that needed a recovery (the robot
+    backed up at least once: a failed attempt), else the first goal, else the first trial.
+    Numbered moments are the start, every switch between driving forward and backward, and the end.
+    """
+    config = config or ShootConfig()
+    agent, at_trial = _model_at(config, seed, Path(runs_dir), config.trials, on_trial)
+    env = gym.make(issrl.SOCCER_ENV_ID, render_mode="rgb_array" if animate else None, **config.env_kwargs())
+    chosen = None
+    for start_seed in range(candidates):
+        episode = _greedy_episode(agent, env, start_seed, record_frames=False)
+        rank = (episode["goal"], episode["goal"] and len(episode["moments"]) > 2)
+        if chosen is None or rank > chosen[0]:
+            chosen = (rank, start_seed)
+        if all(rank):
+            break
+    assert chosen is not None
+    episode = _greedy_episode(agent, env, chosen[1], record_frames=animate)
+    outcome = "goal" if episode["goal"] else (episode["end"] or "time limit")
+    title = (
+        f"Fig. 10: learned policy after {at_trial} trials, start seed {chosen[1]}: {outcome} after "
+        f"{len(episode['robot']) - 1} steps"
+    )
+    out = Path(out_dir)
+    png = plot_trajectory(env.unwrapped, episode["robot"], episode["ball"], out / "fig10.png", title, episode["moments"])
+    gif = save_animation(episode["frames"], out / "fig10.gif", fps=30) if animate else None
+    env.close()
+    return {"png": png, "gif": gif, "goal": episode["goal"], "start_seed": chosen[1], "moments": episode["moments"]}
+
+
+def _greedy_episode(agent: ISSAgent, env: gym.Env, start_seed: int, record_frames: bool) -> dict[str, Any]:
+    obs, info = env.reset(seed=10_000 + start_seed)
+    agent.reset_policy()
+    robot, ball, speeds = [info["robot_pose"]], [info["ball_position"]], [0.0]
+    frames = [env.render()] if record_frames else []
+    while True:
+        obs, reward, terminated, truncated, info = env.step(agent.act(obs))
+        robot.append(info["robot_pose"])
+        ball.append(info["ball_position"])
+        speeds.append(info["robot_speed"])
+        if record_frames:
+            frames.append(env.render())
+        if terminated or truncated:
+            break
+    signs = np.sign(np.array(speeds))
+    moving = np.flatnonzero(signs != 0)
+    switches = [int(i) for a, i in zip(moving, moving[1:]) if signs[a] != signs[i]]
+    moments = [0, *switches[:6], len(robot) - 1]
+    return {"robot": robot, "ball": ball, "frames": frames, "goal": float(reward) > 0, "end": info["end_reason"], "moments": moments}

@@ -1,0 +1,181 @@
+"""The experiment loop: one learner on the soccer task for one seed, with its run folder on disk.
+
+A run folder `runs/{task}__{agent}__seed{n}/` holds `config.toml` (everything needed to rerun it),
+`metrics.csv` (one row a trial), `model/` (the final learner), `model-trial{k}/` snapshots,
+`curves.png`, and `checkpoints/`. A checkpoint is a complete folder `checkpoints/trial-{k}/` (the
+learner and the metrics so far); `checkpoints/latest.json`, replaced atomically once the folder is
+complete, names the newest one, so a crash at any moment leaves a loadable checkpoint behind and
+`resume=True` continues to the same result as a run that was never interrupted.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import shutil
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import issrl
+from issrl.agent import ISSAgent
+from issrl.experiments.config import ShootConfig, load_config, save_config
+from issrl.persistence import atomic_write_bytes, read_json, write_json
+
+__all__ = ["METRIC_COLUMNS", "RunResult", "read_metrics", "run_shoot", "success_last"]
+
+METRIC_COLUMNS = ("trial", "success", "steps", "return", "states", "data", "wall_time_s")
+"""Columns of metrics.csv, one row a trial."""
+
+_KEPT_CHECKPOINTS = 2
+
+
+@dataclass
+class RunResult:
+    """A finished (or resumed and finished) run."""
+
+    run_dir: Path
+    metrics: list[dict[str, Any]]
+    agent: ISSAgent
+
+
+def success_last(successes: np.ndarray, window: int = 20) -> np.ndarray:
+    """Successes in the last `window` trials after each trial (the paper's Fig. 4 success rate)."""
+    cumulative = np.cumsum(np.asarray(successes, dtype=np.int64))
+    shifted = np.concatenate([np.zeros(window, dtype=np.int64), cumulative[:-window]])[: len(cumulative)]
+    return cumulative - shifted
+
+
+def metrics_csv(rows: list[dict[str, Any]]) -> bytes:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=METRIC_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue().encode("utf-8")
+
+
+def read_metrics(path: str | Path) -> list[dict[str, Any]]:
+    """Rows of a metrics.csv with typed values; a malformed file raises naming it."""
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            reader = csv.DictReader(handle)
+            if tuple(reader.fieldnames or ()) != METRIC_COLUMNS:
+                raise ValueError(f"columns {reader.fieldnames} are not {list(METRIC_COLUMNS)}")
+            return [
+                {
+                    "trial": int(row["trial"]),
+                    "success": row["success"] == "True",
+                    "steps": int(row["steps"]),
+                    "return": float(row["return"]),
+                    "states": int(row["states"]),
+                    "data": int(row["data"]),
+                    "wall_time_s": float(row["wall_time_s"]),
+                }
+                for row in reader
+            ]
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path} does not exist") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path} is not a valid metrics file: {exc}") from None
+
+
+def _save_checkpoint(run_dir: Path, agent: ISSAgent, rows: list[dict[str, Any]]) -> None:
+    folder = run_dir / "checkpoints" / f"trial-{len(rows):06d}"
+    if folder.exists():
+        shutil.rmtree(folder)
+    agent.save(folder)
+    atomic_write_bytes(folder / "metrics.csv", metrics_csv(rows))
+    write_json(run_dir / "checkpoints" / "latest.json", {"trials": len(rows), "folder": folder.name})
+    older = sorted(p for p in (run_dir / "checkpoints").glob("trial-*") if p.is_dir())[:-_KEPT_CHECKPOINTS]
+    for stale in older:
+        shutil.rmtree(stale)
+
+
+def _load_checkpoint(run_dir: Path) -> tuple[ISSAgent, list[dict[str, Any]]] | None:
+    pointer = run_dir / "checkpoints" / "latest.json"
+    if not pointer.exists():
+        return None
+    latest = read_json(pointer)
+    if not isinstance(latest, dict) or not isinstance(latest.get("folder"), str) or "/" in latest["folder"]:
+        raise ValueError(f"{pointer} is not a valid checkpoint pointer")
+    folder = run_dir / "checkpoints" / latest["folder"]
+    agent = ISSAgent.load(folder)
+    rows = read_metrics(folder / "metrics.csv")
+    if len(rows) != agent.trials_done_ or len(rows) != latest.get("trials"):
+        raise ValueError(f"checkpoint {folder} is inconsistent: {len(rows)} metric rows for {agent.trials_done_} trials")
+    return agent, rows
+
+
+def run_shoot(
+    config: ShootConfig,
+    seed: int,
+    out_dir: str | Path = "runs",
+    resume: bool = False,
+    on_trial: Callable[[dict[str, Any]], None] | None = None,
+) -> RunResult:
+    """Run (or resume, or reuse) one seed of the shooting experiment.
+
+    Args:
+        config: the experiment.
+        seed: the learner's seed (each trial's start is derived from it).
+        out_dir: parent of the run folder.
+        resume: continue an interrupted run from its latest checkpoint. Without it an existing
+            finished run is reused as it is, and an unfinished one is an error.
+        on_trial: called with each new metrics row (for progress bars).
+    """
+    run_dir = Path(out_dir) / config.run_name(seed)
+    saved_config = run_dir / "config.toml"
+    agent: ISSAgent | None = None
+    rows: list[dict[str, Any]] = []
+    if saved_config.exists():
+        previous = load_config(saved_config)
+        if previous.to_document() != config.to_document():
+            raise ValueError(f"{run_dir} holds a run with another configuration; choose another --out or remove it")
+        checkpoint = _load_checkpoint(run_dir)
+        finished = (run_dir / "model" / "agent.json").exists() and (run_dir / "metrics.csv").exists()
+        if finished and not resume:
+            return RunResult(run_dir, read_metrics(run_dir / "metrics.csv"), ISSAgent.load(run_dir / "model"))
+        if not resume and not finished:
+            raise FileExistsError(f"{run_dir} holds an unfinished run: pass resume=True (--resume) to continue it")
+        if checkpoint is not None:
+            agent, rows = checkpoint
+    else:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        save_config(config, saved_config)
+
+    env = gym.make(issrl.SOCCER_ENV_ID, **config.env_kwargs())
+    default_radius = env.unwrapped.ball_radius_m
+    if agent is None:
+        agent = ISSAgent(env.observation_space, env.action_space, seed=seed, **asdict(config.agent_config()))
+    while len(rows) < config.trials:
+        trial = len(rows)
+        env.unwrapped.ball_radius_m = config.ball_radius_for(trial, default_radius)
+        log = agent.train(env, 1).rows()[0]
+        row = {
+            "trial": trial,
+            "success": bool(log["success"]),
+            "steps": log["steps"],
+            "return": log["env_return"],
+            "states": log["n_states"],
+            "data": log["n_data"],
+            "wall_time_s": round(log["wall_time_s"], 6),
+        }
+        rows.append(row)
+        if on_trial is not None:
+            on_trial(row)
+        done = len(rows)
+        if done in config.snapshot_trials:
+            agent.save(run_dir / f"model-trial{done}")
+        if done % config.checkpoint_every == 0 or done == config.trials:
+            _save_checkpoint(run_dir, agent, rows)
+    env.close()
+    agent.save(run_dir / "model")
+    atomic_write_bytes(run_dir / "metrics.csv", metrics_csv(rows))
+    from issrl.experiments.figures import plot_run_curves
+
+    plot_run_curves(rows, run_dir / "curves.png", title=f"{config.run_name(seed)}")
+    return RunResult(run_dir, rows, agent)

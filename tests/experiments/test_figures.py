@@ -1,0 +1,70 @@
+"""The paper's figures through their real entry points, with tiny budgets."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from issrl.cli import main
+from issrl.experiments.config import ShootConfig
+from issrl.experiments.figures import bootstrap_band, figure_4, figure_5, figure_6, figure_10
+
+TINY = ShootConfig(start="easy", trials=4, checkpoint_every=2, snapshot_trials=(3,))
+
+
+def png_size(path):
+    with Image.open(path) as image:
+        assert image.format == "PNG"
+        return image.size
+
+
+def test_bootstrap_band_brackets_the_mean():
+    curves = np.random.default_rng(0).normal(size=(8, 30))
+    low, high = bootstrap_band(curves)
+    mean = curves.mean(axis=0)
+    assert np.all(low <= mean) and np.all(mean <= high) and np.all(high - low > 0)
+
+
+def test_figures_4_5_6_and_10_from_tiny_runs(tmp_path):
+    runs, out = tmp_path / "runs", tmp_path / "figures"
+    four = figure_4(out, seeds=[0, 1], config=TINY, runs_dir=runs)
+    assert four["success_last20"].shape == (4,) and png_size(four["png"])[0] > 500
+    six = figure_6(out, seeds=[0], config=TINY, runs_dir=runs)
+    assert six["change_trial"] == 3 and (runs / "SoccerShoot-easy-ballx2at3__iss-paper__seed0").is_dir()
+    five = figure_5(out, seed=0, config=TINY, runs_dir=runs, trial=3, resolution=20)
+    assert five["trial"] == 3 and png_size(five["png"])[0] > 400
+    ten = figure_10(out, seed=0, config=TINY, runs_dir=runs, candidates=2)
+    assert png_size(ten["png"])[0] > 400 and ten["gif"].exists()
+
+
+def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
+    runs = str(tmp_path / "runs")
+    common = ["--trials", "3", "--start", "easy", "--set", "checkpoint_every=1"]
+    assert main(["shoot", "--seeds", "0", "--out", runs, *common]) == 0
+    assert (tmp_path / "runs" / "fig4.png").exists()
+    assert main(["figure", "4", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "f"), *common]) == 0
+    assert main(["reproduce", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "all"), *common]) == 0
+    for name in ("fig4.png", "fig5.png", "fig6.png", "fig10.png", "fig10.gif"):
+        assert (tmp_path / "all" / name).exists(), name
+    model = tmp_path / "runs" / "SoccerShoot-easy__iss-paper__seed0" / "model"
+    video = tmp_path / "play.gif"
+    assert main(["play", str(model), "--episodes", "1", "--video", str(video)]) == 0
+    assert video.exists()
+    assert "goal(s) in 1 episode(s)" in capsys.readouterr().out
+
+
+def test_a_bad_setting_is_reported_by_the_command(tmp_path, capsys):
+    assert main(["shoot", "--trials", "2", "--out", str(tmp_path), "--set", "agent.alpha=7"]) == 2
+    assert "alpha=7" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_training_lifts_success_well_above_the_untrained_learner(tmp_path):
+    # The untrained learner is the same learner with alpha = 0: its Q never moves from 0, so it
+    # picks its actions at random.
+    trained = ShootConfig(start="easy", trials=300, checkpoint_every=300, snapshot_trials=())
+    untrained = trained.with_overrides({"trials": 100, "agent.alpha": 0.0})
+    learned = figure_4(tmp_path / "a", seeds=[0], config=trained, runs_dir=tmp_path / "a")["success_last20"]
+    random = figure_4(tmp_path / "b", seeds=[0], config=untrained, runs_dir=tmp_path / "b")["success_last20"]
+    untrained_rate = random[19::20].sum() / 100
+    trained_rate = learned[219::20].sum() / 100  # trials 200-299
+    assert trained_rate >= max(2 * untrained_rate, untrained_rate + 0.25)

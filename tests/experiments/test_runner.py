@@ -1,0 +1,106 @@
+"""Runs on disk: folders, metrics, checkpoints, resume, corrupt files."""
+
+import csv
+
+import pytest
+
+from issrl.experiments.config import ShootConfig, load_config, save_config
+from issrl.experiments.runner import read_metrics, run_shoot, success_last
+
+TINY = ShootConfig(start="easy", trials=6, checkpoint_every=2, snapshot_trials=(4,))
+
+
+class Interrupt(Exception):
+    pass
+
+
+def stop_after(trials: int):
+    def on_trial(row):
+        if row["trial"] + 1 == trials:
+            raise Interrupt
+
+    return on_trial
+
+
+def without_wall_time(path):
+    with open(path, newline="") as handle:
+        return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in csv.DictReader(handle)]
+
+
+def test_success_last_counts_a_sliding_window_of_20():
+    assert success_last([1] * 25).tolist() == list(range(1, 21)) + [20] * 5
+    assert success_last([0, 1, 0, 1], window=2).tolist() == [0, 1, 1, 1]
+
+
+def test_a_run_writes_everything_its_folder_promises(tmp_path):
+    result = run_shoot(TINY, seed=0, out_dir=tmp_path)
+    run = tmp_path / "SoccerShoot-easy__iss-paper__seed0"
+    assert result.run_dir == run
+    for name in ("config.toml", "metrics.csv", "curves.png", "model/agent.json", "model/agent.npz",
+                 "model-trial4/agent.json", "checkpoints/latest.json"):
+        assert (run / name).exists(), name
+    rows = read_metrics(run / "metrics.csv")
+    assert [r["trial"] for r in rows] == list(range(6))
+    assert set(rows[0]) == {"trial", "success", "steps", "return", "states", "data", "wall_time_s"}
+    assert load_config(run / "config.toml") == load_config(run / "config.toml")
+    assert load_config(run / "config.toml").to_document() == TINY.to_document()
+
+
+def test_resumed_run_equals_a_straight_run(tmp_path):
+    run_shoot(TINY, seed=3, out_dir=tmp_path / "straight")
+    with pytest.raises(Interrupt):
+        run_shoot(TINY, seed=3, out_dir=tmp_path / "resumed", on_trial=stop_after(5))
+    with pytest.raises(FileExistsError, match="resume"):
+        run_shoot(TINY, seed=3, out_dir=tmp_path / "resumed")
+    run_shoot(TINY, seed=3, out_dir=tmp_path / "resumed", resume=True)
+    name = TINY.run_name(3)
+    straight = without_wall_time(tmp_path / "straight" / name / "metrics.csv")
+    resumed = without_wall_time(tmp_path / "resumed" / name / "metrics.csv")
+    assert len(straight) == 6 and resumed == straight
+
+
+def test_a_finished_run_is_reused_not_rerun(tmp_path):
+    first = run_shoot(TINY, seed=1, out_dir=tmp_path)
+    again = run_shoot(TINY, seed=1, out_dir=tmp_path, on_trial=stop_after(1))
+    assert again.metrics == first.metrics
+
+
+def test_another_configuration_in_the_same_folder_is_refused(tmp_path):
+    run_shoot(TINY, seed=0, out_dir=tmp_path)
+    with pytest.raises(ValueError, match="another configuration"):
+        run_shoot(TINY.with_overrides({"agent.alpha": 0.5}), seed=0, out_dir=tmp_path)
+
+
+def snapshot(folder):
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda run: (run / "checkpoints" / "latest.json").write_text("{oops"), "not a valid JSON"),
+        (lambda run: next(run.glob("checkpoints/trial-*/agent.npz")).write_bytes(b"zip?"), "not a valid .npz"),
+        (lambda run: (run / "config.toml").write_text("trials = [unclosed"), "not valid TOML"),
+        (lambda run: (run / "config.toml").write_text("trials = 6\ncolour = 'red'"), "colour"),
+    ],
+)
+def test_a_corrupt_checkpoint_or_config_is_a_clear_error_and_touches_nothing(tmp_path, damage, message):
+    with pytest.raises(Interrupt):
+        run_shoot(TINY, seed=0, out_dir=tmp_path, on_trial=stop_after(3))
+    run = tmp_path / TINY.run_name(0)
+    damage(run)
+    before = snapshot(run)
+    with pytest.raises(ValueError, match=message):
+        run_shoot(TINY, seed=0, out_dir=tmp_path, resume=True)
+    assert snapshot(run) == before
+
+
+def test_config_overrides_and_toml_round_trip(tmp_path):
+    config = ShootConfig().with_overrides({"trials": 10, "agent.alpha": 0.5, "env.sensor_noise_std": 0.01})
+    assert config.trials == 10 and config.agent_config().alpha == 0.5 and config.env_kwargs()["sensor_noise_std"] == 0.01
+    save_config(config, tmp_path / "c.toml")
+    assert load_config(tmp_path / "c.toml").to_document() == config.to_document()
+    with pytest.raises(ValueError, match="tirals"):
+        ShootConfig().with_overrides({"tirals": 3})
+    with pytest.raises(ValueError, match="learning_rate"):
+        ShootConfig(agent={"learning_rate": 1.0})
