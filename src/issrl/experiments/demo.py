@@ -10,6 +10,7 @@ import gymnasium as gym
 import issrl
 from issrl.envs.rendering import plot_trajectory, save_animation
 from issrl.envs.scripted import ScriptedShooter
+from issrl.experiments.episodes import record_episode
 
 __all__ = ["DemoResult", "run_scripted_demo"]
 
@@ -35,24 +36,13 @@ def run_scripted_demo(out_dir: str | Path, start: str = "paper", seed: int = 0, 
     """
     out = Path(out_dir)
     env = gym.make(issrl.SOCCER_ENV_ID, render_mode="rgb_array" if animate else None)
-    controller = ScriptedShooter(env)
-    obs, info = env.reset(seed=seed, options={"start": start})
-    robot, ball = [info["robot_pose"]], [info["ball_position"]]
-    frames = [env.render()] if animate else []
-    while True:
-        obs, _, terminated, truncated, info = env.step(controller(obs))
-        robot.append(info["robot_pose"])
-        ball.append(info["ball_position"])
-        if animate:
-            frames.append(env.render())
-        if terminated or truncated:
-            break
-    end = info["end_reason"] or "time limit"
-    steps = len(robot) - 1
+    episode = record_episode(env, ScriptedShooter(env), seed, options={"start": start}, record_frames=animate)
+    end = episode.end_reason or "time limit"
+    steps = episode.steps
     name = f"scripted_{start}_seed{seed}"
     moments = list(range(0, steps + 1, max(1, steps // 6)))
     title = f"Scripted shooter, start '{start}', seed {seed}: {end} after {steps} steps ({steps / 30:.1f} s)"
-    png = plot_trajectory(env.unwrapped, robot, ball, out / f"{name}.png", title=title, moments=moments)
-    gif = save_animation(frames, out / f"{name}.gif", fps=30) if animate else None
+    png = plot_trajectory(env.unwrapped, episode.robot, episode.ball, out / f"{name}.png", title=title, moments=moments)
+    gif = save_animation(episode.frames, out / f"{name}.gif", fps=30) if animate else None
     env.close()
-    return DemoResult(png, gif, steps, info["end_reason"])
+    return DemoResult(png, gif, steps, episode.end_reason)

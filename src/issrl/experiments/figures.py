@@ -28,6 +28,7 @@ import issrl  # noqa: E402
 from issrl.agent import ISSAgent  # noqa: E402
 from issrl.envs.rendering import plot_trajectory, save_animation  # noqa: E402
 from issrl.experiments.config import ShootConfig  # noqa: E402
+from issrl.experiments.episodes import record_episode  # noqa: E402
 from issrl.experiments.runner import run_shoot, success_last  # noqa: E402
 
 __all__ = ["bootstrap_band", "figure_4", "figure_5", "figure_6", "figure_10", "plot_run_curves"]
@@ -204,21 +205,11 @@ def figure_10(
 
 
 def _greedy_episode(agent: ISSAgent, env: gym.Env, start_seed: int, record_frames: bool) -> dict[str, Any]:
-    obs, info = env.reset(seed=10_000 + start_seed)
     agent.reset_policy()
-    robot, ball, speeds = [info["robot_pose"]], [info["ball_position"]], [0.0]
-    frames = [env.render()] if record_frames else []
-    while True:
-        obs, reward, terminated, truncated, info = env.step(agent.act(obs))
-        robot.append(info["robot_pose"])
-        ball.append(info["ball_position"])
-        speeds.append(info["robot_speed"])
-        if record_frames:
-            frames.append(env.render())
-        if terminated or truncated:
-            break
-    signs = np.sign(np.array(speeds))
+    episode = record_episode(env, agent.act, 10_000 + start_seed, record_frames=record_frames)
+    signs = np.sign(np.array(episode.speeds))
     moving = np.flatnonzero(signs != 0)
     switches = [int(i) for a, i in zip(moving, moving[1:]) if signs[a] != signs[i]]
-    moments = [0, *switches[:6], len(robot) - 1]
-    return {"robot": robot, "ball": ball, "frames": frames, "goal": float(reward) > 0, "end": info["end_reason"], "moments": moments}
+    moments = [0, *switches[:6], episode.steps]
+    return {"robot": episode.robot, "ball": episode.ball, "frames": episode.frames, "goal": episode.goal,
+            "end": episode.end_reason, "moments": moments}
