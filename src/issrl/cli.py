@@ -128,18 +128,26 @@ def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, consol
     table = Table(title=f"{config.task}, {config.agent_name}: {config.trials} trials")
     for column in ("seed", "trials to 80 % (last 20)", "success, last 200", "states", "data", "wall time"):
         table.add_column(column)
+    summary = []
     for seed in seeds:
         rows = read_metrics(runs_dir / config.run_name(seed) / "metrics.csv")
         success = np.array([r["success"] for r in rows])
         reached = np.flatnonzero(success_last(success) >= 16)
-        table.add_row(
-            str(seed),
-            str(int(reached[0]) + 1) if len(reached) else "not reached",
-            f"{100 * success[-200:].mean():.1f} %",
-            str(rows[-1]["states"]),
-            str(rows[-1]["data"]),
-            f"{sum(r['wall_time_s'] for r in rows):.0f} s",
-        )
+        summary.append((
+            float(reached[0] + 1) if len(reached) else np.inf,
+            100 * success[-200:].mean(),
+            rows[-1]["states"],
+            rows[-1]["data"],
+            sum(r["wall_time_s"] for r in rows),
+        ))
+    for seed, (first, last200, states, data, wall) in zip(seeds, summary):
+        reached = "not reached" if np.isinf(first) else f"{first:.0f}"
+        table.add_row(str(seed), reached, f"{last200:.1f} %", str(states), str(data), f"{wall:.0f} s")
+    if len(seeds) > 1:
+        # "Not reached" counts as worse than any trial count, so the median is honest about it.
+        median = np.median(np.array(summary), axis=0)
+        reached = "not reached" if np.isinf(median[0]) else f"{median[0]:.0f}"
+        table.add_row("median", reached, f"{median[1]:.1f} %", f"{median[2]:.0f}", f"{median[3]:.0f}", f"{median[4]:.0f} s")
     console.print(table)
 
 

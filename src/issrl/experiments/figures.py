@@ -139,8 +139,8 @@ def figure_5(
     """
     config = config or ShootConfig()
     agent, at_trial = _model_at(config, seed, Path(runs_dir), trial, on_trial)
-    ball_sizes = np.linspace(0.0, 0.35, resolution)
-    goal_sizes = np.linspace(0.0, 0.6, resolution)
+    ball_sizes = np.linspace(0.0, 0.45, resolution)
+    goal_sizes = np.linspace(0.0, 1.0, resolution)
     labels = np.array([[agent.classify(np.array([0.0, b, 0.0, g, 0.0])) for b in ball_sizes] for g in goal_sizes])
     seen = np.unique(labels)
     palette = plt.get_cmap("tab20", max(20, len(seen)))
