@@ -33,7 +33,6 @@ from gymnasium import spaces
 
 from issrl.persistence import read_json, read_npz, write_json, write_npz
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.local_model import LocalModel
 from issrl.segmentation.segmentation import Segmentation, Split
 from issrl.segmentation.transfer import count_matrix, transfer_q
 
@@ -514,19 +513,8 @@ class ISSAgent:
         """Save as plain data: `path/agent.json` (configuration, spaces, scalars) and `path/agent.npz`."""
         self._require_fitted()
         folder = Path(path)
-        seg = self.segmentation_
-        keys = sorted(seg._models)
-        arrays = dict(self.store_.arrays())
-        arrays.update(
-            labels=seg.labels[: self.store_.n].copy(),
-            q=self.q_,
-            targets=self.targets_,
-            model_keys=np.array(keys, dtype=np.int64).reshape(-1, 2),
-            model_coef=np.array([seg._models[k].coef for k in keys]).reshape(-1, seg.store.dim, seg.store.dim),
-            model_intercept=np.array([seg._models[k].intercept for k in keys]).reshape(-1, seg.store.dim),
-            model_variance=np.array([seg._models[k].residual_variance for k in keys], dtype=np.float64),
-            model_n=np.array([seg._models[k].n_data for k in keys], dtype=np.int64),
-        )
+        segmentation_arrays, segmentation_values = self.segmentation_.state_arrays()
+        arrays = {**self.store_.arrays(), **segmentation_arrays, "q": self.q_, "targets": self.targets_}
         box = self.observation_space
         document = {
             "format": FORMAT,
@@ -535,11 +523,8 @@ class ISSAgent:
             "observation_space": {"low": box.low.tolist(), "high": box.high.tolist(), "dtype": str(box.dtype)},
             "action_space": {"n": self.n_primitives},
             "trials_done": self.trials_done_,
-            "n_states": seg.n_states,
             "rng_state": self.rng_.bit_generator.state,
-            "fitted_size": [[k[0], k[1], v] for k, v in sorted(seg._fitted_size.items())],
-            "reward_checked": [[k[0], k[1], v] for k, v in sorted(seg._reward_checked.items())],
-            "dirty": sorted(seg._dirty),
+            "segmentation": segmentation_values,
         }
         write_npz(folder / "agent.npz", arrays)
         write_json(folder / "agent.json", document)
@@ -570,7 +555,7 @@ class ISSAgent:
         cfg = self.config
         n = len(arrays["data_s"])
         dim, p = self.observation_space.shape[0], self.n_primitives
-        n_states = int(document["n_states"])
+        n_states = int(document["segmentation"]["n_states"])
         expected = {
             "data_s": (n, dim), "data_sdot": (n, dim), "data_primitive": (n,), "data_count": (n,),
             "data_goal_count": (n,), "data_other_count": (n,), "labels": (n,),
@@ -579,28 +564,15 @@ class ISSAgent:
         for name, shape in expected.items():
             if arrays[name].shape != shape:
                 raise ValueError(f"saved array {name!r} has shape {arrays[name].shape}, expected {shape}")
-        labels = arrays["labels"].astype(np.int64)
         primitives = arrays["data_primitive"].astype(np.int64)
-        if n and (labels.min() < 0 or labels.max() >= n_states or primitives.min() < 0 or primitives.max() >= p):
-            raise ValueError("saved labels or primitives are out of range")
+        if n and (primitives.min() < 0 or primitives.max() >= p):
+            raise ValueError("saved primitives are out of range")
         rng = np.random.default_rng(self.seed)
         rng.bit_generator.state = document["rng_state"]
         store = DataStore.from_arrays(arrays, self._weights(), p, cfg.eps, cfg.beta, cfg.max_data)
         self.rng_ = rng
         segmentation = self._new_segmentation(store)
-        segmentation.labels = np.concatenate([labels, np.empty(max(0, len(store.s) - n), dtype=np.int64)])
-        for i in range(n):
-            segmentation._index.add(store.scaled(store.s[i]), i)
-        segmentation.n_states = n_states
-        segmentation._model_data = np.zeros((n_states, p), dtype=np.int64)
-        np.add.at(segmentation._model_data, (labels, primitives), 1)
-        for (state, m), coef, intercept, variance, n_fit in zip(
-            arrays["model_keys"], arrays["model_coef"], arrays["model_intercept"], arrays["model_variance"], arrays["model_n"]
-        ):
-            segmentation._models[(int(state), int(m))] = LocalModel(coef, intercept, float(variance), int(n_fit))
-        segmentation._fitted_size = {(int(a), int(b)): int(v) for a, b, v in document["fitted_size"]}
-        segmentation._reward_checked = {(int(a), int(b)): int(v) for a, b, v in document["reward_checked"]}
-        segmentation._dirty = {int(k) for k in document["dirty"]}
+        segmentation.restore(arrays, document["segmentation"])
         self.store_, self.segmentation_ = store, segmentation
         self.q_ = arrays["q"].astype(np.float64)
         self.targets_ = arrays["targets"].astype(bool)

@@ -24,6 +24,7 @@ splitting settles once every region is either consistent or too small to divide.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.cluster.vq import kmeans2
@@ -162,6 +163,53 @@ class Segmentation:
             if float(error @ error) / self.store.dim > self.prediction_threshold:
                 self._dirty.add(state)
         return index, state
+
+    # ------------------------------------------------------------------ persistence
+    def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """What `restore` needs besides the data store: arrays, and plain JSON-ready values."""
+        keys = sorted(self._models)
+        dim = self.store.dim
+        arrays = {
+            "labels": self.labels[: self.store.n].copy(),
+            "model_keys": np.array(keys, dtype=np.int64).reshape(-1, 2),
+            "model_coef": np.array([self._models[k].coef for k in keys]).reshape(-1, dim, dim),
+            "model_intercept": np.array([self._models[k].intercept for k in keys]).reshape(-1, dim),
+            "model_variance": np.array([self._models[k].residual_variance for k in keys], dtype=np.float64),
+            "model_n": np.array([self._models[k].n_data for k in keys], dtype=np.int64),
+        }
+        values = {
+            "n_states": self.n_states,
+            "fitted_size": [[k[0], k[1], v] for k, v in sorted(self._fitted_size.items())],
+            "reward_checked": [[k[0], k[1], v] for k, v in sorted(self._reward_checked.items())],
+            "dirty": sorted(self._dirty),
+        }
+        return arrays, values
+
+    def restore(self, arrays: dict[str, np.ndarray], values: dict[str, Any]) -> None:
+        """Take back the state of `state_arrays` over this object's (already restored) store.
+
+        The NN index is rebuilt by inserting the data in their original order, so its rebuild
+        schedule, and with it every later answer, is the one the saved object would have had.
+        """
+        store = self.store
+        n, n_states = store.n, int(values["n_states"])
+        labels = np.asarray(arrays["labels"], dtype=np.int64)
+        primitives = store.primitive[:n]
+        if labels.shape != (n,) or (n and (labels.min() < 0 or labels.max() >= n_states)):
+            raise ValueError(f"saved labels do not fit {n} data in {n_states} states")
+        self.labels = np.concatenate([labels, np.empty(max(0, len(store.s) - n), dtype=np.int64)])
+        for i in range(n):
+            self._index.add(store.scaled(store.s[i]), i)
+        self.n_states = n_states
+        self._model_data = np.zeros((n_states, store.n_primitives), dtype=np.int64)
+        np.add.at(self._model_data, (labels, primitives), 1)
+        for (state, m), coef, intercept, variance, n_fit in zip(
+            arrays["model_keys"], arrays["model_coef"], arrays["model_intercept"], arrays["model_variance"], arrays["model_n"]
+        ):
+            self._models[(int(state), int(m))] = LocalModel(coef, intercept, float(variance), int(n_fit))
+        self._fitted_size = {(int(a), int(b)): int(v) for a, b, v in values["fitted_size"]}
+        self._reward_checked = {(int(a), int(b)): int(v) for a, b, v in values["reward_checked"]}
+        self._dirty = {int(k) for k in values["dirty"]}
 
     # ------------------------------------------------------------------ re-segmentation
     def _fit(self, state: int, members: np.ndarray) -> list[LocalModel]:
