@@ -35,9 +35,3 @@ def test_too_fast_to_turn_the_grip_limit_widens_the_turn():
     fast = car.path_curvature(1.0, steering)
     assert fast == pytest.approx(1.0) and fast < steering
     assert car.path_curvature(1.0, -steering) == pytest.approx(-1.0)
-
-
-def test_rollout_of_forward_drives_straight():
-    car = CarModel(acceleration_mps2=1e9)
-    x, y, heading, speed = car.rollout(0.0, 0.0, 0.0, 0.0, [Primitive.FORWARD] * 30, 1 / 30)
-    assert (x, y, heading, speed) == pytest.approx((car.forward_speed_mps, 0.0, 0.0, car.forward_speed_mps))

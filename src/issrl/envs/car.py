@@ -87,20 +87,3 @@ class CarModel:
         if speed_sq * abs(steering_curvature) <= self.lateral_acceleration_mps2:
             return steering_curvature
         return math.copysign(self.lateral_acceleration_mps2 / speed_sq, steering_curvature)
-
-    def rollout(
-        self, x: float, y: float, heading: float, speed: float, primitives: list[int], dt: float
-    ) -> tuple[float, float, float, float]:
-        """Pose and speed after holding each primitive for one step of dt seconds (no contacts).
-
-        Used by planners that know the vehicle (the scripted controller); the environment itself
-        integrates the same commands in the physics engine, where contacts can stop the car.
-        """
-        for primitive in primitives:
-            target, steering = self.command(primitive)
-            speed = self.next_speed(speed, target, dt)
-            turn_rate = speed * self.path_curvature(speed, steering)
-            heading += turn_rate * dt
-            x += speed * math.cos(heading) * dt
-            y += speed * math.sin(heading) * dt
-        return x, y, heading, speed

@@ -58,7 +58,8 @@ def _plot_curves(
 ) -> Path:
     trials = np.arange(1, success.shape[1] + 1)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for ax, curves, label, color in ((top, success, "successes in last 20 trials", "tab:blue"), (bottom, states, "number of states", "tab:green")):
+    panels = ((top, success, "successes in last 20 trials", "tab:blue"), (bottom, states, "number of states", "tab:green"))
+    for ax, curves, label, color in panels:
         mean = curves.mean(axis=0)
         ax.plot(trials, mean, color=color, lw=1.5, label=f"mean of {len(curves)} seed(s)")
         if len(curves) > 1:
@@ -155,7 +156,8 @@ def figure_5(
     s = store.s[: store.n]
     near = (np.abs(s[:, 0]) < 0.25) & (np.abs(s[:, 2]) < 0.25) & (np.abs(s[:, 4]) < 0.02)
     data_labels = agent.segmentation_.labels[: store.n][near]
-    ax.scatter(s[near, 1], s[near, 3], s=9, c=[palette(colour_of.get(int(k), 0)) for k in data_labels], edgecolors="k", linewidths=0.3)
+    colours = [palette(colour_of.get(int(k), 0)) for k in data_labels]
+    ax.scatter(s[near, 1], s[near, 3], s=9, c=colours, edgecolors="k", linewidths=0.3)
     ax.set_xlabel("ball size (sqrt of image area fraction)")
     ax.set_ylabel("goal size (sqrt of image area fraction)")
     ax.set_title(
