@@ -15,6 +15,7 @@ import numpy as np
 
 import issrl
 from issrl.envs.scripted import ScriptedShooter
+from issrl.experiments.episodes import record_episode
 
 __all__ = ["CalibrationRow", "POLICIES", "calibrate", "success_rate"]
 
@@ -62,15 +63,9 @@ def success_rate(
     act = POLICIES[policy](env, seed)
     successes, lengths = 0, []
     for trial in range(trials):
-        obs, _ = env.reset(seed=seed + trial, options={"start": start})
-        steps = 0
-        while True:
-            obs, reward, terminated, truncated, _ = env.step(act(obs))
-            steps += 1
-            if terminated or truncated:
-                break
-        successes += int(reward > 0)
-        lengths.append(steps)
+        episode = record_episode(env, act, seed + trial, options={"start": start})
+        successes += int(episode.goal)
+        lengths.append(episode.steps)
         if on_trial is not None:
             on_trial()
     env.close()
