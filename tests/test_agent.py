@@ -138,6 +138,39 @@ def test_act_follows_the_learned_policy():
     assert env.action_space.contains(action)
 
 
+def test_backward_replay_carries_the_goal_back_along_the_trial_by_hand():
+    """Two macro actions in one state, the second reaching the goal (alpha 0.25, gamma 0.9).
+
+    Replayed last to first: Q(0, 1) = 0.25 * 1 = 0.25, then Q(0, 0) = 0.25 * (-0.1 + 0.9 * 0.25)
+    = 0.03125. Replayed first to last, Q(0, 0) would be 0.25 * -0.1 = -0.025.
+    """
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, alpha=0.25, gamma=0.9, replay_backward=True)
+    agent.train(env, 0)
+    a, b, c = np.array([0.1, 0.1]), np.array([0.15, 0.1]), np.array([0.9, 0.9])
+    agent._replay_after_trial([(a, 0, None, -0.1, b, False), (b, 1, None, 1.0, c, True)])
+    assert agent.q_[0, :2] == pytest.approx([0.03125, 0.25])
+
+
+def test_replay_memory_keeps_the_newest_transitions_and_resumes_exactly(tmp_path):
+    settings = {"replay_backward": True, "replay_memory": 30, "replay_samples": 20}
+    agent, env = trained(trials=15, **settings)
+    assert len(agent.memory_) == 30 and agent.memory_.appended > 30
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert np.array_equal(loaded.memory_.arrays()["replay_start"], agent.memory_.arrays()["replay_start"])
+    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 10).rows()]
+    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 10).rows()]
+    assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
+
+
+def test_replay_changes_learning_only_when_asked():
+    plain, _ = trained(trials=15)
+    replayed, _ = trained(trials=15, replay_backward=True)
+    assert plain.memory_ is None and replayed.memory_ is None
+    assert not (plain.q_.shape == replayed.q_.shape and np.allclose(plain.q_, replayed.q_))
+
+
 # ---------------------------------------------------------------- persistence
 def test_save_and_load_give_back_exactly_what_was_saved(tmp_path):
     agent, env = trained(trials=25)
@@ -214,6 +247,8 @@ def test_unknown_hyperparameter_is_named():
         ({"feature_weights": (1.0, -1.0)}, "feature_weights"),
         ({"feature_weights": (1.0,)}, "feature_weights has 1"),
         ({"lost_position_features": (5,)}, "entry 5"),
+        ({"replay_samples": 10}, "needs replay_memory"),
+        ({"replay_memory": -1}, "replay_memory=-1"),
     ],
 )
 def test_bad_hyperparameter_values_are_named(settings, message):

@@ -32,6 +32,7 @@ import numpy as np
 from gymnasium import spaces
 
 from issrl.persistence import read_json, read_npz, write_json, write_npz
+from issrl.replay import NO_PRIMITIVE, MacroMemory
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import Segmentation, Split
 from issrl.segmentation.transfer import count_matrix, transfer_q
@@ -113,6 +114,14 @@ class ISSConfig:
     """Features that read +-L when their object is lost (the soccer task: (0, 2))."""
     lost_position_threshold: float = 1.5
     """A feature listed above with |value| >= this marks its object as lost."""
+    replay_backward: bool = False
+    """Beyond the paper (DESIGN 9): after each trial, apply eq. 1 again to the trial's macro
+    transitions from the last to the first, so a goal's value reaches the trial's start at once
+    (Lin's backward experience replay). False: the paper's one update per action."""
+    replay_memory: int = 0
+    """Beyond the paper (DESIGN 9): macro transitions remembered for Dyna-style replay (0: none)."""
+    replay_samples: int = 0
+    """Remembered transitions replayed through eq. 1 after each trial, drawn at random."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
@@ -132,6 +141,14 @@ class ISSConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name}={value!r} must be a positive integer")
+        for name in ("replay_memory", "replay_samples"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise ValueError(f"{name}={value!r} must be a non-negative integer")
+        if self.replay_samples and not self.replay_memory:
+            raise ValueError(f"replay_samples={self.replay_samples} needs replay_memory > 0 to draw from")
+        if not isinstance(self.replay_backward, bool):
+            raise ValueError(f"replay_backward={self.replay_backward!r} must be true or false")
         for name in ("goal_reward", "action_reward", "initial_q", "lost_position_threshold", "min_goal_share_gap"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be finite")
@@ -183,6 +200,7 @@ class _Macro:
 
     state: int
     action: int
+    start: np.ndarray
     target: np.ndarray | None
     models: tuple[np.ndarray, np.ndarray, np.ndarray] | None
     steps: int = 0
@@ -201,7 +219,8 @@ class ISSAgent:
 
     Learned state (set by `train`): `store_` (data, 4.1), `segmentation_` (states, 4.2), `q_`
     (action values: columns 0..n_primitives-1 are primitives, column n_primitives + j is the
-    target state j), `targets_` (which target states each state offers), `trials_done_`.
+    target state j), `targets_` (which target states each state offers), `trials_done_`, and
+    `memory_` (remembered macro transitions, only with `replay_memory`).
     """
 
     def __init__(self, observation_space: gym.Space, action_space: gym.Space, seed: int = 0, **hyperparameters: Any) -> None:
@@ -246,6 +265,7 @@ class ISSAgent:
         self.q_ = np.full((1, self.n_primitives + 1), cfg.initial_q)
         self.targets_ = np.zeros((1, 1), dtype=bool)
         self.trials_done_ = 0
+        self.memory_ = MacroMemory(cfg.replay_memory, self.store_.dim) if cfg.replay_memory else None
         self._policy_macro: _Macro | None = None
 
     def _new_segmentation(self, store: DataStore) -> Segmentation:
@@ -312,9 +332,9 @@ class ISSAgent:
             best = columns[values == values.max()]
             action = int(best[self.rng_.integers(len(best))]) if len(best) > 1 else int(best[0])
         if action < self.n_primitives:
-            return _Macro(state, action, None, None)
+            return _Macro(state, action, s, None, None)
         target = action - self.n_primitives
-        return _Macro(state, action, self.segmentation_.representative(target).copy(), self._stacked_models(state))
+        return _Macro(state, action, s, self.segmentation_.representative(target).copy(), self._stacked_models(state))
 
     def _stacked_models(self, state: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """(primitives, A stack, b stack) of the state's fitted local models, for eq. 2."""
@@ -337,12 +357,54 @@ class ISSAgent:
         return eq2_primitive(macro.target, s, primitives, coef, intercept, self.store_.weights, self.config.target_horizon_s)
 
     # ------------------------------------------------------------------ learning
-    def _q_update(self, macro: _Macro, reward: float, next_state: int, s_next: np.ndarray, terminal: bool) -> None:
-        """Eq. 1 for the macro action just ended (no bootstrap after a termination)."""
+    def _q_update(self, state: int, action: int, reward: float, next_state: int, s_next: np.ndarray, terminal: bool) -> None:
+        """Eq. 1 for a macro action that ended in `next_state` (no bootstrap after a termination)."""
         cfg = self.config
         next_value = float(self.q_[next_state, self._available(next_state, s_next)].max())
-        q = self.q_[macro.state, macro.action]
-        self.q_[macro.state, macro.action] = q_learning_update(q, reward, next_value, cfg.alpha, cfg.gamma, terminal)
+        q = self.q_[state, action]
+        self.q_[state, action] = q_learning_update(q, reward, next_value, cfg.alpha, cfg.gamma, terminal)
+
+    def _replay(self, transitions: list[tuple[np.ndarray, int | None, np.ndarray | None, float, np.ndarray, bool]]) -> None:
+        """Eq. 1 again for remembered macro transitions, classified with the current states.
+
+        A target-state action counts as the target its representative now falls in, and is
+        skipped where that state is not (or no longer) offered as a target (DESIGN 9).
+        """
+        for start, primitive, target, reward, end, terminal in transitions:
+            state = self.segmentation_.classify(start)
+            if primitive is not None:
+                action = primitive
+            else:
+                target_state = self.segmentation_.classify(target)
+                if not self.targets_[state, target_state]:
+                    continue
+                action = self.n_primitives + target_state
+            self._q_update(state, action, reward, self.segmentation_.classify(end), end, terminal)
+
+    def _replay_after_trial(self, trial_transitions: list) -> None:
+        cfg = self.config
+        if cfg.replay_backward:
+            self._replay(trial_transitions[::-1])
+        if self.memory_ is None:
+            return
+        for transition in trial_transitions:
+            self.memory_.append(*transition)
+        if cfg.replay_samples:
+            memory = self.memory_
+            slots = memory.chronological_slots()[self.rng_.integers(len(memory), size=cfg.replay_samples)]
+            self._replay(
+                [
+                    (
+                        memory.start[k],
+                        None if memory.primitive[k] == NO_PRIMITIVE else int(memory.primitive[k]),
+                        memory.target[k] if memory.primitive[k] == NO_PRIMITIVE else None,
+                        float(memory.reward[k]),
+                        memory.end[k],
+                        bool(memory.terminal[k]),
+                    )
+                    for k in slots
+                ]
+            )
 
     def _add_target(self, state: int, successor: int, action: int) -> None:
         """Offer `successor` as a target state of `state` (4.3), valued like the action that got there.
@@ -456,6 +518,7 @@ class ISSAgent:
         state = self.segmentation_.classify(s)
         macro = self._choose(state, s, explore=True)
         steps, env_return = 0, 0.0
+        transitions: list = []
         while True:
             primitive = self._primitive(macro, s)
             obs, reward, terminated, truncated, _ = env.step(primitive)
@@ -471,7 +534,10 @@ class ISSAgent:
             success = terminated and (cfg.success_when == "terminated" or float(reward) > 0.0)
             done = terminated or truncated
             if next_state != macro.state or done or macro.steps >= cfg.max_macro_steps:
-                self._q_update(macro, self._macro_reward(macro, success, terminated), next_state, s_next, terminated)
+                reward = self._macro_reward(macro, success, terminated)
+                self._q_update(macro.state, macro.action, reward, next_state, s_next, terminated)
+                primitive_or_none = macro.action if macro.target is None else None
+                transitions.append((macro.start, primitive_or_none, macro.target, reward, s_next, terminated))
                 if (
                     cfg.action_mode == "paper"
                     and next_state != macro.state
@@ -484,6 +550,7 @@ class ISSAgent:
                 if self._resegment(policy_b=done):
                     next_state = self.segmentation_.classify(s_next)
                 if done:
+                    self._replay_after_trial(transitions)
                     return success, steps, env_return
                 macro = self._choose(next_state, s_next, explore=True)
             s, state = s_next, next_state
@@ -515,6 +582,8 @@ class ISSAgent:
         folder = Path(path)
         segmentation_arrays, segmentation_values = self.segmentation_.state_arrays()
         arrays = {**self.store_.arrays(), **segmentation_arrays, "q": self.q_, "targets": self.targets_}
+        if self.memory_ is not None:
+            arrays.update(self.memory_.arrays())
         box = self.observation_space
         document = {
             "format": FORMAT,
@@ -573,7 +642,8 @@ class ISSAgent:
         self.rng_ = rng
         segmentation = self._new_segmentation(store)
         segmentation.restore(arrays, document["segmentation"])
-        self.store_, self.segmentation_ = store, segmentation
+        memory = MacroMemory.from_arrays(arrays, cfg.replay_memory, dim) if cfg.replay_memory else None
+        self.store_, self.segmentation_, self.memory_ = store, segmentation, memory
         self.q_ = arrays["q"].astype(np.float64)
         self.targets_ = arrays["targets"].astype(bool)
         self.trials_done_ = int(document["trials_done"])

@@ -104,3 +104,30 @@ def test_config_overrides_and_toml_round_trip(tmp_path):
         ShootConfig().with_overrides({"tirals": 3})
     with pytest.raises(ValueError, match="learning_rate"):
         ShootConfig(agent={"learning_rate": 1.0})
+
+
+def test_curriculum_moves_from_easy_to_the_chosen_start():
+    config = ShootConfig(start="paper", curriculum_trials=200)
+    starts = [config.start_for(t) for t in range(300)]
+    assert config.task == "SoccerShoot-paper-from-easy200"
+    easy_per_block = [starts[i : i + 50].count("easy") for i in range(0, 300, 50)]
+    assert easy_per_block[0] >= 40 and easy_per_block == sorted(easy_per_block, reverse=True)
+    assert easy_per_block[-2:] == [0, 0]
+    assert ShootConfig().start_for(0) == "paper"
+    with pytest.raises(ValueError, match="curriculum_trials=-1"):
+        ShootConfig(curriculum_trials=-1)
+
+
+def test_a_curriculum_run_with_replay_resumes_to_the_straight_result(tmp_path):
+    config = TINY.with_overrides({
+        "start": "paper", "curriculum_trials": 4,
+        "agent.replay_backward": True, "agent.replay_memory": 40, "agent.replay_samples": 10,
+    })
+    run_shoot(config, seed=2, out_dir=tmp_path / "straight")
+    with pytest.raises(Interrupt):
+        run_shoot(config, seed=2, out_dir=tmp_path / "resumed", on_trial=stop_after(3))
+    run_shoot(config, seed=2, out_dir=tmp_path / "resumed", resume=True)
+    name = config.run_name(2)
+    assert without_wall_time(tmp_path / "resumed" / name / "metrics.csv") == without_wall_time(
+        tmp_path / "straight" / name / "metrics.csv"
+    )

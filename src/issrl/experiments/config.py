@@ -38,6 +38,8 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
 }
 """The learner's settings for the soccer task: what the task's features and time step call for."""
 
+_GOLDEN_RATIO_FRACTION = (math.sqrt(5.0) - 1.0) / 2.0
+
 
 @dataclass(frozen=True)
 class ShootConfig:
@@ -53,6 +55,10 @@ class ShootConfig:
     """From this trial on the ball's radius is `ball_change_radius_m` (Fig. 6: trial 500)."""
     ball_change_radius_m: float = 0.16
     """The changed ball radius (twice the default 0.08 m: the diameter doubles)."""
+    curriculum_trials: int = 0
+    """Beyond the paper (DESIGN 9, the predecessor's learning from easy missions): over this many
+    first trials the share of `easy` starts falls linearly from 1 to 0, the rest use `start`.
+    0: every trial uses `start`."""
     checkpoint_every: int = 100
     """Trials between checkpoints (the model and the metrics so far, written atomically)."""
     snapshot_trials: tuple[int, ...] = (1110,)
@@ -69,6 +75,8 @@ class ShootConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name}={value!r} must be a positive integer")
+        if not isinstance(self.curriculum_trials, int) or isinstance(self.curriculum_trials, bool) or self.curriculum_trials < 0:
+            raise ValueError(f"curriculum_trials={self.curriculum_trials!r} must be a non-negative integer")
         if self.ball_change_trial is not None and (not isinstance(self.ball_change_trial, int) or self.ball_change_trial < 0):
             raise ValueError(f"ball_change_trial={self.ball_change_trial!r} must be a non-negative integer or absent")
         if not (math.isfinite(self.ball_change_radius_m) and self.ball_change_radius_m > 0):
@@ -80,7 +88,8 @@ class ShootConfig:
     def task(self) -> str:
         """The task's name in run folders: the environment and its start preset."""
         change = "" if self.ball_change_trial is None else f"-ballx2at{self.ball_change_trial}"
-        return f"SoccerShoot-{self.start}{change}"
+        curriculum = f"-from-easy{self.curriculum_trials}" if self.curriculum_trials else ""
+        return f"SoccerShoot-{self.start}{curriculum}{change}"
 
     @property
     def agent_name(self) -> str:
@@ -95,6 +104,20 @@ class ShootConfig:
 
     def env_kwargs(self) -> dict[str, Any]:
         return {"start": self.start, **self.env}
+
+    def start_for(self, trial: int) -> str:
+        """The start preset of a trial: `start`, or `easy` with a share falling from 1 to 0 over
+        the first `curriculum_trials` trials, spread evenly by a golden-ratio sequence (no
+        random draw, so a resumed run starts its trials alike).
+
+        >>> config = ShootConfig(curriculum_trials=100)
+        >>> [config.start_for(t) for t in (0, 99, 100)]
+        ['easy', 'paper', 'paper']
+        >>> sum(config.start_for(t) == "easy" for t in range(100))
+        50
+        """
+        easy_share = 1.0 - trial / self.curriculum_trials if trial < self.curriculum_trials else 0.0
+        return "easy" if (trial * _GOLDEN_RATIO_FRACTION) % 1.0 < easy_share else self.start
 
     def ball_radius_for(self, trial: int, default: float) -> float:
         """The ball's radius in a trial (the environment change of Fig. 6)."""

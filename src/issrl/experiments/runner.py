@@ -154,6 +154,7 @@ def run_shoot(
     while len(rows) < config.trials:
         trial = len(rows)
         env.unwrapped.ball_radius_m = config.ball_radius_for(trial, default_radius)
+        env.unwrapped.start = config.start_for(trial)
         log = agent.train(env, 1).rows()[0]
         row = {
             "trial": trial,

@@ -1,0 +1,91 @@
+"""Remembered macro transitions for replay (DESIGN.md section 9: beyond the paper).
+
+A macro transition is one finished action of section 4.1: the sensor output where it started, what
+it was (a primitive, or the representative of the target state it drove to), the reward it earned,
+the sensor output where it ended and whether the trial terminated there. It is kept as sensor
+outputs, not state numbers, so that it stays meaningful after any re-segmentation: a replay
+classifies it again with the current states.
+
+The memory is a ring buffer of plain arrays, saved with the agent (no pickle).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["NO_PRIMITIVE", "MacroMemory"]
+
+NO_PRIMITIVE = -1
+"""The `primitive` of a target-state action."""
+
+_FIELDS = ("start", "primitive", "target", "reward", "end", "terminal")
+
+
+class MacroMemory:
+    """The last `capacity` macro transitions, oldest overwritten first.
+
+    >>> memory = MacroMemory(capacity=2, dim=1)
+    >>> for k in range(3):
+    ...     memory.append(np.array([k]), k, None, -0.1, np.array([k + 1]), False)
+    >>> len(memory), sorted(memory.primitive[: len(memory)].tolist())
+    (2, [1, 2])
+    """
+
+    def __init__(self, capacity: int, dim: int) -> None:
+        if capacity < 1:
+            raise ValueError(f"capacity={capacity!r} must be a positive integer")
+        self.capacity = capacity
+        self.dim = dim
+        self.start = np.zeros((capacity, dim))
+        self.primitive = np.full(capacity, NO_PRIMITIVE, dtype=np.int64)
+        self.target = np.zeros((capacity, dim))
+        self.reward = np.zeros(capacity)
+        self.end = np.zeros((capacity, dim))
+        self.terminal = np.zeros(capacity, dtype=bool)
+        self.appended = 0
+
+    def __len__(self) -> int:
+        return min(self.appended, self.capacity)
+
+    def append(
+        self, start: np.ndarray, primitive: int | None, target: np.ndarray | None, reward: float, end: np.ndarray, terminal: bool
+    ) -> None:
+        """Remember one transition: `primitive` for a primitive action, `target` for a target state."""
+        if (primitive is None) == (target is None):
+            raise ValueError("a macro transition has either a primitive or a target state, not both or neither")
+        slot = self.appended % self.capacity
+        self.start[slot] = start
+        self.primitive[slot] = NO_PRIMITIVE if primitive is None else primitive
+        self.target[slot] = 0.0 if target is None else target
+        self.reward[slot] = reward
+        self.end[slot] = end
+        self.terminal[slot] = terminal
+        self.appended += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The memory as named arrays (for `agent.npz`), oldest first."""
+        order = self.chronological_slots()
+        return {f"replay_{name}": getattr(self, name)[order] for name in _FIELDS}
+
+    def chronological_slots(self) -> np.ndarray:
+        """Slots of the remembered transitions, oldest first: draw by position in this order and
+        a restored memory (whose slots are laid out afresh) gives the same draws."""
+        n = len(self)
+        first = self.appended % self.capacity if self.appended > self.capacity else 0
+        return (first + np.arange(n)) % self.capacity
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], capacity: int, dim: int) -> MacroMemory:
+        """Rebuild from `arrays()`; shapes are checked and a mismatch raises naming the array."""
+        n = len(arrays["replay_reward"])
+        if n > capacity:
+            raise ValueError(f"saved replay memory holds {n} transitions, more than its capacity {capacity}")
+        expected = {"start": (n, dim), "primitive": (n,), "target": (n, dim), "reward": (n,), "end": (n, dim), "terminal": (n,)}
+        memory = cls(capacity, dim)
+        for name, shape in expected.items():
+            saved = arrays[f"replay_{name}"]
+            if saved.shape != shape:
+                raise ValueError(f"saved array 'replay_{name}' has shape {saved.shape}, expected {shape}")
+            getattr(memory, name)[:n] = saved
+        memory.appended = n
+        return memory
