@@ -148,7 +148,7 @@ def test_backward_replay_carries_the_goal_back_along_the_trial_by_hand():
     agent = ISSAgent(env.observation_space, env.action_space, alpha=0.25, gamma=0.9, replay_backward=True)
     agent.train(env, 0)
     a, b, c = np.array([0.1, 0.1]), np.array([0.15, 0.1]), np.array([0.9, 0.9])
-    agent._replay_after_trial([(a, 0, None, -0.1, b, False), (b, 1, None, 1.0, c, True)])
+    agent._replay_after_trial([(a, 0, None, -0.1, b, False, 5), (b, 1, None, 1.0, c, True, 7)])
     assert agent.q_[0, :2] == pytest.approx([0.03125, 0.25])
 
 

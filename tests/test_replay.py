@@ -11,7 +11,7 @@ from issrl.replay import NO_PRIMITIVE, MacroMemory
 def fill(memory: MacroMemory, count: int) -> None:
     for k in range(count):
         target = None if k % 2 else np.full(memory.dim, -k)
-        memory.append(np.full(memory.dim, k), k if k % 2 else None, target, 0.1 * k, np.full(memory.dim, k + 1), k % 3 == 0)
+        memory.append(np.full(memory.dim, k), k if k % 2 else None, target, 0.1 * k, np.full(memory.dim, k + 1), k % 3 == 0, k + 1)
 
 
 @given(capacity=st.integers(1, 8), count=st.integers(0, 30))
@@ -34,10 +34,10 @@ def test_round_trip_keeps_the_newest_in_order(capacity, count):
 
 def test_a_target_action_has_no_primitive():
     memory = MacroMemory(3, dim=1)
-    memory.append(np.zeros(1), None, np.ones(1), -0.1, np.ones(1), False)
+    memory.append(np.zeros(1), None, np.ones(1), -0.1, np.ones(1), False, 3)
     assert memory.primitive[0] == NO_PRIMITIVE and memory.target[0, 0] == 1.0
     with pytest.raises(ValueError, match="either a primitive or a target"):
-        memory.append(np.zeros(1), 2, np.ones(1), -0.1, np.ones(1), False)
+        memory.append(np.zeros(1), 2, np.ones(1), -0.1, np.ones(1), False, 3)
 
 
 def test_bad_saved_memory_is_named():

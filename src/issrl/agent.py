@@ -43,6 +43,7 @@ FORMAT = "issrl.ISSAgent/1"
 """Tag written into every saved model; a file without it is refused."""
 
 ACTION_MODES = ("paper", "primitive")
+DISCOUNTS = ("per_action", "per_step")
 REWARD_SOURCES = ("paper", "environment")
 SUCCESS_RULES = ("positive_reward", "terminated")
 
@@ -61,7 +62,11 @@ class ISSConfig:
     alpha: float = 0.25
     """Learning rate of eq. 1."""
     gamma: float = 0.9
-    """Discount factor of eq. 1, per action (macro action)."""
+    """Discount factor of eq. 1, per action (macro action) or per control step (see `discount`)."""
+    discount: str = "per_action"
+    """"per_action": gamma once per macro action, eq. 1 as written; "per_step" (beyond the paper,
+    semi-Markov Q-learning): gamma to the power of the action's duration in control steps, so a
+    long wait costs time (an action that only idles is no longer as good as one that scores soon)."""
     epsilon: float = 0.1
     """Share of random actions (section 6: 90 % greedy, 10 % random)."""
     goal_reward: float = 1.0
@@ -125,6 +130,7 @@ class ISSConfig:
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
+        _check_choice("discount", self.discount, DISCOUNTS)
         _check_choice("reward_source", self.reward_source, REWARD_SOURCES)
         _check_choice("success_when", self.success_when, SUCCESS_RULES)
         for name in ("alpha", "gamma", "epsilon"):
@@ -357,20 +363,24 @@ class ISSAgent:
         return eq2_primitive(macro.target, s, primitives, coef, intercept, self.store_.weights, self.config.target_horizon_s)
 
     # ------------------------------------------------------------------ learning
-    def _q_update(self, state: int, action: int, reward: float, next_state: int, s_next: np.ndarray, terminal: bool) -> None:
-        """Eq. 1 for a macro action that ended in `next_state` (no bootstrap after a termination)."""
+    def _q_update(
+        self, state: int, action: int, reward: float, next_state: int, s_next: np.ndarray, terminal: bool, steps: int
+    ) -> None:
+        """Eq. 1 for a macro action of `steps` control steps that ended in `next_state` (no
+        bootstrap after a termination)."""
         cfg = self.config
         next_value = float(self.q_[next_state, self._available(next_state, s_next)].max())
+        gamma = cfg.gamma**steps if cfg.discount == "per_step" else cfg.gamma
         q = self.q_[state, action]
-        self.q_[state, action] = q_learning_update(q, reward, next_value, cfg.alpha, cfg.gamma, terminal)
+        self.q_[state, action] = q_learning_update(q, reward, next_value, cfg.alpha, gamma, terminal)
 
-    def _replay(self, transitions: list[tuple[np.ndarray, int | None, np.ndarray | None, float, np.ndarray, bool]]) -> None:
+    def _replay(self, transitions: list[tuple[np.ndarray, int | None, np.ndarray | None, float, np.ndarray, bool, int]]) -> None:
         """Eq. 1 again for remembered macro transitions, classified with the current states.
 
         A target-state action counts as the target its representative now falls in, and is
         skipped where that state is not (or no longer) offered as a target (DESIGN 9).
         """
-        for start, primitive, target, reward, end, terminal in transitions:
+        for start, primitive, target, reward, end, terminal, steps in transitions:
             state = self.segmentation_.classify(start)
             if primitive is not None:
                 action = primitive
@@ -379,7 +389,7 @@ class ISSAgent:
                 if not self.targets_[state, target_state]:
                     continue
                 action = self.n_primitives + target_state
-            self._q_update(state, action, reward, self.segmentation_.classify(end), end, terminal)
+            self._q_update(state, action, reward, self.segmentation_.classify(end), end, terminal, steps)
 
     def _replay_after_trial(self, trial_transitions: list) -> None:
         cfg = self.config
@@ -401,6 +411,7 @@ class ISSAgent:
                         float(memory.reward[k]),
                         memory.end[k],
                         bool(memory.terminal[k]),
+                        int(memory.steps[k]),
                     )
                     for k in slots
                 ]
@@ -535,9 +546,9 @@ class ISSAgent:
             done = terminated or truncated
             if next_state != macro.state or done or macro.steps >= cfg.max_macro_steps:
                 reward = self._macro_reward(macro, success, terminated)
-                self._q_update(macro.state, macro.action, reward, next_state, s_next, terminated)
+                self._q_update(macro.state, macro.action, reward, next_state, s_next, terminated, macro.steps)
                 primitive_or_none = macro.action if macro.target is None else None
-                transitions.append((macro.start, primitive_or_none, macro.target, reward, s_next, terminated))
+                transitions.append((macro.start, primitive_or_none, macro.target, reward, s_next, terminated, macro.steps))
                 if (
                     cfg.action_mode == "paper"
                     and next_state != macro.state

@@ -222,10 +222,10 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--no-animation", action="store_true", help="skip the GIF")
     demo.set_defaults(handler=_demo)
 
-    cal = sub.add_parser("calibrate", help="success of the scripted and the random policy per start preset")
+    cal = sub.add_parser("calibrate", help="success of the scripted, random and always-forward policies per start preset")
     cal.add_argument("--trials", type=int, default=500, help="seeded trials per preset and policy (default: 500)")
     cal.add_argument("--start", nargs="+", choices=START_PRESETS, default=list(START_PRESETS), help="start presets")
-    cal.add_argument("--policy", nargs="+", choices=sorted(POLICIES), default=["scripted", "random"])
+    cal.add_argument("--policy", nargs="+", choices=sorted(POLICIES), default=list(POLICIES))
     cal.add_argument("--seed", type=int, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 

@@ -2,7 +2,8 @@
 
 A macro transition is one finished action of section 4.1: the sensor output where it started, what
 it was (a primitive, or the representative of the target state it drove to), the reward it earned,
-the sensor output where it ended and whether the trial terminated there. It is kept as sensor
+the sensor output where it ended, whether the trial terminated there, and how many control steps
+it lasted. It is kept as sensor
 outputs, not state numbers, so that it stays meaningful after any re-segmentation: a replay
 classifies it again with the current states.
 
@@ -18,7 +19,7 @@ __all__ = ["NO_PRIMITIVE", "MacroMemory"]
 NO_PRIMITIVE = -1
 """The `primitive` of a target-state action."""
 
-_FIELDS = ("start", "primitive", "target", "reward", "end", "terminal")
+_FIELDS = ("start", "primitive", "target", "reward", "end", "terminal", "steps")
 
 
 class MacroMemory:
@@ -26,7 +27,7 @@ class MacroMemory:
 
     >>> memory = MacroMemory(capacity=2, dim=1)
     >>> for k in range(3):
-    ...     memory.append(np.array([k]), k, None, -0.1, np.array([k + 1]), False)
+    ...     memory.append(np.array([k]), k, None, -0.1, np.array([k + 1]), False, 1)
     >>> len(memory), sorted(memory.primitive[: len(memory)].tolist())
     (2, [1, 2])
     """
@@ -42,13 +43,21 @@ class MacroMemory:
         self.reward = np.zeros(capacity)
         self.end = np.zeros((capacity, dim))
         self.terminal = np.zeros(capacity, dtype=bool)
+        self.steps = np.zeros(capacity, dtype=np.int64)
         self.appended = 0
 
     def __len__(self) -> int:
         return min(self.appended, self.capacity)
 
     def append(
-        self, start: np.ndarray, primitive: int | None, target: np.ndarray | None, reward: float, end: np.ndarray, terminal: bool
+        self,
+        start: np.ndarray,
+        primitive: int | None,
+        target: np.ndarray | None,
+        reward: float,
+        end: np.ndarray,
+        terminal: bool,
+        steps: int,
     ) -> None:
         """Remember one transition: `primitive` for a primitive action, `target` for a target state."""
         if (primitive is None) == (target is None):
@@ -60,6 +69,7 @@ class MacroMemory:
         self.reward[slot] = reward
         self.end[slot] = end
         self.terminal[slot] = terminal
+        self.steps[slot] = steps
         self.appended += 1
 
     def arrays(self) -> dict[str, np.ndarray]:
@@ -80,7 +90,9 @@ class MacroMemory:
         n = len(arrays["replay_reward"])
         if n > capacity:
             raise ValueError(f"saved replay memory holds {n} transitions, more than its capacity {capacity}")
-        expected = {"start": (n, dim), "primitive": (n,), "target": (n, dim), "reward": (n,), "end": (n, dim), "terminal": (n,)}
+        expected = {
+            "start": (n, dim), "primitive": (n,), "target": (n, dim), "reward": (n,), "end": (n, dim), "terminal": (n,), "steps": (n,),
+        }
         memory = cls(capacity, dim)
         for name, shape in expected.items():
             saved = arrays[f"replay_{name}"]

@@ -12,6 +12,14 @@ def test_scripted_beats_random_on_easy_starts():
     assert scripted.trials == 10 and scripted.median_steps < 450
 
 
+def test_always_forward_holds_one_primitive():
+    from issrl.envs.car import Primitive
+    from issrl.experiments.calibration import POLICIES
+
+    act = POLICIES["forward"](None, 0)
+    assert {act(obs) for obs in ([0.0] * 5, [2.0] * 5)} == {int(Primitive.FORWARD)}
+
+
 def test_calibration_is_reproducible():
     assert calibrate(["paper"], ["random"], trials=3, seed=5) == calibrate(["paper"], ["random"], trials=3, seed=5)
 

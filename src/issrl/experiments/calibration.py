@@ -2,7 +2,8 @@
 
 The task is calibrated, not guessed: the ground-truth scripted controller must score on `easy`
 and `paper`, and the uniform-random policy must score a little on `paper` (zero would give a
-learner nothing to learn from). This module measures both over seeded trials.
+learner nothing to learn from). This module measures both over seeded trials, and a third
+reference: the constant "forward" policy, which tells how much of a preset one primitive solves.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 import issrl
+from issrl.envs.car import Primitive
 from issrl.envs.scripted import ScriptedShooter
 from issrl.experiments.episodes import record_episode
 
@@ -32,7 +34,15 @@ def _uniform_random(env: gym.Env, seed: int) -> Policy:
     return lambda observation: int(rng.integers(n))
 
 
-POLICIES: dict[str, Callable[[gym.Env, int], Policy]] = {"scripted": _scripted, "random": _uniform_random}
+def _always_forward(env: gym.Env, seed: int) -> Policy:
+    return lambda observation: int(Primitive.FORWARD)
+
+
+POLICIES: dict[str, Callable[[gym.Env, int], Policy]] = {
+    "scripted": _scripted,
+    "random": _uniform_random,
+    "forward": _always_forward,
+}
 """Policy factories by name: each takes the environment and a seed."""
 
 
