@@ -11,7 +11,8 @@ from issrl.replay import NO_PRIMITIVE, MacroMemory
 def fill(memory: MacroMemory, count: int) -> None:
     for k in range(count):
         target = None if k % 2 else np.full(memory.dim, -k)
-        memory.append(np.full(memory.dim, k), k if k % 2 else None, target, 0.1 * k, np.full(memory.dim, k + 1), k % 3 == 0, k + 1)
+        primitive = k if k % 2 else None
+        memory.append(np.full(memory.dim, k), primitive, target, 0.1 * k, np.full(memory.dim, k + 1), k % 3 == 0, k + 1)
 
 
 @given(capacity=st.integers(1, 8), count=st.integers(0, 30))

@@ -90,9 +90,8 @@ class MacroMemory:
         n = len(arrays["replay_reward"])
         if n > capacity:
             raise ValueError(f"saved replay memory holds {n} transitions, more than its capacity {capacity}")
-        expected = {
-            "start": (n, dim), "primitive": (n,), "target": (n, dim), "reward": (n,), "end": (n, dim), "terminal": (n,), "steps": (n,),
-        }
+        vectors = {"start", "target", "end"}
+        expected = {name: (n, dim) if name in vectors else (n,) for name in _FIELDS}
         memory = cls(capacity, dim)
         for name, shape in expected.items():
             saved = arrays[f"replay_{name}"]

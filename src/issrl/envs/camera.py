@@ -19,7 +19,16 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
-__all__ = ["Camera", "ObjectView", "polygon_moments"]
+__all__ = ["Camera", "ObjectView", "clip_to_image", "crossbar_angle", "polygon_moments"]
+
+_CIRCLE_VERTICES = 32
+"""Vertices of the polygon standing in for a ball's image where the image border cuts it."""
+_POLYGON_SCALE = math.sqrt(math.pi / (_CIRCLE_VERTICES / 2.0 * math.sin(2.0 * math.pi / _CIRCLE_VERTICES)))
+"""Radius factor that gives the polygon the area of its circle."""
+_UNIT_CIRCLE = tuple(
+    (_POLYGON_SCALE * math.cos(angle), _POLYGON_SCALE * math.sin(angle))
+    for angle in (2.0 * math.pi * k / _CIRCLE_VERTICES for k in range(_CIRCLE_VERTICES))
+)
 
 
 @dataclass(frozen=True)
@@ -81,6 +90,75 @@ def polygon_moments(xs: list[float], ys: list[float]) -> tuple[float, float, flo
     return abs(area), cx, cy, mu20, mu02, mu11
 
 
+def crossbar_angle(mu20: float, mu02: float, mu11: float) -> float:
+    """The goal's orientation: the angle of the principal axis of its pixels nearest the image's
+    x axis, radians in (-pi/4, pi/4], counter-clockwise positive with the image's y axis up.
+
+    A whole goal face is wider than tall, so this is its major axis, 0.5 atan2(2 mu11, mu20 -
+    mu02); a sliver cut by the image border is taller than wide, and its major axis would jump
+    to about +-pi/2, so the axis perpendicular to it is taken instead: the tilt of the crossbar.
+
+    >>> round(crossbar_angle(4.0, 1.0, 0.5), 4), round(crossbar_angle(1.0, 4.0, 0.5), 4)
+    (0.1609, -0.1609)
+    """
+    angle = 0.5 * math.atan2(2.0 * mu11, mu20 - mu02)
+    if angle > math.pi / 4.0:
+        return angle - math.pi / 2.0
+    if angle <= -math.pi / 4.0:
+        return angle + math.pi / 2.0
+    return angle
+
+
+def _disc_cut_by_border(radius: float, half: float, centre: float) -> tuple[float, float]:
+    """Area of a disc inside the band |x| <= half when only the border nearer its centre cuts it,
+    and the shift of its centroid along x (towards the inside), for a disc of `radius` centred
+    at x = `centre`.
+
+    The part beyond the border is a circular segment at distance h = half - |centre| from the
+    centre: area r^2 acos(h / r) - h sqrt(r^2 - h^2), centroid (2/3) (r^2 - h^2)^(3/2) / area.
+
+    >>> area, shift = _disc_cut_by_border(1.0, half=1.0, centre=1.0)  # half the disc beyond
+    >>> round(area, 6), round(shift, 6)
+    (1.570796, -0.424413)
+    """
+    h = half - abs(centre)
+    if h <= -radius:
+        return 0.0, 0.0
+    whole = math.pi * radius * radius
+    segment = radius * radius * math.acos(max(-1.0, min(1.0, h / radius))) - h * math.sqrt(max(0.0, radius * radius - h * h))
+    inside = whole - segment
+    if inside <= 0.0:
+        return 0.0, 0.0
+    segment_offset = (2.0 / 3.0) * max(0.0, radius * radius - h * h) ** 1.5 / segment if segment > 0.0 else 0.0
+    return inside, -math.copysign(segment * segment_offset / inside, centre)
+
+
+def clip_to_image(xs: list[float], ys: list[float], half_w: float, half_h: float) -> tuple[list[float], list[float]]:
+    """The part of a convex polygon inside the rectangle |x| <= half_w, |y| <= half_h.
+
+    Sutherland-Hodgman clipping against the four borders; an empty list if nothing is inside.
+
+    >>> clip_to_image([0, 4, 4, 0], [0, 0, 1, 1], half_w=2, half_h=2)
+    ([0, 2.0, 2.0, 0], [0, 0.0, 1.0, 1])
+    """
+    points = list(zip(xs, ys))
+    for axis, sign, bound in ((0, 1.0, half_w), (0, -1.0, half_w), (1, 1.0, half_h), (1, -1.0, half_h)):
+        if not points:
+            break
+        kept: list[tuple[float, float]] = []
+        for i, current in enumerate(points):
+            previous = points[i - 1]
+            inside_now = sign * current[axis] <= bound
+            inside_before = sign * previous[axis] <= bound
+            if inside_now != inside_before:
+                share = (sign * bound - previous[axis]) / (current[axis] - previous[axis])
+                kept.append((previous[0] + share * (current[0] - previous[0]), previous[1] + share * (current[1] - previous[1])))
+            if inside_now:
+                kept.append(current)
+        points = kept
+    return [p[0] for p in points], [p[1] for p in points]
+
+
 @dataclass(frozen=True)
 class Camera:
     """A pinhole camera mounted on the robot, looking forward and tilted down.
@@ -92,6 +170,8 @@ class Camera:
         tilt_deg: downward tilt of the optical axis from the horizontal.
         forward_offset_m: distance of the camera ahead of the robot's centre.
         near_m: points closer than this along the optical axis are not imaged.
+        min_area_px: an object whose visible image area is smaller is not detected (as a colour
+            detector needs a few pixels; `ColourDetector.min_pixels`).
     """
 
     hfov_deg: float = 65.0
@@ -101,6 +181,7 @@ class Camera:
     tilt_deg: float = 15.0
     forward_offset_m: float = -0.05
     near_m: float = 0.02
+    min_area_px: float = 4.0
 
     @cached_property
     def focal_px(self) -> float:
@@ -142,12 +223,12 @@ class Camera:
     def view_ball(
         self, robot_x: float, robot_y: float, robot_heading: float, ball_x: float, ball_y: float, radius: float
     ) -> ObjectView:
-        """Features of a sphere resting on the floor.
+        """Features of a sphere resting on the floor: the moments of the part of its image disc
+        (radius f r / z about the projected centre) that lies inside the image.
 
-        The ball is detected while its centre is inside the image horizontally and its top is
-        above the image's lower edge (a colour detector still finds a ball that is partly cut
-        off); lower than that it is hidden by the robot's own body (the paper's Fig. 10, moment 2).
-        Its image radius is f r / z, so its size falls monotonically with depth.
+        Cut by the image border, the disc's visible part gives a smaller size and a centroid
+        pulled inwards, as its pixels would; a ball below the image's lower edge is hidden by the
+        robot's own body (the paper's Fig. 10, moment 2). Its size falls monotonically with depth.
         """
         centre, top = self._points_in_camera_frame(
             robot_x, robot_y, robot_heading, ((ball_x, ball_y, radius), (ball_x, ball_y, 2.0 * radius))
@@ -156,13 +237,29 @@ class Camera:
         if zc <= self.near_m or top[2] <= self.near_m:
             return LOST
         u, v = self.project(xc, yc, zc)
-        _, v_top = self.project(*top)
-        half_w, half_h = self.width_px / 2.0, self.height_px / 2.0
-        if abs(u) > half_w or v_top > half_h or v < -half_h:
-            return LOST
         radius_px = self.focal_px * radius / zc
-        size = min(1.0, radius_px * math.sqrt(math.pi / (self.width_px * self.height_px)))
-        return ObjectView(True, u / half_w, size, 0.0)
+        half_w, half_h = self.width_px / 2.0, self.height_px / 2.0
+        cuts_x = (u - radius_px < -half_w) + (u + radius_px > half_w)
+        cuts_y = (v - radius_px < -half_h) + (v + radius_px > half_h)
+        if cuts_x + cuts_y == 0:
+            area, cu = math.pi * radius_px * radius_px, u
+        elif cuts_x + cuts_y == 1:  # one border cuts the disc: a circular segment, in closed form
+            if cuts_x:
+                area, shift = _disc_cut_by_border(radius_px, half=half_w, centre=u)
+                cu = u + shift
+            else:
+                area, cu = _disc_cut_by_border(radius_px, half=half_h, centre=v)[0], u
+        else:  # corners, or the disc wider than the image: a polygon, clipped
+            xs = [u + radius_px * c for c, _ in _UNIT_CIRCLE]
+            ys = [v + radius_px * s for _, s in _UNIT_CIRCLE]
+            xs, ys = clip_to_image(xs, ys, half_w, half_h)
+            if len(xs) < 3:
+                return LOST
+            area, cu, _, _, _, _ = polygon_moments(xs, ys)
+        if area < self.min_area_px:
+            return LOST
+        size = min(1.0, math.sqrt(area / (self.width_px * self.height_px)))
+        return ObjectView(True, cu / half_w, size, 0.0)
 
     def goal_outline(
         self,
@@ -196,23 +293,26 @@ class Camera:
         mouth_width: float,
         goal_height: float,
     ) -> ObjectView:
-        """Features of the goal face from the area moments of its projected outline.
+        """Features of the goal face from the area moments of the part of its projected outline
+        inside the image (what its pixels would give).
 
-        Position is the outline's centroid, size the square root of its area fraction (capped at
-        1), orientation the angle of its principal axis, 0.5 atan2(2 mu11, mu20 - mu02) with the
-        image's y axis pointing up. Seen head-on the face is a symmetric rectangle and the angle is
-        0; seen from one side the near post looks taller and the angle takes that side's sign.
-        The goal is detected while its centroid lies inside the image.
+        Position is the visible part's centroid, size the square root of its area fraction,
+        orientation the angle of its principal axis nearest horizontal (`crossbar_angle`). Seen
+        head-on the face is a symmetric rectangle and the angle is 0; seen from one side the near
+        post looks taller and the angle takes that side's sign. The goal is detected while at
+        least `min_area_px` of it lies inside the image.
         """
         outline = self.goal_outline(robot_x, robot_y, robot_heading, goal_x, mouth_width, goal_height)
         if outline is None:
             return LOST
-        us, vs = outline
-        ups = [-v for v in vs]
-        area, cu, cv_up, mu20, mu02, mu11 = polygon_moments(us, ups)
         half_w, half_h = self.width_px / 2.0, self.height_px / 2.0
-        if area <= 0.0 or abs(cu) > half_w or abs(cv_up) > half_h:
+        us, vs = outline
+        if any(abs(u) > half_w for u in us) or any(abs(v) > half_h for v in vs):
+            us, vs = clip_to_image(us, vs, half_w, half_h)
+            if len(us) < 3:
+                return LOST
+        area, cu, cv_up, mu20, mu02, mu11 = polygon_moments(us, [-v for v in vs])
+        if area < self.min_area_px:
             return LOST
         size = min(1.0, math.sqrt(area / (self.width_px * self.height_px)))
-        orientation = 0.5 * math.atan2(2.0 * mu11, mu20 - mu02)
-        return ObjectView(True, cu / half_w, size, orientation)
+        return ObjectView(True, cu / half_w, size, crossbar_angle(mu20, mu02, mu11))

@@ -14,20 +14,19 @@ from typing import TYPE_CHECKING
 import numpy as np
 from PIL import Image, ImageDraw
 
+from issrl.envs.camera_image import BALL_RGB, GOAL_RGB
+
 if TYPE_CHECKING:
     from issrl.envs.soccer import SoccerShootEnv
 
-__all__ = ["draw_scene", "draw_camera_view", "plot_trajectory", "save_animation"]
+__all__ = ["draw_scene", "draw_camera_view", "draw_detection", "plot_trajectory", "save_animation"]
 
 PIXELS_PER_M = 150
 MARGIN_PX = 12
 FIELD_RGB = (46, 139, 87)
 LINE_RGB = (235, 235, 235)
-BALL_RGB = (255, 140, 0)
-GOAL_RGB = (70, 130, 230)
 ROBOT_RGB = (40, 40, 40)
 CONE_RGB = (255, 255, 160)
-SKY_RGB = (190, 190, 200)
 
 
 def _to_px(x: float, y: float, env: SoccerShootEnv) -> tuple[float, float]:
@@ -37,32 +36,18 @@ def _to_px(x: float, y: float, env: SoccerShootEnv) -> tuple[float, float]:
 
 
 def draw_camera_view(env: SoccerShootEnv) -> np.ndarray:
-    """The robot camera's picture of the scene: floor, goal face and ball (noise-free geometry).
+    """The robot camera's picture of the scene, noise-free (`SoccerShootEnv.camera_image`)."""
+    return env.camera_image(noise=False)
 
-    A schematic drawing of what the five features are computed from; the features themselves come
-    from `Camera.view_ball` / `Camera.view_goal`.
-    """
-    cam = env.camera
-    w, h = cam.width_px, cam.height_px
-    image = Image.new("RGB", (w, h), SKY_RGB)
-    draw = ImageDraw.Draw(image)
-    horizon = h / 2.0 - cam.focal_px * math.tan(math.radians(cam.tilt_deg))
-    draw.rectangle([0, max(0.0, horizon), w, h], fill=FIELD_RGB)
-    x, y = env._robot.position
-    heading = env._robot.angle
-    outline = cam.goal_outline(x, y, heading, env.field_length_m, env.mouth_width_m, env.goal_height_m)
-    if outline is not None:
-        us, vs = outline
-        draw.polygon([(u + w / 2.0, v + h / 2.0) for u, v in zip(us, vs)], fill=GOAL_RGB, outline=LINE_RGB)
-    bx, by = env._ball.position
-    r = env._ball_radius
-    xc, yc, zc = cam.to_camera_frame(x, y, heading, bx, by, r)
-    if zc > cam.near_m:
-        u, v = cam.project(xc, yc, zc)
-        rad = cam.focal_px * r / zc
-        cu, cv = u + w / 2.0, v + h / 2.0
-        draw.ellipse([cu - rad, cv - rad, cu + rad, cv + rad], fill=BALL_RGB)
-    return np.asarray(image, dtype=np.uint8)
+
+def draw_detection(env: SoccerShootEnv, scale: int = 2) -> np.ndarray:
+    """The paper's Fig. 8: the camera image (with the step's image noise) beside the detected
+    image (ball white, goal grey), each enlarged `scale` times, with a gap between them."""
+    image = env.camera_image()
+    detected = env.detector.detect(image).detected_image()
+    gap = np.full((image.shape[0], 4, 3), 255, dtype=np.uint8)
+    both = np.concatenate([image, gap, detected], axis=1)
+    return np.repeat(np.repeat(both, scale, axis=0), scale, axis=1)
 
 
 def draw_scene(env: SoccerShootEnv) -> np.ndarray:

@@ -19,12 +19,20 @@ import pymunk
 from gymnasium import spaces
 
 from issrl.envs.camera import Camera, ObjectView
+from issrl.envs.camera_image import CameraRenderer, FieldGeometry
 from issrl.envs.car import CarModel, Primitive
+from issrl.envs.detection import ColourDetector
 
-__all__ = ["SoccerShootEnv", "START_PRESETS", "LOST_POSITION"]
+__all__ = ["SoccerShootEnv", "START_PRESETS", "LOST_POSITION", "OBSERVATION_MODES", "RENDER_VIEWS"]
 
 START_PRESETS = ("easy", "paper", "anywhere")
 """Named start distributions (see the class docstring, Starting State)."""
+
+OBSERVATION_MODES = ("geometric", "image", "pixels")
+"""Where the observation comes from (see the class docstring, Observation Space)."""
+
+RENDER_VIEWS = ("scene", "camera")
+"""What `render()` draws: the top-down scene, or the camera image beside its detected image."""
 
 LOST_POSITION = 2.0
 """The constant L of a lost object's position feature: +L if last seen on the right, -L on the left.
@@ -49,7 +57,11 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     field of view, tilted down, `camera`).
 
     ## Observation Space
-    `Box(5,)` float32, the paper's features (section 5):
+    With `observation_mode="geometric"` (default) or `"image"`, `Box(5,)` float32, the paper's
+    features (section 5): computed from the scene's geometry (`Camera.view_ball` / `view_goal`), or
+    by colour detection and pixel moments in the rendered camera image (`camera_image()`,
+    `issrl.envs.detection`) as the paper's robot did. With `"pixels"`, the camera image itself,
+    `Box(0, 255, (height_px, width_px, 3), uint8)`, for pixel-based learners.
 
     | index | feature            | min   | max  | unit                                          |
     |-------|--------------------|-------|------|-----------------------------------------------|
@@ -101,9 +113,12 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     `mouth_width_m`, `step_penalty`, `car` (a `CarModel`), `camera` (a `Camera`), and the noise of
     the "real robot" condition (section 7), all off by default: `sensor_noise_std` (per feature,
     added to visible features), `missed_detection_prob` (per object per step), `motor_noise_std`
-    (relative noise on speed and steering), `actuation_delay` (each command acts one step late).
-    `render_mode`: "rgb_array" (top-down picture with the camera view inset) or "human" (a pygame
-    window; `pip install issrl[window]`).
+    (relative noise on speed and steering), `actuation_delay` (each command acts one step late),
+    `stray_pixels` (per step, that many random pixels of the camera image get random colours:
+    image noise for the "image" and "pixels" modes). `observation_mode`, `detector` (a
+    `ColourDetector`). `render_mode`: "rgb_array" or "human" (a pygame window; `pip install
+    issrl[window]`); `render_view`: "scene" (top-down picture with the camera image inset) or
+    "camera" (the camera image beside its detected image, the paper's Fig. 8).
 
     ## Version History
     - v0: first version.
@@ -116,12 +131,14 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     field_width_m = 2.6
     goal_depth_m = 0.4
     goal_height_m = 0.40
+    wall_height_m = 0.15
     behind_goal_m = 0.5
     post_radius_m = 0.03
     wall_radius_m = 0.02
     # Robot body.
     robot_length_m = 0.30
     robot_width_m = 0.20
+    robot_height_m = 0.12
     robot_mass_kg = 2.0
     # Drive constraints: the largest force/torque the motors can exert against contacts.
     drive_max_force_n = 60.0
@@ -146,10 +163,24 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         missed_detection_prob: float = 0.0,
         motor_noise_std: float = 0.0,
         actuation_delay: bool = False,
+        stray_pixels: int = 0,
+        observation_mode: str = "geometric",
+        detector: ColourDetector | None = None,
+        render_view: str = "scene",
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}")
+        if observation_mode not in OBSERVATION_MODES:
+            raise ValueError(f"observation_mode={observation_mode!r} is not one of {list(OBSERVATION_MODES)}")
+        if render_view not in RENDER_VIEWS:
+            raise ValueError(f"render_view={render_view!r} is not one of {list(RENDER_VIEWS)}")
+        if not isinstance(stray_pixels, int) or isinstance(stray_pixels, bool) or stray_pixels < 0:
+            raise ValueError(f"stray_pixels={stray_pixels!r} must be a non-negative integer")
         self.render_mode = render_mode
+        self.render_view = render_view
+        self.observation_mode = observation_mode
+        self.stray_pixels = stray_pixels
+        self.detector = detector if detector is not None else ColourDetector()
         self.start = _check_start(start)
         self.ball_radius_m = _check_positive("ball_radius_m", ball_radius_m)
         self.ball_mass_kg = _check_positive("ball_mass_kg", ball_mass_kg)
@@ -177,9 +208,28 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self.action_space = spaces.Discrete(len(Primitive))
         low = np.array([-LOST_POSITION, 0.0, -LOST_POSITION, 0.0, -math.pi / 2], dtype=np.float32)
         high = np.array([LOST_POSITION, 1.0, LOST_POSITION, 1.0, math.pi / 2], dtype=np.float32)
-        self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
         self._obs_low = low.astype(np.float64)
-        self._obs_high = self.observation_space.high.astype(np.float64)
+        self._obs_high = high.astype(np.float64)
+        if observation_mode == "pixels":
+            shape = (self.camera.height_px, self.camera.width_px, 3)
+            self.observation_space = spaces.Box(low=0, high=255, shape=shape, dtype=np.uint8)
+        else:
+            self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
+        self.renderer = CameraRenderer(
+            self.camera,
+            FieldGeometry(
+                x_min=0.0,
+                x_max=self.field_length_m + self.behind_goal_m,
+                half_width=self.field_width_m / 2.0,
+                wall_height_m=self.wall_height_m,
+                goal_x=self.field_length_m,
+                mouth_half_width=self.mouth_width_m / 2.0,
+                goal_height_m=self.goal_height_m,
+                robot_length_m=self.robot_length_m,
+                robot_width_m=self.robot_width_m,
+                robot_height_m=self.robot_height_m,
+            ),
+        )
 
         self._space: pymunk.Space | None = None
         self._end_reason: str | None = None
@@ -444,8 +494,28 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         goal = self.camera.view_goal(x, y, heading, self.field_length_m, self.mouth_width_m, self.goal_height_m)
         return ball, goal
 
+    def camera_image(self, noise: bool = True) -> np.ndarray:
+        """The camera's RGB image now, (height_px, width_px, 3) uint8; with `noise`, the step's
+        `stray_pixels` random pixels (drawn from the environment's generator)."""
+        if self._space is None:
+            raise RuntimeError("camera_image() called before reset()")
+        image = self.renderer.render(self._robot_pose, self._ball_xy, self._ball_radius)
+        if noise and self.stray_pixels:
+            rng = self.np_random
+            h, w = image.shape[:2]
+            image[rng.integers(h, size=self.stray_pixels), rng.integers(w, size=self.stray_pixels)] = rng.integers(
+                256, size=(self.stray_pixels, 3), dtype=np.uint8
+            )
+        return image
+
     def _get_obs(self) -> np.ndarray:
-        ball, goal = self.views()
+        if self.observation_mode == "pixels":
+            return self.camera_image()
+        if self.observation_mode == "image":
+            detection = self.detector.detect(self.camera_image())
+            ball, goal = detection.ball, detection.goal
+        else:
+            ball, goal = self.views()
         if self.missed_detection_prob > 0.0:
             if ball.visible and self.np_random.random() < self.missed_detection_prob:
                 ball = ObjectView(False)
@@ -482,12 +552,13 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:
-        """Top-down picture of field, robot, camera cone, ball and goal, with the camera view inset."""
+        """`render_view` "scene": top-down picture of field, robot, camera cone, ball and goal, with
+        the camera image inset; "camera": the camera image beside its detected image (Fig. 8)."""
         if self._space is None:
             raise RuntimeError("render() called before reset()")
-        from issrl.envs.rendering import draw_scene
+        from issrl.envs.rendering import draw_detection, draw_scene
 
-        frame = draw_scene(self)
+        frame = draw_scene(self) if self.render_view == "scene" else draw_detection(self)
         if self.render_mode == "rgb_array":
             return frame
         if self.render_mode == "human":
