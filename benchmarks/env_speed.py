@@ -2,9 +2,11 @@
 
 Usage: python benchmarks/env_speed.py [--steps N] [--repeats R]
 
-Both environments are stepped unwrapped (no checker, no time limit), with a pre-drawn sequence
-of uniform-random actions and a reset whenever a trial ends. The figure printed is the median
-over the repeats; the ratio compares medians measured in this same run.
+Every environment is stepped unwrapped (no checker, no time limit), with a pre-drawn sequence
+of uniform-random actions and a reset whenever a trial ends: the soccer task in each observation
+mode (geometric features; features from the rendered camera image; the image itself) and
+MountainCar-v0 as the reference. The figure printed is the median over the repeats; the ratios
+compare medians measured in this same run. Image modes run a tenth of the steps.
 """
 
 from __future__ import annotations
@@ -36,16 +38,22 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     envs = {
-        "issrl/SoccerShoot-v0": gym.make(issrl.SOCCER_ENV_ID).unwrapped,
-        "MountainCar-v0": gym.make("MountainCar-v0").unwrapped,
+        "SoccerShoot geometric": (gym.make(issrl.SOCCER_ENV_ID).unwrapped, args.steps),
+        "SoccerShoot image": (gym.make(issrl.SOCCER_ENV_ID, observation_mode="image").unwrapped, args.steps // 10),
+        "SoccerShoot pixels": (gym.make(issrl.SOCCER_ENV_ID, observation_mode="pixels").unwrapped, args.steps // 10),
+        "MountainCar-v0": (gym.make("MountainCar-v0").unwrapped, args.steps),
     }
     medians = {}
-    for name, env in envs.items():
-        runs = [steps_per_second(env, args.steps, seed) for seed in range(args.repeats)]
+    for name, (env, steps) in envs.items():
+        runs = [steps_per_second(env, steps, seed) for seed in range(args.repeats)]
         medians[name] = statistics.median(runs)
         print(f"{name:22s} median {medians[name]:9.0f} steps/s  (runs: {', '.join(f'{r:.0f}' for r in runs)})")
-    ratio = medians["issrl/SoccerShoot-v0"] / medians["MountainCar-v0"]
-    print(f"ratio SoccerShoot / MountainCar = {ratio:.3f}  (targets: >= 20,000 steps/s, ratio >= 0.2)")
+    reference = medians["MountainCar-v0"]
+    print(f"ratio geometric / MountainCar = {medians['SoccerShoot geometric'] / reference:.3f}"
+          "  (targets: >= 20,000 steps/s, ratio >= 0.2)")
+    print(f"ratio image / MountainCar = {medians['SoccerShoot image'] / reference:.4f}, "
+          f"image / geometric = {medians['SoccerShoot image'] / medians['SoccerShoot geometric']:.3f}"
+          "  (target: image >= 2,000 steps/s)")
 
 
 if __name__ == "__main__":

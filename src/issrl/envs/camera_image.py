@@ -33,7 +33,7 @@ GOAL_RGB = (60, 110, 235)
 BALL_RGB = (255, 140, 0)
 BODY_RGB = (40, 40, 40)
 
-_BACKGROUND, _WALL, _FLOOR, _GOAL = range(4)
+_BACKGROUND, _WALL, _FLOOR, _GOAL = range(4)  # _background relies on wall = 1, floor = 2
 _PALETTE = np.array([BACKGROUND_RGB, WALL_RGB, FLOOR_RGB, GOAL_RGB], dtype=np.uint8)
 
 _AMBIENT = 0.35
@@ -73,36 +73,36 @@ class CameraRenderer:
         self.camera = camera
         self.field = field
         w, h, f = camera.width_px, camera.height_px, camera.focal_px
-        # Pixel centres relative to the image centre (u right, v down), and each pixel's ray in
-        # camera coordinates (u / f, v / f, 1), not normalised.
+        # Pixel centres relative to the image centre (u right, v down). A pixel's ray in camera
+        # coordinates is (u / f, v / f, 1); with the camera tilted but not rolled, its direction
+        # in the robot's frame is (forward_i, -u_j / f, up_i): forward and up depend on the row only.
         self.u_px = np.arange(w) + 0.5 - w / 2.0
         self.v_px = np.arange(h) + 0.5 - h / 2.0
-        xc = np.broadcast_to(self.u_px / f, (h, w))
-        yc = np.broadcast_to((self.v_px / f)[:, None], (h, w))
+        self._xi = (self.u_px / f).astype(np.float32)
+        yc = self.v_px / f
         cos_t, sin_t = math.cos(math.radians(camera.tilt_deg)), math.sin(math.radians(camera.tilt_deg))
-        # The same rays in the robot's frame (forward, left, up), per unit of the camera's z.
-        forward = 1.0 * cos_t - yc * sin_t
-        left = -xc
-        up = -1.0 * sin_t - yc * cos_t
-        down = up < 0.0
-        # Where a downward ray meets the floor, relative to the camera in the robot's frame.
-        t_floor = np.where(down, camera.height_m / np.where(down, -up, 1.0), 0.0)
-        self._floor_forward = np.where(down, forward * t_floor, np.nan).astype(np.float32)
-        self._floor_left = np.where(down, left * t_floor, np.nan).astype(np.float32)
-        self._forward = forward.astype(np.float32)
-        self._left = left.astype(np.float32)
-        self._up = up.astype(np.float32)
-        self._body = self._body_mask(forward, left, up)
+        self._row_forward = cos_t - yc * sin_t
+        self._row_up = -sin_t - yc * cos_t
+        down = self._row_up < 0.0
+        with np.errstate(divide="ignore"):
+            # Ray parameter where each row's rays reach the floor (0) and the walls' top height (1).
+            self._row_t = np.stack([
+                np.where(down, camera.height_m / -self._row_up, np.nan),
+                np.where(down, (camera.height_m - field.wall_height_m) / -self._row_up, np.nan),
+            ])
+        self._body = self._body_mask()
         self._body_visible = bool(self._body.any())
 
-    def _body_mask(self, forward: np.ndarray, left: np.ndarray, up: np.ndarray) -> np.ndarray:
+    def _body_mask(self) -> np.ndarray:
         """Pixels whose ray meets the top of the robot's body (fixed under the camera)."""
         field, cam = self.field, self.camera
-        drop = cam.height_m - field.robot_height_m
-        down = up < 0.0
-        t = np.where(down, drop / np.where(down, -up, 1.0), np.inf)
-        ahead = cam.forward_offset_m + forward * t
-        return down & (np.abs(ahead) <= field.robot_length_m / 2.0) & (np.abs(left * t) <= field.robot_width_m / 2.0)
+        down = self._row_up < 0.0
+        with np.errstate(divide="ignore"):
+            t = np.where(down, (cam.height_m - field.robot_height_m) / -self._row_up, np.inf)
+        ahead = cam.forward_offset_m + self._row_forward * t
+        left = -self._xi[None, :] * t[:, None]
+        in_length = (np.abs(ahead) <= field.robot_length_m / 2.0)[:, None]
+        return down[:, None] & in_length & (np.abs(left) <= field.robot_width_m / 2.0)
 
     def render(self, robot_pose: tuple[float, float, float], ball_xy: tuple[float, float], ball_radius: float) -> np.ndarray:
         """The camera image for a robot pose (x, y, heading) and a ball resting at ball_xy."""
@@ -118,19 +118,43 @@ class CameraRenderer:
             image[self._body] = BODY_RGB
         return image
 
-    def _background(self, cam_x: float, cam_y: float, cos_h: float, sin_h: float) -> np.ndarray:
-        """Labels: floor where the ray meets it inside the walls, else wall, else background."""
+    def _inside_columns(self, cam_x: float, cam_y: float, cos_h: float, sin_h: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per row, the range [low, high] of xi = u / f whose rays are inside the walled floor
+        rectangle: row 0 of each array where the rays reach the floor, row 1 where they reach
+        the walls' top height (empty where low > high).
+
+        Along an image row the point cam + t (forward cos + xi sin, forward sin - xi cos) moves
+        linearly with xi, so each bound of the rectangle cuts the row at one xi and the inside
+        part of a row is one interval, found for all rows at once.
+        """
         field = self.field
-        px = cam_x + self._floor_forward * cos_h - self._floor_left * sin_h
-        py = cam_y + self._floor_forward * sin_h + self._floor_left * cos_h
-        floor = (px >= field.x_min) & (px <= field.x_max) & (np.abs(py) <= field.half_width)
-        dx = self._forward * cos_h - self._left * sin_h
-        dy = self._forward * sin_h + self._left * cos_h
+        t = self._row_t
+        start_x = cam_x + t * (self._row_forward * cos_h)
+        start_y = cam_y + t * (self._row_forward * sin_h)
+        starts = np.stack([start_x, start_y])  # (2 axes, 2 heights, rows)
+        slopes = np.stack([t * sin_h, t * -cos_h])
+        bounds_low = np.array([field.x_min, -field.half_width])[:, None, None]
+        bounds_high = np.array([field.x_max, field.half_width])[:, None, None]
         with np.errstate(divide="ignore", invalid="ignore"):
-            tx = (np.where(dx > 0.0, field.x_max, field.x_min) - cam_x) / dx
-            ty = (np.where(dy > 0.0, field.half_width, -field.half_width) - cam_y) / dy
-        wall = self.camera.height_m + np.fmin(np.abs(tx), np.abs(ty)) * self._up < field.wall_height_m
-        labels = np.where(floor, _FLOOR, np.where(wall, _WALL, _BACKGROUND)).astype(np.uint8)
+            a, b = (bounds_low - starts) / slopes, (bounds_high - starts) / slopes
+        flat = np.abs(slopes) < 1e-12  # the row runs parallel to this bound: all inside or none
+        within = (starts >= bounds_low) & (starts <= bounds_high)
+        low = np.where(flat, np.where(within, -np.inf, np.inf), np.minimum(a, b)).max(axis=0)
+        high = np.where(flat, np.inf, np.maximum(a, b)).min(axis=0)
+        unseen = np.isnan(t)  # rows looking up reach neither the floor nor the walls' top
+        return np.where(unseen, np.inf, low).astype(np.float32), np.where(unseen, -np.inf, high).astype(np.float32)
+
+    def _background(self, cam_x: float, cam_y: float, cos_h: float, sin_h: float) -> np.ndarray:
+        """Labels: floor where the ray meets it inside the walls; wall where it is still inside
+        the walls at their top's height but not at the floor's; the background elsewhere.
+
+        A ray inside the walls at the floor was inside them at the walls' top height too (it
+        descends along a straight line from the camera), so the floor columns are a part of the
+        wall-top columns and the label is the number of the two tests passed."""
+        xi = self._xi[None, :]
+        low, high = self._inside_columns(cam_x, cam_y, cos_h, sin_h)
+        labels = ((xi >= low[1][:, None]) & (xi <= high[1][:, None])).view(np.uint8)
+        labels += ((xi >= low[0][:, None]) & (xi <= high[0][:, None])).view(np.uint8)
         return labels
 
     def _box(self, u_low: float, u_high: float, v_low: float, v_high: float) -> tuple[slice, slice] | None:
@@ -143,23 +167,30 @@ class CameraRenderer:
         return slice(r0, r1), slice(c0, c1)
 
     def _paint_goal(self, labels: np.ndarray, robot_pose: tuple[float, float, float]) -> None:
+        """Fill the goal face's projected quadrilateral, row by row (scan conversion).
+
+        The face is convex, so each image row crosses it in one interval, bounded by where the
+        row meets the outline's edges; all rows of its bounding box are done at once.
+        """
         field = self.field
         outline = self.camera.goal_outline(*robot_pose, field.goal_x, 2.0 * field.mouth_half_width, field.goal_height_m)
         if outline is None:
             return
-        us, vs = outline
-        box = self._box(min(us), max(us), min(vs), max(vs))
+        us, vs = (np.array(c) for c in outline)
+        box = self._box(us.min(), us.max(), vs.min(), vs.max())
         if box is None:
             return
         rows, cols = box
+        v = self.v_px[rows][None, :]
+        u0, v0 = us[:, None], vs[:, None]
+        u1, v1 = np.roll(us, -1)[:, None], np.roll(vs, -1)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            crossing = u0 + (v - v0) * (u1 - u0) / (v1 - v0)
+        meets = ((v - v0) * (v - v1) <= 0.0) & (v0 != v1)
+        low = np.where(meets, crossing, np.inf).min(axis=0)[:, None]
+        high = np.where(meets, crossing, -np.inf).max(axis=0)[:, None]
         u = self.u_px[cols][None, :]
-        v = self.v_px[rows][:, None]
-        # Inside a convex polygon: on the same side of every edge (either winding).
-        crosses = [
-            (us[(k + 1) % 4] - us[k]) * (v - vs[k]) - (vs[(k + 1) % 4] - vs[k]) * (u - us[k]) for k in range(4)
-        ]
-        inside = np.all([c >= 0.0 for c in crosses], axis=0) | np.all([c <= 0.0 for c in crosses], axis=0)
-        labels[rows, cols][inside] = _GOAL  # basic slices: a view, painted in place
+        labels[rows, cols][(u >= low) & (u <= high)] = _GOAL  # basic slices: a view, painted in place
 
     def _paint_ball(
         self, image: np.ndarray, robot_pose: tuple[float, float, float], ball_xy: tuple[float, float], radius: float

@@ -5,6 +5,8 @@ component analysis of its pixels (Fig. 8: input image, detected image). Here, pe
 
 1. colour segmentation: a pixel is the ball's if it is orange (red well above green, green well
    above blue, whatever the shading), the goal's if it is blue (blue well above red and green);
+   the rules are tabulated once into a colour lookup table of 32 levels per channel (as robot
+   soccer vision systems do), so classifying an image is one table lookup per pixel;
 2. stray-pixel removal: a pixel stays only if at least `min_neighbours` of its four neighbours
    are of the same colour, and an object needs `min_pixels` pixels to be detected, so a few
    scattered noise pixels never make a detection;
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -68,17 +71,31 @@ class ColourDetector:
                 f"min_value={self.min_value!r} in 0..255"
             )
 
+    def classify_colours(self, r: np.ndarray, g: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The colour rules: 1 for orange (the ball), 2 for blue (the goal), 0 otherwise.
+
+        Orange at any shading has r : g : b near 255 : 140 : 0; blue has b well above r and g.
+        """
+        r, g, b = (np.asarray(c, dtype=np.int32) for c in (r, g, b))
+        ball = (r >= self.min_value) & (8 * g <= 13 * r) & (4 * g >= r) & (3 * b <= r)
+        goal = (b >= self.min_value) & (5 * b >= 7 * g) & (2 * b >= 3 * r)
+        return np.where(ball, 1, np.where(goal, 2, 0)).astype(np.uint8)
+
+    @cached_property
+    def _lookup(self) -> np.ndarray:
+        """`classify_colours` at the centre of each of the 32 x 32 x 32 colour cells."""
+        levels = np.arange(32) * 8 + 4
+        r, g, b = np.meshgrid(levels, levels, levels, indexing="ij")
+        return self.classify_colours(r, g, b).ravel()
+
     def masks(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Raw colour masks (ball, goal) of an (h, w, 3) uint8 RGB image."""
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
             raise ValueError(f"expected an (h, w, 3) uint8 RGB image, got shape {image.shape} dtype {image.dtype}")
-        rgb = image.astype(np.int16)
-        r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-        # Orange at any shading: r : g : b near 255 : 140 : 0.
-        ball = (r >= self.min_value) & (2 * g <= 3 * r // 2 + r // 8) & (4 * g >= r) & (3 * b <= r)
-        # Blue: b well above both.
-        goal = (b >= self.min_value) & (5 * b >= 7 * g) & (2 * b >= 3 * r)
-        return ball, goal
+        cells = image >> 3
+        index = (cells[..., 0].astype(np.uint16) << 10) | (cells[..., 1].astype(np.uint16) << 5) | cells[..., 2]
+        classes = np.take(self._lookup, index)
+        return classes == 1, classes == 2
 
     def clean(self, mask: np.ndarray) -> np.ndarray:
         """The mask without pixels that have fewer than `min_neighbours` same-colour 4-neighbours."""
@@ -98,18 +115,23 @@ class ColourDetector:
         return Detection(self._features(ball_mask, with_orientation=False), self._features(goal_mask, True), ball_mask, goal_mask)
 
     def _features(self, mask: np.ndarray, with_orientation: bool) -> ObjectView:
-        rows, cols = np.nonzero(mask)
-        n = len(rows)
+        """Size, centroid and principal axis of a mask's pixels, from its row and column sums."""
+        weights = mask.astype(np.float32)
+        per_column = weights.sum(axis=0)
+        n = float(per_column.sum())
         if n < self.min_pixels:
             return LOST
         h, w = mask.shape
-        u = cols + (0.5 - w / 2.0)
-        v_up = (h / 2.0 - 0.5) - rows
-        cu = float(u.mean())
+        u = np.arange(w, dtype=np.float32) + np.float32(0.5 - w / 2.0)  # right positive
+        cu = float(per_column @ u) / n
         size = min(1.0, math.sqrt(n / (w * h)))
         orientation = 0.0
         if with_orientation:
-            du, dv = u - cu, v_up - float(v_up.mean())
-            mu20, mu02, mu11 = float(du @ du) / n, float(dv @ dv) / n, float(du @ dv) / n
+            v_up = np.float32(h / 2.0 - 0.5) - np.arange(h, dtype=np.float32)  # up positive
+            per_row = weights.sum(axis=1)
+            cv = float(per_row @ v_up) / n
+            mu20 = float(per_column @ (u * u)) / n - cu * cu
+            mu02 = float(per_row @ (v_up * v_up)) / n - cv * cv
+            mu11 = float(v_up @ (weights @ u)) / n - cu * cv
             orientation = crossbar_angle(mu20, mu02, mu11)
         return ObjectView(True, cu / (w / 2.0), size, orientation)
