@@ -19,7 +19,15 @@ def test_demo_writes_the_trajectory_picture_and_animation(tmp_path):
 def test_calibrate_prints_a_row_per_preset_and_policy(capsys):
     assert main(["calibrate", "--trials", "2", "--start", "easy", "paper"]) == 0
     out = capsys.readouterr().out
-    assert out.count("scripted") == 2 and out.count("random") == 2
+    assert out.count("scripted") == 2 and out.count("random") == 2 and out.count("forward") == 2
+
+
+def test_agreement_prints_the_error_of_each_feature(capsys):
+    assert main(["agreement", "--placements", "20"]) == 0
+    out = capsys.readouterr().out
+    for feature in ("ball x", "ball size", "goal x", "goal size", "orientation"):
+        assert feature in out
+    assert "seen alike" in out
 
 
 def test_bad_trials_are_refused_with_the_value(capsys):

@@ -2,10 +2,14 @@
 
 After Takahashi, Asada and Hosoda, "Reasonable Performance in Less Learning Time by Real Robot
 Based on Incremental State Space Segmentation", IROS 1996. Importing the package registers the
-soccer shooting task as the Gymnasium environment ``issrl/SoccerShoot-v0``.
+soccer shooting task as the Gymnasium environment ``issrl/SoccerShoot-v0`` (the simulation of
+section 6) and ``issrl/SoccerShootReal-v0`` (the real-robot condition of section 7, see
+`issrl.presets`).
 """
 
 from gymnasium.envs.registration import register, registry
+
+from issrl.presets import REAL_ROBOT_ENV_KWARGS, REAL_ROBOT_MAX_EPISODE_STEPS
 
 __version__ = "0.1.0"
 
@@ -13,11 +17,20 @@ SOCCER_ENV_ID = "issrl/SoccerShoot-v0"
 SOCCER_MAX_EPISODE_STEPS = 450
 """Time limit of one trial: 450 control steps of 1/30 s, i.e. 15 s of simulated time."""
 
+SOCCER_REAL_ENV_ID = "issrl/SoccerShootReal-v0"
+
 if SOCCER_ENV_ID not in registry:
     register(
         id=SOCCER_ENV_ID,
         entry_point="issrl.envs.soccer:SoccerShootEnv",
         max_episode_steps=SOCCER_MAX_EPISODE_STEPS,
     )
+if SOCCER_REAL_ENV_ID not in registry:
+    register(
+        id=SOCCER_REAL_ENV_ID,
+        entry_point="issrl.envs.soccer:SoccerShootEnv",
+        max_episode_steps=REAL_ROBOT_MAX_EPISODE_STEPS,
+        kwargs=REAL_ROBOT_ENV_KWARGS,
+    )
 
-__all__ = ["SOCCER_ENV_ID", "SOCCER_MAX_EPISODE_STEPS", "__version__"]
+__all__ = ["SOCCER_ENV_ID", "SOCCER_MAX_EPISODE_STEPS", "SOCCER_REAL_ENV_ID", "__version__"]

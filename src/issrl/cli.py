@@ -51,6 +51,28 @@ def _calibrate(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _agreement(args: argparse.Namespace, console: Console) -> int:
+    from issrl.experiments.agreement import feature_agreement
+
+    columns = (TextColumn("comparing"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=console, transient=True) as progress:
+        task = progress.add_task("placements", total=args.placements)
+        rows, summary = feature_agreement(args.placements, args.seed, on_placement=lambda: progress.advance(task))
+    table = Table(title=f"Image features against geometric ones, {args.placements} placements (seed {args.seed} on)")
+    for column in ("feature", "compared", "median error", "95th percentile", "95th pct / range"):
+        table.add_column(column)
+    for row in rows:
+        table.add_row(row.feature, str(row.compared), f"{row.median_error:.4f}", f"{row.p95_error:.4f}",
+                      f"{100 * row.p95_share_of_range:.2f} %")
+    console.print(table)
+    console.print(
+        f"seen alike: ball {100 * summary['ball seen alike']:.1f} %, goal {100 * summary['goal seen alike']:.1f} %; "
+        f"goal orientation sign agrees in {100 * summary['orientation sign']:.1f} % of "
+        f"{summary['orientation compared']:.0f} placements with |orientation| > 0.02 rad"
+    )
+    return 0
+
+
 def _parse_settings(pairs: Sequence[str]) -> dict[str, Any]:
     """`--set name=value` pairs, each value read as TOML (0.2, "easy", [1, 2], true)."""
     settings: dict[str, Any] = {}
@@ -165,10 +187,28 @@ def _figure(args: argparse.Namespace, console: Console) -> int:
                 result = figures.figure_6(args.out, args.seeds, **common)
             elif number == "5":
                 result = figures.figure_5(args.out, args.seeds[0], **common)
+            elif number == "8":
+                result = figures.figure_8(args.out, args.seeds[0])
+            elif number == "9":
+                result = figures.figure_9(args.out, args.seeds, **common)
+                _print_figure_9(result, progress.progress.console)
             else:
                 result = figures.figure_10(args.out, args.seeds[0], **common)
             progress.progress.console.print(f"Fig. {number}: wrote {result['png']}")
     return 0
+
+
+def _print_figure_9(result: dict[str, Any], console: Console) -> None:
+    table = Table(title=f"Fig. 9: real-robot condition after {result['trials']} trials (paper: 18 states, 151 data)")
+    for column in ("seed", "states", "data", "successes in last 20", "simulated time"):
+        table.add_column(column)
+    for row in result["per_seed"]:
+        table.add_row(str(row["seed"]), str(row["states"]), str(row["data"]), str(row["success_last20"]),
+                      f"{row['simulated_minutes']:.1f} min")
+    median = result["median"]
+    table.add_row("median", f"{median['states']:.0f}", f"{median['data']:.0f}", f"{median['success_last20']:.0f}",
+                  f"{median['simulated_minutes']:.1f} min")
+    console.print(table)
 
 
 def _play(args: argparse.Namespace, console: Console) -> int:
@@ -229,6 +269,11 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--seed", type=int, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 
+    agree = sub.add_parser("agreement", help="image features (rendered camera, colour detection) against geometric ones")
+    agree.add_argument("--placements", type=int, default=1000, help="random placements to compare (default: 1000)")
+    agree.add_argument("--seed", type=int, default=0, help="first placement seed (default: 0)")
+    agree.set_defaults(handler=_agreement)
+
     shoot = sub.add_parser("shoot", help="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
     _add_experiment_arguments(shoot, [0])
     shoot.add_argument("--out", default="runs", help="folder of the run folders (default: runs)")
@@ -236,17 +281,17 @@ def build_parser() -> argparse.ArgumentParser:
     shoot.set_defaults(handler=_shoot)
 
     figure = sub.add_parser("figure", help="make the paper's figures from runs on disk (running what is missing)")
-    figure.add_argument("numbers", nargs="+", choices=["4", "5", "6", "10"], help="figure number(s)")
+    figure.add_argument("numbers", nargs="+", choices=["4", "5", "6", "8", "9", "10"], help="figure number(s)")
     _add_experiment_arguments(figure, [0, 1, 2, 3, 4])
     figure.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     figure.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
     figure.set_defaults(handler=_figure)
 
-    reproduce = sub.add_parser("reproduce", help="all of the paper's figures: 4, 5, 6 and 10")
+    reproduce = sub.add_parser("reproduce", help="all of the paper's figures: 4, 5, 6, 8, 9 and 10")
     _add_experiment_arguments(reproduce, [0, 1, 2, 3, 4])
     reproduce.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     reproduce.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
-    reproduce.set_defaults(handler=_figure, numbers=["4", "5", "6", "10"])
+    reproduce.set_defaults(handler=_figure, numbers=["4", "5", "6", "8", "9", "10"])
 
     play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video")
     play.add_argument("model", help="a saved model folder (e.g. runs/<run>/model)")

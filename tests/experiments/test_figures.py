@@ -6,7 +6,7 @@ from PIL import Image
 
 from issrl.cli import main
 from issrl.experiments.config import ShootConfig
-from issrl.experiments.figures import bootstrap_band, figure_4, figure_5, figure_6, figure_10
+from issrl.experiments.figures import bootstrap_band, figure_4, figure_5, figure_6, figure_8, figure_9, figure_10
 
 TINY = ShootConfig(start="easy", trials=4, checkpoint_every=2, snapshot_trials=(3,))
 
@@ -36,6 +36,19 @@ def test_figures_4_5_6_and_10_from_tiny_runs(tmp_path):
     assert png_size(ten["png"])[0] > 400 and ten["gif"].exists()
 
 
+def test_figure_8_shows_the_input_and_the_detected_image(tmp_path):
+    eight = figure_8(tmp_path, start_seed=0)
+    assert png_size(eight["png"])[0] > 600 and eight["ball"].visible and eight["goal"].visible
+
+
+def test_figure_9_runs_the_learner_in_the_real_robot_condition(tmp_path):
+    nine = figure_9(tmp_path / "figures", seeds=[0, 1], config=TINY, runs_dir=tmp_path / "runs")
+    assert nine["trials"] == 4 and png_size(nine["png"])[0] > 400
+    assert (tmp_path / "runs" / "SoccerShootReal-easy__iss-paper__seed1" / "metrics.csv").exists()
+    assert [row["seed"] for row in nine["per_seed"]] == [0, 1]
+    assert all(row["states"] >= 1 and row["data"] > 0 and row["simulated_minutes"] > 0 for row in nine["per_seed"])
+
+
 def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
     runs = str(tmp_path / "runs")
     common = ["--trials", "3", "--start", "easy", "--set", "checkpoint_every=1"]
@@ -43,7 +56,7 @@ def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
     assert (tmp_path / "runs" / "fig4.png").exists()
     assert main(["figure", "4", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "f"), *common]) == 0
     assert main(["reproduce", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "all"), *common]) == 0
-    for name in ("fig4.png", "fig5.png", "fig6.png", "fig10.png", "fig10.gif"):
+    for name in ("fig4.png", "fig5.png", "fig6.png", "fig8.png", "fig9.png", "fig10.png", "fig10.gif"):
         assert (tmp_path / "all" / name).exists(), name
     model = tmp_path / "runs" / "SoccerShoot-easy__iss-paper__seed0" / "model"
     video = tmp_path / "play.gif"

@@ -131,3 +131,15 @@ def test_a_curriculum_run_with_replay_resumes_to_the_straight_result(tmp_path):
     assert without_wall_time(tmp_path / "resumed" / name / "metrics.csv") == without_wall_time(
         tmp_path / "straight" / name / "metrics.csv"
     )
+
+
+def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
+    config = TINY.with_overrides({"condition": "real-robot", "trials": 3})
+    assert config.env_id == "issrl/SoccerShootReal-v0" and config.env_kwargs()["observation_mode"] == "image"
+    assert config.agent_config().dt_s == 0.03, "the learner's time step follows the 30 ms sampling"
+    result = run_shoot(config, seed=0, out_dir=tmp_path)
+    assert result.run_dir.name == "SoccerShootReal-easy__iss-paper__seed0"
+    assert len(result.metrics) == 3 and result.agent.n_data > 0
+    assert load_config(result.run_dir / "config.toml").condition == "real-robot"
+    with pytest.raises(ValueError, match="'lab'"):
+        ShootConfig(condition="lab")

@@ -18,6 +18,7 @@ import issrl
 from issrl.agent import ISSConfig
 from issrl.envs.soccer import START_PRESETS
 from issrl.persistence import atomic_write_bytes
+from issrl.presets import CONDITIONS, REAL_ROBOT_ENV_KWARGS
 
 __all__ = ["ShootConfig", "SOCCER_AGENT_DEFAULTS", "load_config", "save_config"]
 
@@ -47,6 +48,9 @@ class ShootConfig:
 
     start: str = "paper"
     """Start preset of the soccer task: easy, paper or anywhere."""
+    condition: str = "simulation"
+    """"simulation" (section 6, `issrl/SoccerShoot-v0`) or "real-robot" (section 7,
+    `issrl/SoccerShootReal-v0`: image features, noise, delay, 30 ms sampling; `issrl.presets`)."""
     trials: int = 1500
     """Trials per run (the paper's Fig. 4 spans about 1,500)."""
     action_mode: str = "paper"
@@ -71,6 +75,8 @@ class ShootConfig:
     def __post_init__(self) -> None:
         if self.start not in START_PRESETS:
             raise ValueError(f"start={self.start!r} is not one of {list(START_PRESETS)}")
+        if self.condition not in CONDITIONS:
+            raise ValueError(f"condition={self.condition!r} is not one of {list(CONDITIONS)}")
         for name in ("trials", "checkpoint_every"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
@@ -89,7 +95,13 @@ class ShootConfig:
         """The task's name in run folders: the environment and its start preset."""
         change = "" if self.ball_change_trial is None else f"-ballx2at{self.ball_change_trial}"
         curriculum = f"-from-easy{self.curriculum_trials}" if self.curriculum_trials else ""
-        return f"SoccerShoot-{self.start}{curriculum}{change}"
+        real = "Real" if self.condition == "real-robot" else ""
+        return f"SoccerShoot{real}-{self.start}{curriculum}{change}"
+
+    @property
+    def env_id(self) -> str:
+        """The registered environment of the condition."""
+        return issrl.SOCCER_REAL_ENV_ID if self.condition == "real-robot" else issrl.SOCCER_ENV_ID
 
     @property
     def agent_name(self) -> str:
@@ -100,10 +112,14 @@ class ShootConfig:
         return f"{self.task}__{self.agent_name}__seed{seed}"
 
     def agent_config(self) -> ISSConfig:
-        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "action_mode": self.action_mode, **self.agent})
+        """The learner's settings: the soccer defaults (with the condition's time step) under `agent`."""
+        dt_s = self.env_kwargs().get("control_dt_s", SOCCER_AGENT_DEFAULTS["dt_s"])
+        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, "action_mode": self.action_mode, **self.agent})
 
     def env_kwargs(self) -> dict[str, Any]:
-        return {"start": self.start, **self.env}
+        """Arguments of the environment: the condition's preset, the start, then `env`."""
+        preset = REAL_ROBOT_ENV_KWARGS if self.condition == "real-robot" else {}
+        return {**preset, "start": self.start, **self.env}
 
     def start_for(self, trial: int) -> str:
         """The start preset of a trial: `start`, or `easy` with a share falling from 1 to 0 over
@@ -151,7 +167,7 @@ class ShootConfig:
         document["agent"] = resolved
         document["snapshot_trials"] = list(self.snapshot_trials)
         document["issrl_version"] = issrl.__version__
-        document["env_id"] = issrl.SOCCER_ENV_ID
+        document["env_id"] = self.env_id
         return document
 
 

@@ -24,14 +24,14 @@ import gymnasium as gym  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-import issrl  # noqa: E402
 from issrl.agent import ISSAgent  # noqa: E402
 from issrl.envs.rendering import plot_trajectory, save_animation  # noqa: E402
 from issrl.experiments.config import ShootConfig  # noqa: E402
 from issrl.experiments.episodes import record_episode  # noqa: E402
 from issrl.experiments.runner import run_shoot, success_last  # noqa: E402
+from issrl.presets import REAL_ROBOT_TRIALS  # noqa: E402
 
-__all__ = ["bootstrap_band", "figure_4", "figure_5", "figure_6", "figure_10", "plot_run_curves"]
+__all__ = ["bootstrap_band", "figure_4", "figure_5", "figure_6", "figure_8", "figure_9", "figure_10", "plot_run_curves"]
 
 OnTrial = Callable[[int, dict[str, Any]], None]
 
@@ -130,7 +130,7 @@ def _model_at(config: ShootConfig, seed: int, runs_dir: Path, trial: int, on_tri
 
 def figure_5(
     out_dir: str | Path, seed: int = 0, config: ShootConfig | None = None, runs_dir: str | Path = "runs",
-    on_trial: OnTrial | None = None, trial: int = 1110, resolution: int = 160,
+    on_trial: OnTrial | None = None, trial: int = 1110, resolution: int = 160, name: str = "Fig. 5",
 ) -> dict[str, Any]:
     """Fig. 5: the states on the (ball size, goal size) plane, ball and goal centred, goal frontal.
 
@@ -161,14 +161,69 @@ def figure_5(
     ax.set_xlabel("ball size (sqrt of image area fraction)")
     ax.set_ylabel("goal size (sqrt of image area fraction)")
     ax.set_title(
-        f"Fig. 5: state space after {at_trial} trials ({agent.n_states} states, {agent.n_data} data)\n"
+        f"{name}: state space after {at_trial} trials ({agent.n_states} states, {agent.n_data} data)\n"
         f"ball and goal centred, goal frontal; {len(seen)} states meet this plane; seed {seed}"
     )
-    out = Path(out_dir) / "fig5.png"
+    out = Path(out_dir) / f"{name.lower().replace('. ', '')}.png"
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return {"png": out, "trial": at_trial, "states": agent.n_states, "data": agent.n_data, "states_on_plane": len(seen)}
+
+
+def figure_8(out_dir: str | Path, start_seed: int = 0, condition: str = "real-robot") -> dict[str, Any]:
+    """Fig. 8: an input image of the robot's camera and its detected image (ball white, goal grey),
+    at a `paper` start in the given condition (real-robot: with its stray-pixel noise)."""
+    env = gym.make(ShootConfig(condition=condition).env_id, render_mode="rgb_array", render_view="camera")
+    env.reset(seed=start_seed)
+    frame = env.render()
+    image = env.unwrapped.camera_image()
+    detection = env.unwrapped.detector.detect(image)
+    env.close()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    axes[0].imshow(image)
+    axes[0].set_title("input image")
+    axes[1].imshow(detection.detected_image())
+    axes[1].set_title("detected image (ball white, goal grey)")
+    ball, goal = detection.ball, detection.goal
+    fig.suptitle(
+        f"Fig. 8 ({condition}, start seed {start_seed}): ball x {ball.x:+.2f} size {ball.size:.2f}; "
+        f"goal x {goal.x:+.2f} size {goal.size:.2f} orientation {goal.orientation:+.3f} rad"
+    )
+    for ax in axes:
+        ax.set_xticks([])
+        ax.set_yticks([])
+    out = Path(out_dir) / "fig8.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return {"png": out, "frame_shape": frame.shape, "ball": ball, "goal": goal}
+
+
+def figure_9(
+    out_dir: str | Path, seeds: Sequence[int] = (0,), config: ShootConfig | None = None,
+    runs_dir: str | Path = "runs", on_trial: OnTrial | None = None,
+) -> dict[str, Any]:
+    """Fig. 9: the learner in the real-robot condition for 72 trials; the state space after them
+    (as Fig. 5, first seed), and per seed the states, data, successes in the last 20 trials and
+    the simulated time the trials took (the paper: 18 states, 151 data, under an hour)."""
+    base = config or ShootConfig()
+    config = replace(base, condition="real-robot", trials=min(base.trials, REAL_ROBOT_TRIALS), snapshot_trials=())
+    metrics = _runs(config, seeds, Path(runs_dir), on_trial)
+    dt_s = config.env_kwargs()["control_dt_s"]
+    per_seed = [
+        {
+            "seed": seed,
+            "states": rows[-1]["states"],
+            "data": rows[-1]["data"],
+            "success_last20": sum(r["success"] for r in rows[-20:]),
+            "simulated_minutes": sum(r["steps"] for r in rows) * dt_s / 60.0,
+        }
+        for seed, rows in zip(seeds, metrics)
+    ]
+    plane = figure_5(out_dir, seeds[0], config, runs_dir, None, trial=config.trials, name="Fig. 9")
+    medians = {key: float(np.median([row[key] for row in per_seed])) for key in per_seed[0] if key != "seed"}
+    return {"png": plane["png"], "per_seed": per_seed, "median": medians, "trials": config.trials}
 
 
 def figure_10(
@@ -183,7 +238,7 @@ def figure_10(
     """
     config = config or ShootConfig()
     agent, at_trial = _model_at(config, seed, Path(runs_dir), config.trials, on_trial)
-    env = gym.make(issrl.SOCCER_ENV_ID, render_mode="rgb_array" if animate else None, **config.env_kwargs())
+    env = gym.make(config.env_id, render_mode="rgb_array" if animate else None, **config.env_kwargs())
     chosen = None
     for start_seed in range(candidates):
         episode = _greedy_episode(agent, env, start_seed, record_frames=False)

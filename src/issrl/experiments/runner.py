@@ -21,7 +21,6 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-import issrl
 from issrl.agent import ISSAgent
 from issrl.experiments.config import ShootConfig, load_config, save_config
 from issrl.persistence import atomic_write_bytes, read_json, write_json
@@ -147,7 +146,7 @@ def run_shoot(
         run_dir.mkdir(parents=True, exist_ok=True)
         save_config(config, saved_config)
 
-    env = gym.make(issrl.SOCCER_ENV_ID, **config.env_kwargs())
+    env = gym.make(config.env_id, **config.env_kwargs())
     default_radius = env.unwrapped.ball_radius_m
     if agent is None:
         agent = ISSAgent(env.observation_space, env.action_space, seed=seed, **asdict(config.agent_config()))
