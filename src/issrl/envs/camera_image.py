@@ -36,6 +36,9 @@ BODY_RGB = (40, 40, 40)
 _BACKGROUND, _WALL, _FLOOR, _GOAL = range(4)  # _background relies on wall = 1, floor = 2
 _PALETTE = np.array([BACKGROUND_RGB, WALL_RGB, FLOOR_RGB, GOAL_RGB], dtype=np.uint8)
 
+_NEXT_CORNER = np.array([1, 2, 3, 0])
+"""Each corner's successor along the goal face's outline (four corners)."""
+
 _AMBIENT = 0.35
 _LIGHT_CAMERA_FRAME = np.array([0.3, -0.8, -0.5]) / math.sqrt(0.3**2 + 0.8**2 + 0.5**2)
 """Direction towards the light in camera coordinates (x right, y down, z forward): above and
@@ -90,6 +93,9 @@ class CameraRenderer:
                 np.where(down, camera.height_m / -self._row_up, np.nan),
                 np.where(down, (camera.height_m - field.wall_height_m) / -self._row_up, np.nan),
             ])
+        self._row_up_rows = np.isnan(self._row_t)
+        self._x_bounds = np.array([field.x_min, field.x_max])[:, None, None]
+        self._y_bounds = np.array([-field.half_width, field.half_width])[:, None, None]
         self._body = self._body_mask()
         self._body_visible = bool(self._body.any())
 
@@ -125,24 +131,18 @@ class CameraRenderer:
 
         Along an image row the point cam + t (forward cos + xi sin, forward sin - xi cos) moves
         linearly with xi, so each bound of the rectangle cuts the row at one xi and the inside
-        part of a row is one interval, found for all rows at once.
+        part of a row is one interval, found for all rows at once. A heading exactly along an
+        axis is turned by 1e-9 rad, so that no row runs exactly parallel to a wall.
         """
-        field = self.field
-        t = self._row_t
-        start_x = cam_x + t * (self._row_forward * cos_h)
-        start_y = cam_y + t * (self._row_forward * sin_h)
-        starts = np.stack([start_x, start_y])  # (2 axes, 2 heights, rows)
-        slopes = np.stack([t * sin_h, t * -cos_h])
-        bounds_low = np.array([field.x_min, -field.half_width])[:, None, None]
-        bounds_high = np.array([field.x_max, field.half_width])[:, None, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a, b = (bounds_low - starts) / slopes, (bounds_high - starts) / slopes
-        flat = np.abs(slopes) < 1e-12  # the row runs parallel to this bound: all inside or none
-        within = (starts >= bounds_low) & (starts <= bounds_high)
-        low = np.where(flat, np.where(within, -np.inf, np.inf), np.minimum(a, b)).max(axis=0)
-        high = np.where(flat, np.inf, np.maximum(a, b)).min(axis=0)
-        unseen = np.isnan(t)  # rows looking up reach neither the floor nor the walls' top
-        return np.where(unseen, np.inf, low).astype(np.float32), np.where(unseen, -np.inf, high).astype(np.float32)
+        sin_h = math.copysign(max(abs(sin_h), 1e-9), sin_h)
+        cos_h = math.copysign(max(abs(cos_h), 1e-9), cos_h)
+        t, reach = self._row_t, self._row_t * self._row_forward
+        a_x = (self._x_bounds - cam_x - reach * cos_h) / (t * sin_h)  # (2 bounds, 2 heights, rows)
+        a_y = (self._y_bounds - cam_y - reach * sin_h) / (t * -cos_h)
+        low = np.maximum(a_x.min(axis=0), a_y.min(axis=0))
+        high = np.minimum(a_x.max(axis=0), a_y.max(axis=0))
+        # Rows looking up (t is NaN) reach neither the floor nor the walls' top: empty.
+        return np.where(self._row_up_rows, np.inf, low).astype(np.float32), high.astype(np.float32)
 
     def _background(self, cam_x: float, cam_y: float, cos_h: float, sin_h: float) -> np.ndarray:
         """Labels: floor where the ray meets it inside the walls; wall where it is still inside
@@ -183,7 +183,7 @@ class CameraRenderer:
         rows, cols = box
         v = self.v_px[rows][None, :]
         u0, v0 = us[:, None], vs[:, None]
-        u1, v1 = np.roll(us, -1)[:, None], np.roll(vs, -1)[:, None]
+        u1, v1 = us[_NEXT_CORNER][:, None], vs[_NEXT_CORNER][:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
             crossing = u0 + (v - v0) * (u1 - u0) / (v1 - v0)
         meets = ((v - v0) * (v - v1) <= 0.0) & (v0 != v1)
