@@ -105,8 +105,8 @@ class _TrialProgress:
             TimeRemainingColumn(),
         )
         self.progress = Progress(*columns, console=console)
-        self.tasks: dict[int, Any] = {}
-        self.recent: dict[int, list[bool]] = {}
+        self.tasks: dict[tuple[str, int], Any] = {}
+        self.recent: dict[tuple[str, int], list[bool]] = {}
 
     def __enter__(self) -> _TrialProgress:
         self.progress.__enter__()
@@ -115,16 +115,19 @@ class _TrialProgress:
     def __exit__(self, *exc: object) -> None:
         self.progress.__exit__(*exc)
 
-    def callback(self, total: int) -> Any:
+    def callback(self, total: int, label: str = "") -> Any:
+        """A per-trial callback drawing one bar per seed (and per `label`, e.g. a condition)."""
+
         def on_trial(seed: int, row: dict[str, Any]) -> None:
-            if seed not in self.tasks:
-                self.tasks[seed] = self.progress.add_task(f"seed {seed}", total=total, info="")
-                self.recent[seed] = []
-            recent = self.recent[seed]
+            key = (label, seed)
+            if key not in self.tasks:
+                self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="")
+                self.recent[key] = []
+            recent = self.recent[key]
             recent.append(bool(row["success"]))
             del recent[:-20]
             info = f"last 20: {sum(recent):2d} | states {row['states']} | data {row['data']}"
-            self.progress.update(self.tasks[seed], completed=row["trial"] + 1, info=info)
+            self.progress.update(self.tasks[key], completed=row["trial"] + 1, info=info)
 
         return on_trial
 
@@ -175,12 +178,15 @@ def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, consol
 
 def _figure(args: argparse.Namespace, console: Console) -> int:
     from issrl.experiments import figures
+    from issrl.presets import REAL_ROBOT_TRIALS
 
     config = _shoot_config(args)
     with _TrialProgress(console) as progress:
         on_trial = progress.callback(config.trials)
         for number in args.numbers:
             common = {"config": config, "runs_dir": args.runs, "on_trial": on_trial}
+            if number == "9":
+                common["on_trial"] = progress.callback(min(config.trials, REAL_ROBOT_TRIALS), label="real robot, ")
             if number == "4":
                 result = figures.figure_4(args.out, args.seeds, **common)
             elif number == "6":
