@@ -152,6 +152,17 @@ def test_backward_replay_carries_the_goal_back_along_the_trial_by_hand():
     assert agent.q_[0, :2] == pytest.approx([0.03125, 0.25])
 
 
+def test_per_step_discount_raises_gamma_to_the_action_duration_by_hand():
+    """The same two actions with discount "per_step": Q(0, 1) = 0.25, then Q(0, 0) = 0.25 *
+    (-0.1 + 0.9**5 * 0.25) = 0.25 * (-0.1 + 0.1476225) = 0.011905625."""
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, alpha=0.25, gamma=0.9, discount="per_step", replay_backward=True)
+    agent.train(env, 0)
+    a, b, c = np.array([0.1, 0.1]), np.array([0.15, 0.1]), np.array([0.9, 0.9])
+    agent._replay_after_trial([(a, 0, None, -0.1, b, False, 5), (b, 1, None, 1.0, c, True, 7)])
+    assert agent.q_[0, :2] == pytest.approx([0.011905625, 0.25])
+
+
 def test_replay_memory_keeps_the_newest_transitions_and_resumes_exactly(tmp_path):
     settings = {"replay_backward": True, "replay_memory": 30, "replay_samples": 20}
     agent, env = trained(trials=15, **settings)
@@ -249,6 +260,7 @@ def test_unknown_hyperparameter_is_named():
         ({"lost_position_features": (5,)}, "entry 5"),
         ({"replay_samples": 10}, "needs replay_memory"),
         ({"replay_memory": -1}, "replay_memory=-1"),
+        ({"discount": "per_second"}, "'per_second'"),
     ],
 )
 def test_bad_hyperparameter_values_are_named(settings, message):

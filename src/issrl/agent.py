@@ -42,6 +42,10 @@ __all__ = ["ISSAgent", "ISSConfig", "TrainingLog", "eq2_primitive", "q_learning_
 FORMAT = "issrl.ISSAgent/1"
 """Tag written into every saved model; a file without it is refused."""
 
+MacroTransition = tuple[np.ndarray, int | None, np.ndarray | None, float, np.ndarray, bool, int]
+"""One finished action: (start sensor output, primitive or None, target representative or None,
+reward, end sensor output, terminated, control steps)."""
+
 ACTION_MODES = ("paper", "primitive")
 DISCOUNTS = ("per_action", "per_step")
 REWARD_SOURCES = ("paper", "environment")
@@ -374,7 +378,7 @@ class ISSAgent:
         q = self.q_[state, action]
         self.q_[state, action] = q_learning_update(q, reward, next_value, cfg.alpha, gamma, terminal)
 
-    def _replay(self, transitions: list[tuple[np.ndarray, int | None, np.ndarray | None, float, np.ndarray, bool, int]]) -> None:
+    def _replay(self, transitions: list[MacroTransition]) -> None:
         """Eq. 1 again for remembered macro transitions, classified with the current states.
 
         A target-state action counts as the target its representative now falls in, and is
@@ -391,7 +395,9 @@ class ISSAgent:
                 action = self.n_primitives + target_state
             self._q_update(state, action, reward, self.segmentation_.classify(end), end, terminal, steps)
 
-    def _replay_after_trial(self, trial_transitions: list) -> None:
+    def _replay_after_trial(self, trial_transitions: list[MacroTransition]) -> None:
+        """Beyond the paper (DESIGN 9): backward replay of the trial just ended, then remember its
+        transitions and replay `replay_samples` remembered ones (by position, oldest first)."""
         cfg = self.config
         if cfg.replay_backward:
             self._replay(trial_transitions[::-1])
@@ -529,7 +535,7 @@ class ISSAgent:
         state = self.segmentation_.classify(s)
         macro = self._choose(state, s, explore=True)
         steps, env_return = 0, 0.0
-        transitions: list = []
+        transitions: list[MacroTransition] = []
         while True:
             primitive = self._primitive(macro, s)
             obs, reward, terminated, truncated, _ = env.step(primitive)

@@ -5,8 +5,9 @@ The robot of Takahashi, Asada and Hosoda (IROS 1996) sees the world through one 
 their horizontal image positions, their image sizes, and the goal's orientation in the image, all
 obtained by a principal component analysis of the objects' pixels. Here the same five features
 are computed from the geometry: the ball is a sphere, the goal face is the quadrilateral spanned
-by its two posts, and the pixel moments of an object are the area moments of its projected
-outline (a filled polygon's moments are exactly those of its pixels in the continuum limit).
+by its two posts, and the pixel moments of an object are the area moments of the part of its
+projected outline inside the image (a filled polygon's moments are exactly those of its pixels
+in the continuum limit), so they match what `camera_image` renders and `detection` reads from it.
 
 Conventions (camera frame): x to the right of the image, y down the image, z along the optical
 axis. Normalised image coordinates divide pixels by half the image width, so the horizontal

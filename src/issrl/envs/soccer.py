@@ -69,10 +69,13 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     | 1     | ball size          | 0     | 1    | sqrt(image area / image area of the frame)    |
     | 2     | goal x-position    | -L    | L    | image x / half image width (right positive)   |
     | 3     | goal size          | 0     | 1    | sqrt(image area / image area of the frame)    |
-    | 4     | goal orientation   | -pi/2 | pi/2 | rad, principal axis of the goal's image       |
+    | 4     | goal orientation   | -pi/2 | pi/2 | rad, the goal image's principal axis nearest  |
+    |       |                    |       |      | horizontal, within (-pi/4, pi/4]              |
 
-    L = `LOST_POSITION` = 2. A lost object (outside the field of view, or the ball hidden below the
-    image's lower edge by the robot's own body) has position +L if it was last seen on the right
+    Features are the moments of the part of an object inside the image. L = `LOST_POSITION` = 2.
+    A lost object (fewer than `Camera.min_area_px` of it in the image: outside the field of view,
+    or the ball below the image's lower edge, hidden by the robot's own body; in image mode also
+    hidden behind the body or undetected) has position +L if it was last seen on the right
     half of the image, -L if on the left (before it was ever seen: the side it lies on), and size
     and orientation 0. Goal orientation is 0 head-on, positive when the goal is seen from its left
     (robot at y > 0), negative from its right.
