@@ -186,6 +186,20 @@ def test_stray_pixels_option_draws_reproducible_noise():
     assert 0 < np.sum(np.any(images[0] != clean.reset(seed=7)[0], axis=2)) <= 25
 
 
+def test_rendering_the_camera_view_leaves_a_noisy_run_unchanged():
+    runs = []
+    for render in (False, True):
+        env = SoccerShootEnv(observation_mode="image", render_mode="rgb_array", render_view="camera",
+                             stray_pixels=30, sensor_noise_std=0.01, motor_noise_std=0.1)
+        obs = [env.reset(seed=5)[0]]
+        for action in [0, 1, 2, 0, 3] * 4:
+            if render:
+                env.render()
+            obs.append(env.step(action)[0])
+        runs.append(np.array(obs))
+    assert np.array_equal(runs[0], runs[1])
+
+
 def test_camera_render_view_shows_the_image_beside_its_detection():
     env = SoccerShootEnv(render_mode="rgb_array", render_view="camera")
     env.reset(seed=0)

@@ -41,9 +41,10 @@ def draw_camera_view(env: SoccerShootEnv) -> np.ndarray:
 
 
 def draw_detection(env: SoccerShootEnv, scale: int = 2) -> np.ndarray:
-    """The paper's Fig. 8: the camera image (with the step's image noise) beside the detected
-    image (ball white, goal grey), each enlarged `scale` times, with a gap between them."""
-    image = env.camera_image()
+    """The paper's Fig. 8: the camera image of the current observation (`observed_image`, with
+    its noise in the image modes) beside the detected image (ball white, goal grey), each
+    enlarged `scale` times, with a gap between them."""
+    image = env.observed_image()
     detected = env.detector.detect(image).detected_image()
     gap = np.full((image.shape[0], 4, 3), 255, dtype=np.uint8)
     both = np.concatenate([image, gap, detected], axis=1)

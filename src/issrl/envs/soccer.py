@@ -235,6 +235,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         )
 
         self._space: pymunk.Space | None = None
+        self._observed_image: np.ndarray | None = None
         self._end_reason: str | None = None
         self._window: Any = None
         self._clock: Any = None
@@ -511,11 +512,21 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
             )
         return image
 
+    def observed_image(self) -> np.ndarray:
+        """The camera image of the current observation: in the image modes the one the
+        observation was made from (with its noise), else a noise-free rendering. Drawing from it
+        never touches the environment's random generator, so rendering leaves a run unchanged."""
+        if self.observation_mode != "geometric" and self._observed_image is not None:
+            return self._observed_image
+        return self.camera_image(noise=False)
+
     def _get_obs(self) -> np.ndarray:
         if self.observation_mode == "pixels":
-            return self.camera_image()
+            self._observed_image = self.camera_image()
+            return self._observed_image.copy()
         if self.observation_mode == "image":
-            detection = self.detector.detect(self.camera_image())
+            self._observed_image = self.camera_image()
+            detection = self.detector.detect(self._observed_image)
             ball, goal = detection.ball, detection.goal
         else:
             ball, goal = self.views()

@@ -177,7 +177,7 @@ def figure_8(out_dir: str | Path, start_seed: int = 0, condition: str = "real-ro
     env = gym.make(ShootConfig(condition=condition).env_id, render_mode="rgb_array", render_view="camera")
     env.reset(seed=start_seed)
     frame = env.render()
-    image = env.unwrapped.camera_image()
+    image = env.unwrapped.observed_image()
     detection = env.unwrapped.detector.detect(image)
     env.close()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
