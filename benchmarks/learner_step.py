@@ -57,7 +57,9 @@ def time_steps(agent: ISSAgent, steps: int, seed: int) -> float:
     inputs[new] = rng.uniform(box.low, box.high, size=(int(new.sum()), 5))
     gradients = rng.normal(size=(steps, 5))
     target_state = 1
-    macro = _Macro(0, agent.n_primitives + target_state, seg.representative(target_state), agent._stacked_models(0))
+    macro = _Macro(
+        0, agent.n_primitives + target_state, inputs[0], seg.representative(target_state), agent._stacked_models(0)
+    )
     start = time.perf_counter()
     for s, sdot, m in zip(inputs, gradients, primitives):
         state = seg.classify(s)

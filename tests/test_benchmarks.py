@@ -1,0 +1,30 @@
+"""The benchmark scripts still run against the current code (tiny sizes; nothing is timed here)."""
+
+import importlib.util
+from pathlib import Path
+
+import gymnasium as gym
+
+import issrl
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def load(name: str):
+    spec = importlib.util.spec_from_file_location(name, BENCHMARKS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_learner_step_benchmark_runs():
+    bench = load("learner_step")
+    assert bench.time_steps(bench.filled_agent(1_000), steps=20, seed=0) > 0.0
+    assert bench.mountain_car_step_us(steps=20, seed=0) > 0.0
+
+
+def test_env_speed_benchmark_runs_every_observation_mode():
+    bench = load("env_speed")
+    for mode in ("geometric", "image", "pixels"):
+        env = gym.make(issrl.SOCCER_ENV_ID, observation_mode=mode).unwrapped
+        assert bench.steps_per_second(env, steps=20, seed=0) > 0.0
