@@ -24,6 +24,7 @@ from issrl.envs.soccer import START_PRESETS
 from issrl.experiments.calibration import POLICIES, calibrate
 from issrl.experiments.config import ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
+from issrl.presets import CONDITIONS
 
 __all__ = ["main"]
 
@@ -90,7 +91,7 @@ def _parse_settings(pairs: Sequence[str]) -> dict[str, Any]:
 def _shoot_config(args: argparse.Namespace) -> ShootConfig:
     config = load_config(args.config) if args.config else ShootConfig()
     overrides = _parse_settings(args.set)
-    for name in ("start", "trials", "action_mode"):
+    for name in ("start", "trials", "action_mode", "condition"):
         if getattr(args, name, None) is not None:
             overrides[name] = getattr(args, name)
     return config.with_overrides(overrides)
@@ -252,6 +253,8 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
     parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
     parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
     parser.add_argument("--action-mode", dest="action_mode", choices=["paper", "primitive"], help="learner action mode")
+    parser.add_argument("--condition", choices=CONDITIONS,
+                        help="simulation (section 6) or real-robot (section 7: image features, noise, delay, 30 ms)")
     parser.add_argument("--config", help="TOML file of ShootConfig settings")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a setting, e.g. --set agent.variance_threshold=0.3 --set env.sensor_noise_std=0.01")

@@ -65,6 +65,12 @@ def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
     assert "goal(s) in 1 episode(s)" in capsys.readouterr().out
 
 
+def test_shoot_runs_the_real_robot_condition_from_its_flag(tmp_path):
+    runs = tmp_path / "runs"
+    assert main(["shoot", "--seeds", "0", "--trials", "2", "--start", "easy", "--condition", "real-robot", "--out", str(runs)]) == 0
+    assert (runs / "SoccerShootReal-easy__iss-paper__seed0" / "metrics.csv").exists()
+
+
 def test_a_bad_setting_is_reported_by_the_command(tmp_path, capsys):
     assert main(["shoot", "--trials", "2", "--out", str(tmp_path), "--set", "agent.alpha=7"]) == 2
     assert "alpha=7" in capsys.readouterr().err
