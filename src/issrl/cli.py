@@ -179,7 +179,6 @@ def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, consol
 
 def _figure(args: argparse.Namespace, console: Console) -> int:
     from issrl.experiments import figures
-    from issrl.presets import REAL_ROBOT_TRIALS
 
     config = _shoot_config(args)
     with _TrialProgress(console) as progress:
@@ -187,7 +186,7 @@ def _figure(args: argparse.Namespace, console: Console) -> int:
         for number in args.numbers:
             common = {"config": config, "runs_dir": args.runs, "on_trial": on_trial}
             if number == "9":
-                common["on_trial"] = progress.callback(min(config.trials, REAL_ROBOT_TRIALS), label="real robot, ")
+                common["on_trial"] = progress.callback(figures.figure_9_config(config).trials, label="real robot, ")
             if number == "4":
                 result = figures.figure_4(args.out, args.seeds, **common)
             elif number == "6":

@@ -67,7 +67,8 @@ def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
 
 def test_shoot_runs_the_real_robot_condition_from_its_flag(tmp_path):
     runs = tmp_path / "runs"
-    assert main(["shoot", "--seeds", "0", "--trials", "2", "--start", "easy", "--condition", "real-robot", "--out", str(runs)]) == 0
+    command = ["shoot", "--seeds", "0", "--trials", "2", "--start", "easy", "--condition", "real-robot", "--out", str(runs)]
+    assert main(command) == 0
     assert (runs / "SoccerShootReal-easy__iss-paper__seed0" / "metrics.csv").exists()
 
 

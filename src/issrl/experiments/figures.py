@@ -31,7 +31,10 @@ from issrl.experiments.episodes import record_episode  # noqa: E402
 from issrl.experiments.runner import run_shoot, success_last  # noqa: E402
 from issrl.presets import REAL_ROBOT_TRIALS  # noqa: E402
 
-__all__ = ["bootstrap_band", "figure_4", "figure_5", "figure_6", "figure_8", "figure_9", "figure_10", "plot_run_curves"]
+__all__ = [
+    "bootstrap_band", "figure_4", "figure_5", "figure_6", "figure_8", "figure_9", "figure_9_config", "figure_10",
+    "plot_run_curves",
+]
 
 OnTrial = Callable[[int, dict[str, Any]], None]
 
@@ -174,9 +177,8 @@ def figure_5(
 def figure_8(out_dir: str | Path, start_seed: int = 0, condition: str = "real-robot") -> dict[str, Any]:
     """Fig. 8: an input image of the robot's camera and its detected image (ball white, goal grey),
     at a `paper` start in the given condition (real-robot: with its stray-pixel noise)."""
-    env = gym.make(ShootConfig(condition=condition).env_id, render_mode="rgb_array", render_view="camera")
+    env = gym.make(ShootConfig(condition=condition).env_id)
     env.reset(seed=start_seed)
-    frame = env.render()
     image = env.unwrapped.observed_image()
     detection = env.unwrapped.detector.detect(image)
     env.close()
@@ -197,7 +199,12 @@ def figure_8(out_dir: str | Path, start_seed: int = 0, condition: str = "real-ro
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=100, bbox_inches="tight")
     plt.close(fig)
-    return {"png": out, "frame_shape": frame.shape, "ball": ball, "goal": goal}
+    return {"png": out, "ball": ball, "goal": goal}
+
+
+def figure_9_config(base: ShootConfig) -> ShootConfig:
+    """The experiment of Fig. 9: `base` in the real-robot condition, at most 72 trials, no snapshots."""
+    return replace(base, condition="real-robot", trials=min(base.trials, REAL_ROBOT_TRIALS), snapshot_trials=())
 
 
 def figure_9(
@@ -207,8 +214,7 @@ def figure_9(
     """Fig. 9: the learner in the real-robot condition for 72 trials; the state space after them
     (as Fig. 5, first seed), and per seed the states, data, successes in the last 20 trials and
     the simulated time the trials took (the paper: 18 states, 151 data, under an hour)."""
-    base = config or ShootConfig()
-    config = replace(base, condition="real-robot", trials=min(base.trials, REAL_ROBOT_TRIALS), snapshot_trials=())
+    config = figure_9_config(config or ShootConfig())
     metrics = _runs(config, seeds, Path(runs_dir), on_trial)
     dt_s = config.env_kwargs()["control_dt_s"]
     per_seed = [
