@@ -33,6 +33,7 @@ from gymnasium import spaces
 
 from issrl.persistence import read_json, read_npz, write_json, write_npz
 from issrl.replay import NO_PRIMITIVE, MacroMemory
+from issrl.seeding import trial_seed
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import Segmentation, Split
 from issrl.segmentation.transfer import count_matrix, transfer_q
@@ -525,12 +526,9 @@ class ISSAgent:
                 break
         return log
 
-    def _trial_seed(self, trial: int) -> int:
-        return int(np.random.SeedSequence([self.seed, trial]).generate_state(1)[0])
-
     def _run_trial(self, env: gym.Env, trial: int) -> tuple[bool, int, float]:
         cfg = self.config
-        obs, _ = env.reset(seed=self._trial_seed(trial))
+        obs, _ = env.reset(seed=trial_seed(self.seed, trial))
         s = self._check_observation(obs)
         state = self.segmentation_.classify(s)
         macro = self._choose(state, s, explore=True)
