@@ -62,3 +62,32 @@ class Flicker(gym.Env):
         self._steps += 1
         reading = self.readings[self._steps % 2]
         return np.array([reading], dtype=np.float32), 0.0, False, self._steps >= 20, {}
+
+
+class Corridor(gym.Env):
+    """A position on [0, length] moved by +step (action 0) or -step (action 1, with two actions).
+
+    The goal is x >= length - 1 (reward 1, terminated); trials start at `start` and are truncated
+    after `max_steps` steps. Deterministic: hand-computable updates.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, length: float = 4.0, step: float = 0.5, start: float = 0.25, n_actions: int = 1,
+                 max_steps: int = 100) -> None:
+        self.observation_space = spaces.Box(0.0, length, shape=(1,), dtype=np.float32)
+        self.action_space = spaces.Discrete(n_actions)
+        self.length, self.step_size, self.start, self.max_steps = length, step, start, max_steps
+        self._x, self._steps = start, 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._x, self._steps = self.start, 0
+        return np.array([self._x], dtype=np.float32), {}
+
+    def step(self, action):
+        move = self.step_size if int(action) == 0 else -self.step_size
+        self._x = float(np.clip(self._x + move, 0.0, self.length))
+        self._steps += 1
+        goal = self._x >= self.length - 1.0
+        return np.array([self._x], dtype=np.float32), float(goal), goal, self._steps >= self.max_steps and not goal, {}

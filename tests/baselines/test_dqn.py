@@ -1,0 +1,61 @@
+"""The DQN baseline (Stable-Baselines3): trial budget, seeded starts, determinism, learning."""
+
+import numpy as np
+import pytest
+
+from issrl.baselines.dqn import DQNAgent
+from issrl.seeding import trial_seed
+from tests.tasks import Corridor
+
+# gamma 0.9: at 0.99 the values of neighbouring positions differ by 1 % and this small network,
+# after learning the corridor, lost it again (seed 0: 100 % then 0 % success).
+SMALL = {
+    "gamma": 0.9, "learning_rate": 1e-3, "buffer_size": 5_000, "learning_starts": 100, "batch_size": 32, "train_freq": 1,
+    "target_update_interval": 100, "exploration_steps": 1_000, "net_arch": (32,), "success_when": "terminated",
+}
+
+
+def _corridor() -> Corridor:
+    # From x = 0, ten steps of +0.1 reach the goal x >= 1; a random walk rarely does in 40 steps.
+    return Corridor(length=2.0, step=0.1, start=0.0, n_actions=2, max_steps=40)
+
+
+def test_runs_exactly_the_trial_budget_and_logs_each_trial():
+    env = _corridor()
+    agent = DQNAgent(env, seed=0, **SMALL)
+    log = agent.train(env, 5)
+    assert len(log) == 5 and log.trial == [0, 1, 2, 3, 4]
+    assert all(steps <= 40 for steps in log.steps)
+    assert agent.trials_done_ == 5
+    assert agent.train(env, 2).trial == [5, 6]
+
+
+def test_each_trial_resets_with_the_shared_trial_seed(monkeypatch):
+    env = _corridor()
+    seen = []
+    original = Corridor.reset
+
+    def spy(self, *, seed=None, options=None):
+        seen.append(seed)
+        return original(self, seed=seed, options=options)
+
+    monkeypatch.setattr(Corridor, "reset", spy)
+    DQNAgent(env, seed=4, **SMALL).train(env, 3)
+    assert seen[:3] == [trial_seed(4, t) for t in range(3)]
+
+
+def test_same_seed_same_run():
+    logs = [DQNAgent(_corridor(), seed=1, **SMALL).train(None, 8) for _ in range(2)]
+    assert logs[0].steps == logs[1].steps and logs[0].success == logs[1].success
+
+
+@pytest.mark.slow
+def test_learns_to_walk_the_corridor():
+    env = _corridor()
+    agent = DQNAgent(env, seed=0, **SMALL)
+    log = agent.train(env, 150)
+    success = np.array(log.success, dtype=float)
+    assert success[:10].mean() <= 0.5
+    assert success[-30:].mean() >= 0.9
+    assert np.mean(log.steps[-30:]) < 15
+    assert agent.act(np.array([0.0], dtype=np.float32)) == 0
