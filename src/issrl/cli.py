@@ -217,6 +217,32 @@ def _print_figure_9(result: dict[str, Any], console: Console) -> None:
     console.print(table)
 
 
+def _compare(args: argparse.Namespace, console: Console) -> int:
+    from issrl.experiments.compare import run_comparison
+    from issrl.experiments.compare_report import report
+
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=console) as progress:
+        bar = progress.add_task("agent x seed runs", total=None)
+
+        def finished(result: Any) -> None:
+            progress.advance(bar)
+            progress.console.print(
+                f"{result.task} {result.agent} seed {result.seed}: success over the last 200 trials "
+                f"{100 * result.success[-200:].mean():.1f} %, {result.wall_time_s:.0f} s"
+            )
+
+        results = run_comparison(
+            args.tasks, args.agents, args.seeds, args.out, trials=args.trials, n_jobs=args.jobs,
+            backend=args.backend, ray_address=args.ray_address, on_result=finished,
+        )
+    for name in report(results, args.out):
+        table_md = Path(args.out) / name / "table.md"
+        console.print(table_md.read_text(encoding="utf-8"), markup=False)
+        console.print(f"wrote {table_md}, table.csv and curves.png beside it")
+    return 0
+
+
 def _play(args: argparse.Namespace, console: Console) -> int:
     import gymnasium as gym
 
@@ -301,6 +327,21 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
     reproduce.set_defaults(handler=_figure, numbers=["4", "5", "6", "8", "9", "10"])
 
+    from issrl.experiments.compare import BACKENDS
+    from issrl.experiments.contenders import AGENTS, TASKS
+
+    compare = sub.add_parser("compare", help="the learner against the baselines on the same seeds: table and figure")
+    compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
+    compare.add_argument("--agents", nargs="+", choices=AGENTS, help="agents (default: every agent of each task)")
+    compare.add_argument("--seeds", nargs="+", type=int, default=list(range(10)), help="run seeds (default: 0..9)")
+    compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 500 gymnasium)")
+    compare.add_argument("--jobs", type=int, default=-1, help="parallel runs (default: -1, every core)")
+    compare.add_argument("--backend", choices=BACKENDS, default="joblib",
+                         help='joblib (this machine) or ray (pip install "issrl[ray]")')
+    compare.add_argument("--ray-address", dest="ray_address", help="Ray cluster to join (default: RAY_ADDRESS or a local one)")
+    compare.add_argument("--out", default="runs/compare", help="folder of results and tables (default: runs/compare)")
+    compare.set_defaults(handler=_compare)
+
     play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video")
     play.add_argument("model", help="a saved model folder (e.g. runs/<run>/model)")
     play.add_argument("--episodes", type=int, default=3)
@@ -320,7 +361,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return args.handler(args, Console())
-    except (ValueError, FileNotFoundError, FileExistsError) as exc:
+    except (ValueError, FileNotFoundError, FileExistsError, ImportError) as exc:
         print(f"issrl: error: {exc}", file=sys.stderr)
         return 2
 

@@ -1,0 +1,146 @@
+"""The tasks and agents of `issrl compare`, with the settings each agent uses on each task.
+
+Tasks: the soccer task from the `easy` and `paper` starts (1,500 trials, success = a goal), and
+gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
+also by the registry's reward threshold), to show that the method is not tuned to one task.
+
+Agents: the paper's learner in both action modes (`iss-paper`, `iss-primitive`; on the gymnasium
+tasks `iss`, in primitive mode since they have no objects to lose), and the baselines of
+`issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `dqn`, `scripted` (the soccer task's
+ceiling). Every agent of a task meets the same starts on the same seed (`issrl.seeding`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import gymnasium as gym
+
+import issrl
+from issrl.agent import ISSAgent
+from issrl.baselines import SOCCER_UNIFORM_BOUNDS, Grid319, MacroQAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid
+from issrl.experiments.config import ShootConfig
+
+__all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents"]
+
+
+@dataclass(frozen=True)
+class CompareTask:
+    """One task of the comparison."""
+
+    name: str
+    env_id: str
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    trials: int = 1500
+    """The default trial (episode) budget."""
+    agents: tuple[str, ...] = ()
+    """The agents that run on this task, in table order."""
+    success_when: str = "positive_reward"
+    reward_threshold: float | None = None
+    """The registry's reward threshold: "solved" when the mean return over `threshold_window`
+    consecutive episodes reaches it (None: the task has none)."""
+    threshold_window: int = 100
+    end_window: int = 200
+    """Trials at the end over which the end success rate is measured."""
+
+    @property
+    def is_soccer(self) -> bool:
+        return self.env_id in (issrl.SOCCER_ENV_ID, issrl.SOCCER_REAL_ENV_ID)
+
+    def make_env(self) -> gym.Env:
+        return gym.make(self.env_id, **self.env_kwargs)
+
+
+_SOCCER_AGENTS = ("iss-paper", "iss-primitive", "grid319", "uniform", "tilecoding", "dqn", "scripted")
+_GYM_AGENTS = ("iss", "tilecoding", "dqn")
+
+
+def _gym_task(env_id: str) -> CompareTask:
+    threshold = gym.spec(env_id).reward_threshold
+    return CompareTask(
+        name=env_id, env_id=env_id, trials=500, agents=_GYM_AGENTS, success_when="terminated",
+        reward_threshold=threshold, end_window=100,
+    )
+
+
+TASKS: dict[str, CompareTask] = {
+    "soccer-easy": CompareTask("soccer-easy", issrl.SOCCER_ENV_ID, {"start": "easy"}, agents=_SOCCER_AGENTS),
+    "soccer-paper": CompareTask("soccer-paper", issrl.SOCCER_ENV_ID, {"start": "paper"}, agents=_SOCCER_AGENTS),
+    "MountainCar-v0": _gym_task("MountainCar-v0"),
+    "Acrobot-v1": _gym_task("Acrobot-v1"),
+}
+"""The comparison's tasks by name."""
+
+AGENTS = tuple(dict.fromkeys(_SOCCER_AGENTS + _GYM_AGENTS))
+"""Every agent name `issrl compare` knows."""
+
+_GYM_ISS: dict[str, dict[str, Any]] = {
+    # The learner's MountainCar settings of its tests: fine merge and variance thresholds for
+    # a 2-D state whose gradients are small numbers.
+    "MountainCar-v0": {"variance_threshold": 1e-6, "eps": 0.02},
+    "Acrobot-v1": {"variance_threshold": 1e-4, "eps": 0.05},
+}
+
+_GYM_TILES: dict[str, dict[str, Any]] = {
+    # Sutton & Barto's MountainCar: 8 tilings of 8 x 8 tiles, alpha 0.5 / 8, lambda 0.9,
+    # greedy actions (zero weights are optimistic for rewards of -1 a step).
+    "MountainCar-v0": {"tiles": 8, "velocity_scale": 1.0},
+    "Acrobot-v1": {"tiles": 4, "velocity_scale": 0.5},
+}
+
+
+_MACRO_Q_SETTINGS = (
+    "alpha", "gamma", "epsilon", "goal_reward", "action_reward", "failure_reward", "max_macro_steps",
+)
+
+
+def _soccer_tile_coder() -> TileCoder:
+    low, high = SOCCER_UNIFORM_BOUNDS
+    return TileCoder(low, high, tiles=5, tilings=8)
+
+
+def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
+    settings = _GYM_TILES[task.env_id]
+    low, high = env.observation_space.low.copy(), env.observation_space.high.copy()
+    if task.env_id == "Acrobot-v1":
+        # The angular velocities' bounds (4 pi, 9 pi rad/s) are rarely approached.
+        low[4:], high[4:] = low[4:] * settings["velocity_scale"], high[4:] * settings["velocity_scale"]
+    return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
+
+
+def check_agents(task: CompareTask, agents: tuple[str, ...]) -> None:
+    """Refuse an agent unknown to the task, naming the ones it offers."""
+    unknown = [a for a in agents if a not in task.agents]
+    if unknown:
+        raise ValueError(f"agent(s) {unknown} do not run on {task.name}; it offers {list(task.agents)}")
+
+
+def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any:
+    """The learner `agent` for `task` on `env`, seeded: anything with `train(env, trials)`."""
+    check_agents(task, (agent,))
+    if agent.startswith("iss"):
+        if task.is_soccer:
+            config = ShootConfig(start=task.env_kwargs["start"], action_mode=agent.removeprefix("iss-")).agent_config()
+            return ISSAgent(env.observation_space, env.action_space, seed=seed, **asdict(config))
+        settings = {"action_mode": "primitive", "success_when": "terminated", **_GYM_ISS[task.env_id]}
+        return ISSAgent(env.observation_space, env.action_space, seed=seed, **settings)
+    if agent in ("grid319", "uniform"):
+        states = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
+        # The learner's own Q-learning settings, so that only the state space differs.
+        learner = ShootConfig(start=task.env_kwargs["start"]).agent_config()
+        shared = {name: getattr(learner, name) for name in _MACRO_Q_SETTINGS}
+        return MacroQAgent(states, env.action_space, seed=seed, **shared)
+    if agent == "tilecoding":
+        if task.is_soccer:
+            return SarsaLambdaAgent(_soccer_tile_coder(), env.action_space, seed=seed, failure_reward=-1.0)
+        return SarsaLambdaAgent(
+            _gym_tile_coder(task, env), env.action_space, seed=seed, gamma=1.0, epsilon=0.0, success_when="terminated"
+        )
+    if agent == "dqn":
+        from issrl.baselines.dqn import DQN_HYPERPARAMETERS, SOCCER_DQN, DQNAgent
+
+        if task.is_soccer:
+            return DQNAgent(env, seed=seed, **SOCCER_DQN)
+        return DQNAgent(env, seed=seed, success_when="terminated", **DQN_HYPERPARAMETERS[task.env_id])
+    return ScriptedAgent(seed=seed)

@@ -1,0 +1,137 @@
+"""`issrl compare`: per-seed results on disk, reruns that skip them, the report, joblib and Ray."""
+
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from issrl.cli import main
+from issrl.experiments.compare import SeedResult, read_result, result_path, run_comparison
+from issrl.experiments.compare_report import (
+    Quartiles,
+    episodes_to_threshold,
+    headline,
+    report,
+    summarise,
+    trials_to_success,
+)
+from issrl.experiments.contenders import TASKS
+from issrl.persistence import write_json
+
+
+def _result(agent, seed, success, task="soccer-easy", returns=None):
+    success = np.asarray(success, dtype=bool)
+    returns = success.astype(float) if returns is None else np.asarray(returns, dtype=float)
+    return SeedResult(task, agent, seed, 10, "states", 5 * len(success), 1.0, success, np.full(len(success), 5), returns)
+
+
+def test_trials_to_a_success_rate_by_hand():
+    success = np.array([0] * 10 + [1] * 30)
+    assert trials_to_success(success, 0.5) == 20.0  # 10 successes in the last 20 after trial 20
+    assert trials_to_success(success, 0.8) == 26.0  # 16 after trial 26
+    assert trials_to_success(np.zeros(50), 0.5) == math.inf
+
+
+def test_episodes_to_the_reward_threshold_need_a_full_window():
+    returns = np.array([-200.0, -90.0, -90.0, -90.0])
+    assert episodes_to_threshold(returns, -100.0, window=3) == 4.0  # (-90 * 3) at episodes 2-4
+    assert episodes_to_threshold(returns, -100.0, window=5) == math.inf
+
+
+def test_quartiles_report_not_reached_honestly():
+    quartiles = Quartiles.of([100, 200, math.inf, math.inf])
+    assert quartiles.median == 200 and quartiles.q75 == math.inf and quartiles.reached == 2
+    assert quartiles.text() == "200 [100, not reached] (2/4)"
+
+
+def test_summary_ratio_and_ceiling_by_hand():
+    task = TASKS["soccer-easy"]
+    fast = [1] * 40
+    slow = [0] * 20 + [1] * 20
+    results = [_result("iss-paper", s, fast) for s in (0, 1)] + [_result("grid319", s, slow) for s in (0, 1)]
+    results += [_result("scripted", s, [1] * 40) for s in (0, 1)]
+    rows = {row.agent: row for row in summarise(task, results)}
+    assert rows["iss-paper"].to_80.median == 16 and rows["grid319"].to_80.median == 36
+    assert rows["grid319"].end_success == pytest.approx(0.5) and rows["grid319"].of_ceiling == pytest.approx(0.5)
+    top = headline(list(rows.values()))
+    assert top["best_baseline"] == "grid319" and top["ratio_to_80"] == pytest.approx(16 / 36)
+    assert top["of_ceiling"] == pytest.approx(1.0)
+
+
+def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):
+    result = _result("grid319", 3, [0, 1, 1])
+    path = tmp_path / "r.json"
+    write_json(path, result.to_document())
+    again = read_result(path)
+    assert again.agent == "grid319" and again.success.tolist() == [False, True, True]
+    document = result.to_document()
+    document["steps"] = [1]
+    write_json(path, document)
+    with pytest.raises(ValueError, match="unequal lengths"):
+        read_result(path)
+    path.write_text("{not json")
+    with pytest.raises(ValueError, match="r.json"):
+        read_result(path)
+
+
+def test_tiny_sweep_through_joblib_writes_results_table_and_figure(tmp_path):
+    results = run_comparison(["soccer-easy"], ["grid319", "scripted"], [0, 1], tmp_path, trials=3, n_jobs=2)
+    ran = [(r.agent, r.seed) for r in results["soccer-easy"]]
+    assert ran == [("grid319", 0), ("grid319", 1), ("scripted", 0), ("scripted", 1)]
+    files = [result_path(tmp_path, "soccer-easy", a, s) for a in ("grid319", "scripted") for s in (0, 1)]
+    assert all(f.exists() for f in files)
+    report(results, tmp_path)
+    table = (tmp_path / "soccer-easy" / "table.md").read_text()
+    assert "| grid319 |" in table and "| scripted |" in table and "2 seeds x 3 trials" in table
+    assert (tmp_path / "soccer-easy" / "table.csv").read_text().startswith("task,agent,seeds,trials,to50_median")
+    with Image.open(tmp_path / "soccer-easy" / "curves.png") as png:
+        assert png.format == "PNG"
+
+    # A rerun after a lost seed runs only that seed; the finished ones are read, not rerun.
+    stamps = {f: f.stat().st_mtime_ns for f in files}
+    files[1].unlink()
+    again = run_comparison(["soccer-easy"], ["grid319", "scripted"], [0, 1], tmp_path, trials=3, n_jobs=1)
+    assert files[1].exists()
+    assert all(f.stat().st_mtime_ns == stamps[f] for f in files if f != files[1])
+    assert [r.success.tolist() for r in again["soccer-easy"]] == [r.success.tolist() for r in results["soccer-easy"]]
+
+
+def test_another_budget_in_the_same_folder_is_refused(tmp_path):
+    run_comparison(["MountainCar-v0"], ["tilecoding"], [0], tmp_path, trials=2, n_jobs=1)
+    with pytest.raises(ValueError, match="holds 2 trials, not 3"):
+        run_comparison(["MountainCar-v0"], ["tilecoding"], [0], tmp_path, trials=3, n_jobs=1)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [({"tasks": ["soccer-moon"]}, "unknown task 'soccer-moon'"), ({"agents": ["grid319"], "tasks": ["Acrobot-v1"]}, "do not run"),
+     ({"backend": "mpi"}, "backend='mpi'"), ({"seeds": []}, "at least one seed"), ({"trials": 0}, "trials=0")],
+)
+def test_bad_requests_are_refused_by_name(tmp_path, kwargs, message):
+    settings = {"tasks": ["soccer-easy"], "agents": None, "seeds": [0], "out_dir": tmp_path, "trials": 2, **kwargs}
+    with pytest.raises(ValueError, match=message):
+        run_comparison(**settings)
+
+
+@pytest.mark.slow
+def test_tiny_sweep_on_a_local_ray_instance(tmp_path):
+    results = run_comparison(
+        ["MountainCar-v0"], ["iss", "tilecoding"], [0, 1], tmp_path, trials=2, n_jobs=2, backend="ray"
+    )
+    assert len(results["MountainCar-v0"]) == 4
+    report(results, tmp_path)
+    assert (tmp_path / "MountainCar-v0" / "table.md").exists()
+    # The same seeds through joblib give the same runs: the backend changes where, not what.
+    local = run_comparison(["MountainCar-v0"], ["iss", "tilecoding"], [0, 1], tmp_path / "joblib", trials=2, n_jobs=2)
+    assert [r.steps.tolist() for r in local["MountainCar-v0"]] == [r.steps.tolist() for r in results["MountainCar-v0"]]
+
+
+def test_cli_compare_prints_and_writes_the_table(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    argv = ["compare", "--tasks", "soccer-easy", "--agents", "iss-primitive", "scripted", "--seeds", "0", "--trials", "2",
+            "--jobs", "1", "--out", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "iss-primitive" in printed and "scripted" in printed
+    assert (out / "soccer-easy" / "table.md").exists() and (out / "soccer-easy" / "curves.png").exists()
