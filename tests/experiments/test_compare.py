@@ -43,6 +43,7 @@ def test_quartiles_report_not_reached_honestly():
     quartiles = Quartiles.of([100, 200, math.inf, math.inf])
     assert quartiles.median == 200 and quartiles.q75 == math.inf and quartiles.reached == 2
     assert quartiles.text() == "200 [100, not reached] (2/4)"
+    assert Quartiles.of([math.inf, math.inf]).text() == "not reached (0/2)"
 
 
 def test_summary_ratio_and_ceiling_by_hand():

@@ -88,10 +88,13 @@ class Quartiles:
         return cls(median, q25, q75, int(np.isfinite(array).sum()), len(array))
 
     def text(self) -> str:
-        """"396 [212, not reached] (6/10)": median [IQR] (seeds that reached it / seeds)."""
+        """"396 [212, not reached] (6/10)": median [IQR] (seeds that reached it / seeds); "not
+        reached (0/10)" when no seed did."""
         def show(value: float) -> str:
             return "not reached" if math.isinf(value) else f"{value:.0f}"
 
+        if self.reached == 0:
+            return f"not reached (0/{self.seeds})"
         return f"{show(self.median)} [{show(self.q25)}, {show(self.q75)}] ({self.reached}/{self.seeds})"
 
 
@@ -216,7 +219,8 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
             cells.append("" if row.of_ceiling is None else f"{row.of_ceiling:.2f}")
         if task.reward_threshold is not None:
             cells += [row.to_threshold.text() if row.to_threshold else "", f"{row.end_return:.1f}"]
-        cells += [f"{row.size:,.0f} {row.size_unit}", f"{row.env_steps:,.0f}", f"{row.wall_time_s:.0f} s"]
+        size = "nothing learned" if row.agent in NOT_LEARNERS else f"{row.size:,.0f} {row.size_unit}"
+        cells += [size, f"{row.env_steps:,.0f}", f"{row.wall_time_s:.0f} s"]
         lines.append("| " + " | ".join(cells) + " |")
     top = headline(rows)
     if top["learner"] is not None:
