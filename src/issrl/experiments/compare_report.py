@@ -245,8 +245,13 @@ def write_tables(task: CompareTask, rows: Sequence[AgentSummary], out_dir: str |
     return folder / "table.md", folder / "table.csv"
 
 
+CURVE_WINDOW = 100
+"""Trials over which the figure's success rate and return are averaged: the table's 20-trial
+window makes curves too noisy to tell agents apart."""
+
+
 def plot_comparison(task: CompareTask, results: Sequence[SeedResult], out_dir: str | Path) -> Path:
-    """Success-rate curves (successes in the last 20 trials, in %) with 95 % bootstrap bands over
+    """Success-rate curves (success over the last 100 trials, in %) with 95 % bootstrap bands over
     seeds, one line per agent; tasks with a reward threshold get a second panel of returns."""
     by_agent: dict[str, list[SeedResult]] = {}
     for result in results:
@@ -256,10 +261,11 @@ def plot_comparison(task: CompareTask, results: Sequence[SeedResult], out_dir: s
     colours = plt.get_cmap("tab10")
     for index, (agent, runs) in enumerate(by_agent.items()):
         length = min(r.trials for r in runs)
-        curves = [np.array([100.0 * success_last(r.success[:length], SUCCESS_WINDOW) / SUCCESS_WINDOW for r in runs])]
+        # Early trials average over the trials so far.
+        seen = np.minimum(np.arange(1, length + 1), CURVE_WINDOW)
+        curves = [np.array([100.0 * success_last(r.success[:length], CURVE_WINDOW) / seen for r in runs])]
         if panels == 2:
-            window = np.ones(SUCCESS_WINDOW) / SUCCESS_WINDOW
-            curves.append(np.array([np.convolve(r.returns[:length], window, mode="full")[:length] for r in runs]))
+            curves.append(np.array([_trailing_mean(r.returns[:length], CURVE_WINDOW) for r in runs]))
         for ax, curve in zip(axes[:, 0], curves):
             trials = np.arange(1, length + 1)
             colour = colours(index % 10)
@@ -267,16 +273,16 @@ def plot_comparison(task: CompareTask, results: Sequence[SeedResult], out_dir: s
             if len(runs) > 1:
                 low, high = bootstrap_band(curve)
                 ax.fill_between(trials, low, high, color=colour, alpha=0.18)
-    axes[0, 0].set_ylabel(f"success in last {SUCCESS_WINDOW} trials (%)")
+    axes[0, 0].set_ylabel(f"success in last {CURVE_WINDOW} trials (%)")
     axes[0, 0].set_ylim(0, 100)
     for level in (50, 80):
         axes[0, 0].axhline(level, color="grey", lw=0.6, ls=":")
     if panels == 2:
-        axes[1, 0].set_ylabel(f"return, mean of last {SUCCESS_WINDOW}")
+        axes[1, 0].set_ylabel(f"return, mean of last {CURVE_WINDOW}")
         axes[1, 0].axhline(task.reward_threshold, color="k", lw=0.8, ls="--", label="registry threshold")
     for ax in axes[:, 0]:
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=7, ncol=2)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     axes[-1, 0].set_xlabel("trials")
     axes[0, 0].set_title(f"{task.name}: mean over seeds, 95 % bootstrap band")
     path = Path(out_dir) / task.name / "curves.png"
@@ -284,6 +290,13 @@ def plot_comparison(task: CompareTask, results: Sequence[SeedResult], out_dir: s
     fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def _trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Mean of the last `window` values after each value (of all so far, before `window`)."""
+    cumulative = np.cumsum(np.asarray(values, dtype=np.float64))
+    shifted = np.concatenate([np.zeros(window), cumulative[:-window]])[: len(cumulative)]
+    return (cumulative - shifted) / np.minimum(np.arange(1, len(cumulative) + 1), window)
 
 
 def report(results: dict[str, list[SeedResult]], out_dir: str | Path) -> dict[str, list[AgentSummary]]:

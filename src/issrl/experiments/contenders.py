@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 
 import issrl
 from issrl.agent import ISSAgent
@@ -85,8 +86,10 @@ _GYM_ISS: dict[str, dict[str, Any]] = {
 _GYM_TILES: dict[str, dict[str, Any]] = {
     # Sutton & Barto's MountainCar: 8 tilings of 8 x 8 tiles, alpha 0.5 / 8, lambda 0.9,
     # greedy actions (zero weights are optimistic for rewards of -1 a step).
-    "MountainCar-v0": {"tiles": 8, "velocity_scale": 1.0},
-    "Acrobot-v1": {"tiles": 4, "velocity_scale": 0.5},
+    "MountainCar-v0": {"tiles": 8, "shrunk_features": (), "shrink": 1.0},
+    # Acrobot's angular velocities are bounded by 4 pi and 9 pi rad/s and rarely come near:
+    # the tiles span half of those bounds.
+    "Acrobot-v1": {"tiles": 4, "shrunk_features": (4, 5), "shrink": 0.5},
 }
 
 
@@ -102,10 +105,9 @@ def _soccer_tile_coder() -> TileCoder:
 
 def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
     settings = _GYM_TILES[task.env_id]
-    low, high = env.observation_space.low.copy(), env.observation_space.high.copy()
-    if task.env_id == "Acrobot-v1":
-        # The angular velocities' bounds (4 pi, 9 pi rad/s) are rarely approached.
-        low[4:], high[4:] = low[4:] * settings["velocity_scale"], high[4:] * settings["velocity_scale"]
+    low, high = env.observation_space.low.astype(np.float64), env.observation_space.high.astype(np.float64)
+    shrunk = list(settings["shrunk_features"])
+    low[shrunk], high[shrunk] = low[shrunk] * settings["shrink"], high[shrunk] * settings["shrink"]
     return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
 
 
