@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from issrl.baselines import MacroQAgent, UniformGrid
+from issrl.experiments.contenders import TASKS, build_learner
 from tests.tasks import Corridor, PointRobot2D
 
 
@@ -62,3 +63,15 @@ def test_bad_settings_are_refused():
         MacroQAgent(grid, env.action_space, success_when="sometimes")
     with pytest.raises(ValueError, match="trials=-1"):
         MacroQAgent(grid, env.action_space).train(env, -1)
+
+
+@pytest.mark.slow
+def test_grid319_learns_the_easy_shots():
+    # The predecessor's state space with the learner's Q-learning settings (as `issrl compare`
+    # builds it): about 13 % of the first 100 easy starts score, 89 % of trials 500-600 (seed 0).
+    task = TASKS["soccer-easy"]
+    env = task.make_env()
+    agent = build_learner("grid319", task, env, seed=0)
+    success = np.array(agent.train(env, 600).success, dtype=float)
+    assert success[:100].mean() <= 0.3
+    assert success[-100:].mean() >= 0.7
