@@ -1,5 +1,7 @@
 """The DQN baseline (Stable-Baselines3): trial budget, seeded starts, determinism, learning."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -59,3 +61,9 @@ def test_learns_to_walk_the_corridor():
     assert success[-30:].mean() >= 0.9
     assert np.mean(log.steps[-30:]) < 15
     assert agent.act(np.array([0.0], dtype=np.float32)) == 0
+
+
+def test_a_missing_stable_baselines3_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import fails as if not installed
+    with pytest.raises(ImportError, match=r'pip install "issrl\[dqn\]"'):
+        DQNAgent(_corridor())
