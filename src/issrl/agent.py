@@ -38,7 +38,9 @@ from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import Segmentation, Split
 from issrl.segmentation.transfer import count_matrix, transfer_q
 
-__all__ = ["ISSAgent", "ISSConfig", "TrainingLog", "eq2_primitive", "q_learning_update"]
+__all__ = [
+    "ISSAgent", "ISSConfig", "TrainingLog", "check_success_rule", "eq2_primitive", "is_success", "q_learning_update",
+]
 
 FORMAT = "issrl.ISSAgent/1"
 """Tag written into every saved model; a file without it is refused."""
@@ -198,6 +200,11 @@ class TrainingLog:
 
     def __len__(self) -> int:
         return len(self.trial)
+
+    def append(self, row: dict[str, Any]) -> None:
+        """Add one trial's row (a value for every column)."""
+        for name in self.__dataclass_fields__:
+            getattr(self, name).append(row[name])
 
     def rows(self) -> list[dict[str, Any]]:
         """The log as a list of dicts (one per trial), e.g. for a CSV writer."""
@@ -520,8 +527,7 @@ class ISSAgent:
                 "n_data": self.store_.n,
                 "wall_time_s": time.perf_counter() - start,
             }
-            for name, value in row.items():
-                getattr(log, name).append(value)
+            log.append(row)
             if callback is not None and callback(trial, row) is False:
                 break
         return log
@@ -546,7 +552,7 @@ class ISSAgent:
                 index, _ = self.segmentation_.add(primitive, s, (s_next - s) / cfg.dt_s, state)
                 macro.data.append(index)
             next_state = self.segmentation_.classify(s_next)
-            success = terminated and (cfg.success_when == "terminated" or float(reward) > 0.0)
+            success = is_success(terminated, float(reward), cfg.success_when)
             done = terminated or truncated
             if next_state != macro.state or done or macro.steps >= cfg.max_macro_steps:
                 reward = self._macro_reward(macro, success, terminated)
@@ -699,6 +705,19 @@ def eq2_primitive(
     desired = (np.asarray(target) - s) / horizon_s
     gap = (np.matmul(coef, s) + intercept - desired) * weights
     return int(primitives[np.einsum("ij,ij->i", gap, gap).argmin()])
+
+
+def is_success(terminated: bool, reward: float, success_when: str) -> bool:
+    """Whether a step that ended a trial reached the goal: a terminating step that paid a positive
+    reward ("positive_reward": the soccer task's goal, not its ball out of play), or any
+    termination ("terminated": MountainCar, Acrobot)."""
+    return terminated and (success_when == "terminated" or reward > 0.0)
+
+
+def check_success_rule(success_when: str) -> str:
+    """`success_when` if it is one of `SUCCESS_RULES`, else a ValueError naming it."""
+    _check_choice("success_when", success_when, SUCCESS_RULES)
+    return success_when
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:

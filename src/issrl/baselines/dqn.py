@@ -16,8 +16,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from issrl.agent import TrainingLog
-from issrl.baselines.trials import check_success_rule, is_success
+from issrl.agent import TrainingLog, check_success_rule, is_success
 from issrl.seeding import trial_seed
 
 __all__ = ["DQNAgent", "DQN_HYPERPARAMETERS", "SOCCER_DQN", "require_sb3"]
@@ -113,7 +112,7 @@ class DQNAgent:
         exploration_steps: steps over which epsilon falls from `exploration_initial_eps`.
         net_arch: hidden layer widths of the Q network.
         failure_reward: added to the reward of a step that ends the trial without the goal.
-        success_when: "positive_reward" or "terminated" (`issrl.baselines.trials`).
+        success_when: "positive_reward" or "terminated" (`issrl.agent.is_success`).
     """
 
     size_unit = "parameters"
@@ -200,8 +199,7 @@ class DQNAgent:
                 while agent.env_.finished:
                     row = {"trial": agent.trials_done_, **agent.env_.finished.pop(0), "n_states": agent.size, "n_data": 0}
                     agent.trials_done_ += 1
-                    for name in ("trial", "success", "steps", "env_return", "n_states", "n_data", "wall_time_s"):
-                        getattr(log, name).append(row[name])
+                    log.append(row)
                     if callback is not None and callback(row["trial"], row) is False:
                         stop = True
                 return not stop and agent.trials_done_ < goal

@@ -15,8 +15,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from issrl.agent import q_learning_update
-from issrl.baselines.trials import TrialLearner, TrialOutcome, check_success_rule, is_success
+from issrl.agent import check_success_rule, is_success, q_learning_update
+from issrl.baselines.trials import TrialLearner, TrialOutcome, epsilon_greedy, greedy
 
 __all__ = ["MacroQAgent", "StateSpace"]
 
@@ -43,7 +43,7 @@ class MacroQAgent(TrialLearner):
             of any other action, and of one that ends the trial without the goal (None:
             `action_reward`, as the paper).
         max_macro_steps: an action that has not changed the state after this many steps ends.
-        success_when: "positive_reward" or "terminated" (`issrl.baselines.trials`).
+        success_when: "positive_reward" or "terminated" (`issrl.agent.is_success`).
     """
 
     def __init__(
@@ -89,10 +89,7 @@ class MacroQAgent(TrialLearner):
         return int(self.visited_.sum())
 
     def _choose(self, state: int) -> int:
-        if self.rng_.random() < self.epsilon:
-            return int(self.rng_.integers(self.q_.shape[1]))
-        values = self.q_[state]
-        return int(self.rng_.choice(np.flatnonzero(values == values.max())))
+        return epsilon_greedy(self.q_[state], self.epsilon, self.rng_)
 
     def _reward(self, success: bool, terminated: bool) -> float:
         if success:
@@ -103,11 +100,7 @@ class MacroQAgent(TrialLearner):
 
     def act(self, observation: np.ndarray) -> int:
         """The greedy primitive of the observation's state (ties broken at random)."""
-        epsilon, self.epsilon = self.epsilon, 0.0
-        try:
-            return self._choose(self.states.state(observation))
-        finally:
-            self.epsilon = epsilon
+        return greedy(self.q_[self.states.state(observation)], self.rng_)
 
     def _run_trial(self, env: gym.Env, reset_seed: int) -> TrialOutcome:
         observation, _ = env.reset(seed=reset_seed)

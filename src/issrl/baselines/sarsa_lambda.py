@@ -14,8 +14,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from issrl.agent import check_success_rule, is_success
 from issrl.baselines.tile_coding import TileCoder
-from issrl.baselines.trials import TrialLearner, TrialOutcome, check_success_rule, is_success
+from issrl.baselines.trials import TrialLearner, TrialOutcome, epsilon_greedy, greedy
 
 __all__ = ["SarsaLambdaAgent"]
 
@@ -34,7 +35,7 @@ class SarsaLambdaAgent(TrialLearner):
         failure_reward: added to the reward of a step that ends the trial without the goal (the
             soccer task's ball out of play pays 0 otherwise).
         trace_cutoff: traces smaller than this are dropped.
-        success_when: "positive_reward" or "terminated" (`issrl.baselines.trials`).
+        success_when: "positive_reward" or "terminated" (`issrl.agent.is_success`).
     """
 
     size_unit = "parameters"
@@ -86,16 +87,12 @@ class SarsaLambdaAgent(TrialLearner):
 
     def _choose(self, features: np.ndarray) -> tuple[int, float]:
         values = self.values(features)
-        if self.rng_.random() < self.epsilon:
-            action = int(self.rng_.integers(len(values)))
-        else:
-            action = int(self.rng_.choice(np.flatnonzero(values == values.max())))
+        action = epsilon_greedy(values, self.epsilon, self.rng_)
         return action, float(values[action])
 
     def act(self, observation: np.ndarray) -> int:
         """The greedy primitive (ties broken at random)."""
-        values = self.values(self.coder.active(observation))
-        return int(self.rng_.choice(np.flatnonzero(values == values.max())))
+        return greedy(self.values(self.coder.active(observation)), self.rng_)
 
     def _run_trial(self, env: gym.Env, reset_seed: int) -> TrialOutcome:
         observation, _ = env.reset(seed=reset_seed)

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from issrl.baselines.trials import TrialLearner, TrialOutcome, is_success
+from issrl.agent import is_success
+from issrl.baselines.trials import TrialLearner, TrialOutcome
 from issrl.envs.scripted import ScriptedShooter
 
 __all__ = ["ScriptedAgent"]

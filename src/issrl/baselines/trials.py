@@ -2,9 +2,8 @@
 
 A baseline is trained like `issrl.agent.ISSAgent`: `train(env, trials)` runs that many trials
 (episodes), each reset with `issrl.seeding.trial_seed(seed, trial)`, and returns a
-`issrl.agent.TrainingLog` with one row a trial. A trial succeeds when it reaches the goal: by
-default a terminating step that paid a positive reward (the soccer task's goal, not its ball out
-of play), or with `success_when="terminated"` any termination (MountainCar, Acrobot).
+`issrl.agent.TrainingLog` with one row a trial. A trial succeeds by the learner's own rule,
+`issrl.agent.is_success`. Actions are chosen epsilon-greedily with ties broken at random.
 """
 
 from __future__ import annotations
@@ -15,11 +14,12 @@ from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import gymnasium as gym
+import numpy as np
 
-from issrl.agent import SUCCESS_RULES, TrainingLog
+from issrl.agent import TrainingLog
 from issrl.seeding import trial_seed
 
-__all__ = ["TrialLearner", "TrialOutcome", "check_success_rule", "is_success"]
+__all__ = ["TrialLearner", "TrialOutcome", "epsilon_greedy", "greedy"]
 
 
 class TrialOutcome(NamedTuple):
@@ -30,15 +30,16 @@ class TrialOutcome(NamedTuple):
     env_return: float
 
 
-def check_success_rule(success_when: str) -> str:
-    if success_when not in SUCCESS_RULES:
-        raise ValueError(f"success_when={success_when!r} is not one of {list(SUCCESS_RULES)}")
-    return success_when
+def greedy(values: np.ndarray, rng: np.random.Generator) -> int:
+    """The index of the largest value, ties broken at random."""
+    return int(rng.choice(np.flatnonzero(values == values.max())))
 
 
-def is_success(terminated: bool, reward: float, success_when: str) -> bool:
-    """Whether a step that ended a trial reached the goal (see the module docstring)."""
-    return terminated and (success_when == "terminated" or reward > 0.0)
+def epsilon_greedy(values: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
+    """A uniformly random index with probability epsilon, else `greedy`."""
+    if rng.random() < epsilon:
+        return int(rng.integers(len(values)))
+    return greedy(values, rng)
 
 
 class TrialLearner(ABC):
@@ -90,8 +91,7 @@ class TrialLearner(ABC):
                 "n_data": 0,
                 "wall_time_s": time.perf_counter() - started,
             }
-            for name, value in row.items():
-                getattr(log, name).append(value)
+            log.append(row)
             if callback is not None and callback(trial, row) is False:
                 break
         return log

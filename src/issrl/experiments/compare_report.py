@@ -29,7 +29,7 @@ import numpy as np  # noqa: E402
 from issrl.experiments.compare import SeedResult  # noqa: E402
 from issrl.experiments.contenders import TASKS, CompareTask  # noqa: E402
 from issrl.experiments.figures import bootstrap_band  # noqa: E402
-from issrl.experiments.runner import success_last  # noqa: E402
+from issrl.experiments.runner import success_last, trailing_sum  # noqa: E402
 from issrl.persistence import atomic_write_bytes  # noqa: E402
 
 __all__ = [
@@ -265,7 +265,7 @@ def plot_comparison(task: CompareTask, results: Sequence[SeedResult], out_dir: s
         seen = np.minimum(np.arange(1, length + 1), CURVE_WINDOW)
         curves = [np.array([100.0 * success_last(r.success[:length], CURVE_WINDOW) / seen for r in runs])]
         if panels == 2:
-            curves.append(np.array([_trailing_mean(r.returns[:length], CURVE_WINDOW) for r in runs]))
+            curves.append(np.array([trailing_sum(r.returns[:length], CURVE_WINDOW) / seen for r in runs]))
         for ax, curve in zip(axes[:, 0], curves):
             trials = np.arange(1, length + 1)
             colour = colours(index % 10)
@@ -290,13 +290,6 @@ def plot_comparison(task: CompareTask, results: Sequence[SeedResult], out_dir: s
     fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return path
-
-
-def _trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
-    """Mean of the last `window` values after each value (of all so far, before `window`)."""
-    cumulative = np.cumsum(np.asarray(values, dtype=np.float64))
-    shifted = np.concatenate([np.zeros(window), cumulative[:-window]])[: len(cumulative)]
-    return (cumulative - shifted) / np.minimum(np.arange(1, len(cumulative) + 1), window)
 
 
 def report(results: dict[str, list[SeedResult]], out_dir: str | Path) -> dict[str, list[AgentSummary]]:

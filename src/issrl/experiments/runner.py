@@ -25,7 +25,7 @@ from issrl.agent import ISSAgent
 from issrl.experiments.config import ShootConfig, load_config, save_config
 from issrl.persistence import atomic_write_bytes, read_json, write_json
 
-__all__ = ["METRIC_COLUMNS", "RunResult", "read_metrics", "run_shoot", "success_last"]
+__all__ = ["METRIC_COLUMNS", "RunResult", "read_metrics", "run_shoot", "success_last", "trailing_sum"]
 
 METRIC_COLUMNS = ("trial", "success", "steps", "return", "states", "data", "wall_time_s")
 """Columns of metrics.csv, one row a trial."""
@@ -42,11 +42,16 @@ class RunResult:
     agent: ISSAgent
 
 
+def trailing_sum(values: np.ndarray, window: int) -> np.ndarray:
+    """Sum of the last `window` values after each value (of all so far, before `window`)."""
+    cumulative = np.cumsum(values)
+    shifted = np.concatenate([np.zeros(window, dtype=cumulative.dtype), cumulative[:-window]])[: len(cumulative)]
+    return cumulative - shifted
+
+
 def success_last(successes: np.ndarray, window: int = 20) -> np.ndarray:
     """Successes in the last `window` trials after each trial (the paper's Fig. 4 success rate)."""
-    cumulative = np.cumsum(np.asarray(successes, dtype=np.int64))
-    shifted = np.concatenate([np.zeros(window, dtype=np.int64), cumulative[:-window]])[: len(cumulative)]
-    return cumulative - shifted
+    return trailing_sum(np.asarray(successes, dtype=np.int64), window)
 
 
 def metrics_csv(rows: list[dict[str, Any]]) -> bytes:
