@@ -22,11 +22,9 @@ from issrl.envs.camera import Camera, ObjectView
 from issrl.envs.camera_image import CameraRenderer, FieldGeometry
 from issrl.envs.car import CarModel, Primitive
 from issrl.envs.detection import ColourDetector
+from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart, check_start
 
 __all__ = ["SoccerShootEnv", "START_PRESETS", "LOST_POSITION", "OBSERVATION_MODES", "RENDER_VIEWS"]
-
-START_PRESETS = ("easy", "paper", "anywhere")
-"""Named start distributions (see the class docstring, Starting State)."""
 
 OBSERVATION_MODES = ("geometric", "image", "pixels")
 """Where the observation comes from (see the class docstring, Observation Space)."""
@@ -96,12 +94,20 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     subtracted on every other step.
 
     ## Starting State
-    Robot and ball placed at random (`start`, or `reset(options={"start": ...})`):
+    Robot and ball placed at random (`start`, or `reset(options={"start": ...})`), by a preset
+    name or a `ManoeuvreStart` range (`issrl.envs.starts`):
     - `easy`: ball 0.8-2.0 m before the goal, robot 0.25-0.55 m behind it on the goal-ball line,
       facing the ball within 10 degrees (the predecessor's "learning from easy missions").
-    - `paper` (default): ball 0.4-1.6 m before the goal; robot 0.35-1.0 m from the ball with ball
-      and goal both in view, and not lined up: the robot->ball and ball->goal directions differ by
-      20 to 90 degrees, so it must manoeuvre (the paper's Fig. 10).
+    - `paper` (default): ball 0.4-1.6 m before the goal; robot 0.35-1.0 m from the ball, facing it
+      within 30 degrees, with ball and goal both in view, and not lined up: the robot->ball and
+      ball->goal directions differ by 20 to 90 degrees, so it must manoeuvre (the paper's Fig. 10).
+      Chosen by measurement (`issrl calibrate`, 500 seeds): one primitive alone scores 9 % and
+      random primitives 3 %, while a controller that sees only the five features scores 86 %, so
+      what the robot must do is visible to it. The README's "Choosing the `paper` starts" gives the
+      trade-off against other ranges.
+    - `wide`: as `paper`, but 20-150 degrees off the line, 0.35-1.5 m from the ball and facing
+      anywhere: ball and goal are often out of view at the start (the feature-only controller
+      scores about 74 %): the stress test for what a policy without memory cannot know.
     - `anywhere`: ball and robot pose uniform over the field; objects often out of view.
 
     ## Episode End
@@ -150,7 +156,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     def __init__(
         self,
         render_mode: str | None = None,
-        start: str = "paper",
+        start: str | ManoeuvreStart = "paper",
         ball_radius_m: float = 0.08,
         ball_mass_kg: float = 0.3,
         ball_restitution: float = 0.6,
@@ -184,7 +190,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self.observation_mode = observation_mode
         self.stray_pixels = stray_pixels
         self.detector = detector if detector is not None else ColourDetector()
-        self.start = _check_start(start)
+        self.start = check_start(start)
         self.ball_radius_m = _check_positive("ball_radius_m", ball_radius_m)
         self.ball_mass_kg = _check_positive("ball_mass_kg", ball_mass_kg)
         self.ball_restitution = _check_fraction("ball_restitution", ball_restitution)
@@ -292,8 +298,9 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self._ball_radius = ball_radius
 
     # ------------------------------------------------------------------ starting state
-    def _sample_start(self, start: str) -> tuple[tuple[float, float, float], tuple[float, float]]:
+    def _sample_start(self, start: str | ManoeuvreStart) -> tuple[tuple[float, float, float], tuple[float, float]]:
         """Robot pose (x, y, heading) and ball position drawn from a start preset."""
+        start = MANOEUVRE_STARTS.get(start, start) if isinstance(start, str) else start
         rng = self.np_random
         length, half_w = self.field_length_m, self.field_width_m / 2.0
         r = self._ball_radius
@@ -310,16 +317,8 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
                     ball[1] - back * math.sin(aim),
                     aim + math.radians(rng.uniform(-10.0, 10.0)),
                 )
-            elif start == "paper":
-                ball = (length - rng.uniform(0.4, 1.6), rng.uniform(-half_w + 0.4, half_w - 0.4))
-                to_goal = math.atan2(goal[1] - ball[1], goal[0] - ball[0])
-                # Off the ball-goal line by 20-90 degrees, on either side, 0.35-1.0 m from the ball.
-                off_line = math.radians(rng.uniform(20.0, 90.0)) * rng.choice((-1.0, 1.0))
-                distance = rng.uniform(0.35, 1.0)
-                rx = ball[0] - distance * math.cos(to_goal + off_line)
-                ry = ball[1] - distance * math.sin(to_goal + off_line)
-                to_ball = math.atan2(ball[1] - ry, ball[0] - rx)
-                robot = (rx, ry, to_ball + math.radians(rng.uniform(-30.0, 30.0)))
+            elif isinstance(start, ManoeuvreStart):
+                robot, ball = start.sample(rng, length, half_w)
             else:
                 ball = (rng.uniform(margin, length - margin), rng.uniform(-half_w + margin, half_w - margin))
                 robot = (
@@ -332,16 +331,16 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         raise RuntimeError(f"no valid start found for preset {start!r} in {_MAX_PLACEMENT_TRIES} tries")
 
     def _start_is_valid(
-        self, start: str, robot: tuple[float, float, float], ball: tuple[float, float], robot_clear: float
+        self, start: str | ManoeuvreStart, robot: tuple[float, float, float], ball: tuple[float, float], robot_clear: float
     ) -> bool:
-        """Robot inside the walls and clear of the ball; for `paper`, ball and goal both in view."""
+        """Robot inside the walls and clear of the ball; for a `ManoeuvreStart`, ball and goal in view."""
         length, half_w = self.field_length_m, self.field_width_m / 2.0
         robot_margin = math.hypot(self.robot_length_m, self.robot_width_m) / 2.0 + 0.02
         if not (robot_margin < robot[0] < length - robot_margin and abs(robot[1]) < half_w - robot_margin):
             return False
         if math.hypot(robot[0] - ball[0], robot[1] - ball[1]) < robot_clear:
             return False
-        if start != "paper":
+        if not isinstance(start, ManoeuvreStart) or not start.in_view:
             return True
         ball_view = self.camera.view_ball(*robot, *ball, self._ball_radius)
         goal_view = self.camera.view_goal(*robot, length, self.mouth_width_m, self.goal_height_m)
@@ -357,7 +356,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         unknown = set(options) - {"start", "ball_radius"}
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: ['ball_radius', 'start']")
-        start = _check_start(options.get("start", self.start))
+        start = check_start(options.get("start", self.start))
         if "ball_radius" in options:
             self.ball_radius_m = _check_positive("ball_radius", options["ball_radius"])
         self._build_world(self.ball_radius_m)
@@ -602,12 +601,6 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
             pygame.display.quit()
             pygame.quit()
             self._window = None
-
-
-def _check_start(start: Any) -> str:
-    if start not in START_PRESETS:
-        raise ValueError(f"unknown start preset {start!r}; known: {list(START_PRESETS)}")
-    return str(start)
 
 
 def _check_number(name: str, value: Any) -> float:

@@ -47,7 +47,7 @@ class ShootConfig:
     """One shooting experiment: the task, the learner, the trial budget and what to save."""
 
     start: str = "paper"
-    """Start preset of the soccer task: easy, paper or anywhere."""
+    """Start preset of the soccer task: easy, paper, wide or anywhere (`issrl.envs.starts`)."""
     condition: str = "simulation"
     """"simulation" (section 6, `issrl/SoccerShoot-v0`) or "real-robot" (section 7,
     `issrl/SoccerShootReal-v0`: image features, noise, delay, 30 ms sampling; `issrl.presets`)."""
