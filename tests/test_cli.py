@@ -16,10 +16,22 @@ def test_demo_writes_the_trajectory_picture_and_animation(tmp_path):
         assert gif.n_frames > 10
 
 
-def test_calibrate_prints_a_row_per_preset_and_policy(capsys):
-    assert main(["calibrate", "--trials", "2", "--start", "easy", "paper"]) == 0
+def test_calibrate_prints_a_row_per_preset_and_the_reactive_ceiling(capsys):
+    argv = ["calibrate", "--trials", "2", "--start", "easy", "paper", "--policy", "scripted", "forward", "reactive"]
+    assert main(argv) == 0
     out = capsys.readouterr().out
-    assert out.count("scripted") == 2 and out.count("random") == 2 and out.count("forward") == 2
+    assert "| easy " in out.replace("│", "|") and "| paper " in out.replace("│", "|")
+    assert "ceiling" in out and "(reactive)" in out and "reactive ceiling" in " ".join(out.split())
+
+
+def test_calibrate_measures_a_start_range_of_its_own(capsys):
+    argv = ["calibrate", "--trials", "2", "--policy", "forward", "--off-line", "10", "40", "--heading", "20"]
+    assert main(argv) == 0
+    assert "range: 10-40 deg off the line, 0.35-1 m, heading +-20 deg" in capsys.readouterr().out
+    assert main(["calibrate", "--trials", "2", "--policy", "forward", "--off-line", "40", "10"]) == 2
+    assert "off_line_deg=(40.0, 10.0)" in capsys.readouterr().err
+    assert main(["calibrate", "--trials", "2", "--policy", "clone", "--clone-trials", "0"]) == 2
+    assert "--clone-trials=0" in capsys.readouterr().err
 
 
 def test_agreement_prints_the_error_of_each_feature(capsys):

@@ -20,8 +20,8 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from issrl.envs.soccer import START_PRESETS
-from issrl.experiments.calibration import POLICIES, calibrate
+from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
+from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
 from issrl.presets import CONDITIONS
@@ -38,17 +38,48 @@ def _demo(args: argparse.Namespace, console: Console) -> int:
 
 
 def _calibrate(args: argparse.Namespace, console: Console) -> int:
-    total = len(args.start) * len(args.policy) * args.trials
+    if args.clone_trials < 1:
+        raise ValueError(f"--clone-trials={args.clone_trials} must be at least 1")
+    starts: list[str | ManoeuvreStart] = list(args.start)
+    if args.off_line is not None or args.distance is not None or args.heading is not None:
+        default = MANOEUVRE_STARTS["paper"]
+        starts = [ManoeuvreStart(
+            off_line_deg=tuple(args.off_line or default.off_line_deg),
+            robot_distance_m=tuple(args.distance or default.robot_distance_m),
+            heading_deg=default.heading_deg if args.heading is None else args.heading,
+        )]
+    total = len(starts) * len(args.policy) * args.trials
     columns = (TextColumn("calibrating"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
     with Progress(*columns, console=console, transient=True) as progress:
         task = progress.add_task("trials", total=total)
-        rows = calibrate(args.start, args.policy, args.trials, args.seed, on_trial=lambda: progress.advance(task))
-    table = Table(title=f"Success over {args.trials} seeded trials (seeds {args.seed}..{args.seed + args.trials - 1})")
-    for column in ("start", "policy", "success", "median steps"):
-        table.add_column(column)
-    for row in rows:
-        table.add_row(row.start, row.policy, f"{100 * row.success_rate:.1f} %", f"{row.median_steps:.0f}")
+        rows = calibrate(starts, args.policy, args.trials, args.seed, on_trial=lambda: progress.advance(task),
+                         clone_trials=args.clone_trials)
+    ceiling = reactive_ceiling(rows)
+    table = Table(
+        title=f"Success over {args.trials} seeded trials (seeds {args.seed}..{args.seed + args.trials - 1})",
+        caption="ceiling: the best policy that sees only the five features (the reactive ceiling, a lower bound)"
+        if ceiling else None,
+    )
+    table.add_column("start")
+    for policy in args.policy:
+        table.add_column(f"{policy} ({args.clone_trials} expert trials)" if policy == "clone" else policy)
+    if ceiling:
+        table.add_column("ceiling")
+    if "scripted" in args.policy:
+        table.add_column("scripted steps (median)")
+    for start in map(str, starts):
+        by_policy = {row.policy: row for row in rows if row.start == start}
+        cells = [start if start in START_PRESETS else "range"] + [f"{100 * by_policy[p].success_rate:.1f} %" for p in args.policy]
+        if ceiling:
+            best = ceiling[start]
+            cells.append(f"{100 * best.success_rate:.1f} % ({best.policy})")
+        if "scripted" in args.policy:
+            cells.append(f"{by_policy['scripted'].median_steps:.0f}")
+        table.add_row(*cells)
     console.print(table)
+    for start in starts:
+        if isinstance(start, ManoeuvreStart):
+            console.print(f"range: {start}")
     return 0
 
 
@@ -296,10 +327,22 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--no-animation", action="store_true", help="skip the GIF")
     demo.set_defaults(handler=_demo)
 
-    cal = sub.add_parser("calibrate", help="success of the scripted, random and always-forward policies per start preset")
+    cal = sub.add_parser(
+        "calibrate",
+        help="success per start preset of the scripted shooter and of the feature-only policies (the reactive ceiling)",
+    )
     cal.add_argument("--trials", type=int, default=500, help="seeded trials per preset and policy (default: 500)")
     cal.add_argument("--start", nargs="+", choices=START_PRESETS, default=list(START_PRESETS), help="start presets")
-    cal.add_argument("--policy", nargs="+", choices=sorted(POLICIES), default=list(POLICIES))
+    cal.add_argument("--policy", nargs="+", choices=list(POLICIES), default=list(POLICIES),
+                     help="policies to measure (default: all)")
+    cal.add_argument("--off-line", dest="off_line", nargs=2, type=float, metavar=("LOW", "HIGH"),
+                     help="measure a start range instead of the presets: degrees off the ball-goal line (default: paper's)")
+    cal.add_argument("--distance", nargs=2, type=float, metavar=("NEAR", "FAR"),
+                     help="that range's robot-ball distance, metres (default: paper's)")
+    cal.add_argument("--heading", type=float, metavar="DEG",
+                     help="that range's largest heading error from the direction to the ball (default: paper's)")
+    cal.add_argument("--clone-trials", dest="clone_trials", type=int, default=CLONE_TRIALS,
+                     help=f"expert trials the clone learns from (default: {CLONE_TRIALS})")
     cal.add_argument("--seed", type=int, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 
