@@ -52,12 +52,15 @@ def test_summary_ratio_and_ceiling_by_hand():
     slow = [0] * 20 + [1] * 20
     results = [_result("iss-paper", s, fast) for s in (0, 1)] + [_result("grid319", s, slow) for s in (0, 1)]
     results += [_result("scripted", s, [1] * 40) for s in (0, 1)]
+    results += [_result("reactive", s, [0, 1] * 20) for s in (0, 1)]
     rows = {row.agent: row for row in summarise(task, results)}
     assert rows["iss-paper"].to_80.median == 16 and rows["grid319"].to_80.median == 36
-    assert rows["grid319"].end_success == pytest.approx(0.5) and rows["grid319"].of_ceiling == pytest.approx(0.5)
+    assert rows["grid319"].end_success == pytest.approx(0.5) and rows["grid319"].of_scripted == pytest.approx(0.5)
+    assert rows["grid319"].of_reactive == pytest.approx(1.0) and rows["iss-paper"].of_reactive == pytest.approx(2.0)
     top = headline(list(rows.values()))
+    # The reactive controller learns nothing: it is a ceiling, not the best baseline.
     assert top["best_baseline"] == "grid319" and top["ratio_to_80"] == pytest.approx(16 / 36)
-    assert top["of_ceiling"] == pytest.approx(1.0)
+    assert top["of_scripted"] == pytest.approx(1.0) and top["of_reactive"] == pytest.approx(2.0)
 
 
 def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):

@@ -4,7 +4,8 @@
   `UniformGrid`: tabular Q-learning with primitive-until-the-state-changes actions;
 - `SarsaLambdaAgent` over a `TileCoder`: linear Sarsa(lambda) on tile-coded features (CMAC);
 - `DQNAgent`: Stable-Baselines3's DQN (`pip install "issrl[dqn]"`);
-- `ScriptedAgent`: the ground-truth scripted shooter, the ceiling.
+- `ScriptedAgent`: the ground-truth scripted shooter, the ceiling;
+- `ReactiveAgent`: the hand-written shooter on the five features, the reactive ceiling.
 
 `issrl.experiments.compare` runs them side by side with `issrl.agent.ISSAgent` on the same seeds.
 """
@@ -12,7 +13,7 @@
 from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, Grid319, UniformGrid
 from issrl.baselines.macro_q import MacroQAgent, StateSpace
 from issrl.baselines.sarsa_lambda import SarsaLambdaAgent
-from issrl.baselines.scripted import ScriptedAgent
+from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
 from issrl.baselines.trials import TrialLearner, TrialOutcome
 
@@ -20,6 +21,7 @@ __all__ = [
     "Grid319",
     "MacroQAgent",
     "SOCCER_UNIFORM_BOUNDS",
+    "ReactiveAgent",
     "SarsaLambdaAgent",
     "ScriptedAgent",
     "StateSpace",

@@ -1,23 +1,32 @@
-"""The ceiling of the comparison: the ground-truth scripted shooter, run trial by trial like a learner.
+"""The references of the comparison that learn nothing, run trial by trial like a learner.
 
-`issrl.envs.scripted.ScriptedShooter` reads the simulator's true poses (what no learner sees) and
-learns nothing; its success rate over the same seeded trials is what the learners are measured
-against ("end success as a fraction of the scripted ceiling").
+- `ScriptedAgent`: `issrl.envs.scripted.ScriptedShooter`, which reads the simulator's true poses
+  (what no learner sees): the ceiling of the task ("of scripted" in the tables).
+- `ReactiveAgent`: `issrl.envs.reactive.FeatureController`, the hand-written shooter that sees only
+  the five features: the reactive ceiling a learner over the paper's states is held against
+  ("of reactive" in the tables).
+
+Their success over the same seeded trials is what the learners are measured against.
 """
 
 from __future__ import annotations
 
+from abc import abstractmethod
+from collections.abc import Callable
+
 import gymnasium as gym
+import numpy as np
 
 from issrl.agent import is_success
 from issrl.baselines.trials import TrialLearner, TrialOutcome
+from issrl.envs.reactive import FeatureController
 from issrl.envs.scripted import ScriptedShooter
 
-__all__ = ["ScriptedAgent"]
+__all__ = ["ReactiveAgent", "ScriptedAgent"]
 
 
-class ScriptedAgent(TrialLearner):
-    """Runs `ScriptedShooter` on seeded trials; `size` is 0 (nothing is learned)."""
+class _ControllerAgent(TrialLearner):
+    """Runs a fixed controller, made afresh for every trial, on seeded trials; `size` is 0."""
 
     def __init__(self, seed: int = 0) -> None:
         self.seed = seed
@@ -27,13 +36,31 @@ class ScriptedAgent(TrialLearner):
     def size(self) -> int:
         return 0
 
+    @abstractmethod
+    def _controller(self, env: gym.Env) -> Callable[[np.ndarray], int]:
+        """The controller of one trial on `env`."""
+
     def _run_trial(self, env: gym.Env, reset_seed: int) -> TrialOutcome:
-        shooter = ScriptedShooter(env)
+        controller = self._controller(env)
         observation, _ = env.reset(seed=reset_seed)
         steps, env_return = 0, 0.0
         while True:
-            observation, reward, terminated, truncated, _ = env.step(shooter(observation))
+            observation, reward, terminated, truncated, _ = env.step(controller(observation))
             steps += 1
             env_return += float(reward)
             if terminated or truncated:
                 return TrialOutcome(is_success(terminated, float(reward), "positive_reward"), steps, env_return)
+
+
+class ScriptedAgent(_ControllerAgent):
+    """Runs `ScriptedShooter` (ground truth) on seeded trials."""
+
+    def _controller(self, env: gym.Env) -> Callable[[np.ndarray], int]:
+        return ScriptedShooter(env)
+
+
+class ReactiveAgent(_ControllerAgent):
+    """Runs `FeatureController` (the five features alone) on seeded trials."""
+
+    def _controller(self, env: gym.Env) -> Callable[[np.ndarray], int]:
+        return FeatureController()

@@ -3,7 +3,8 @@
 Per agent and task: trials to reach 50 % and 80 % success (successes in the last 20 trials, the
 paper's Fig. 4 measure, reaching 10 and 16), as the median and interquartile range over seeds,
 with "not reached" counted as worse than any trial count; success over the task's last
-`end_window` trials, also as a fraction of the scripted ceiling where the task has one; states or
+`end_window` trials, also as a fraction of the scripted ceiling (ground truth) and of the reactive
+ceiling (`reactive`, the five features alone) where the task has them; states or
 parameters; environment steps used; wall time. Tasks with a registry reward threshold add the
 episodes until the mean return over `threshold_window` episodes first reaches it.
 
@@ -40,8 +41,8 @@ __all__ = [
 SUCCESS_WINDOW = 20
 """Trials over which the success rate is counted (the paper's Fig. 4)."""
 
-NOT_LEARNERS = ("scripted",)
-"""Agents that do not learn: the ceiling, not a baseline to beat."""
+NOT_LEARNERS = ("scripted", "reactive")
+"""Agents that do not learn: the ceilings, not baselines to beat."""
 
 
 def trials_to_success(success: np.ndarray, rate: float, window: int = SUCCESS_WINDOW) -> float:
@@ -111,8 +112,10 @@ class AgentSummary:
     end_success: float
     """Mean over seeds of the success rate over the task's last `end_window` trials."""
     end_success_iqr: tuple[float, float]
-    of_ceiling: float | None
-    """end_success / the scripted agent's end_success (None: no ceiling on this task)."""
+    of_scripted: float | None
+    """end_success / the scripted agent's end_success (None: no such ceiling on this task)."""
+    of_reactive: float | None
+    """end_success / the reactive agent's end_success (None: no such ceiling on this task)."""
     to_threshold: Quartiles | None
     end_return: float
     size: float
@@ -127,7 +130,7 @@ def summarise(task: CompareTask, results: Sequence[SeedResult]) -> list[AgentSum
     for result in results:
         by_agent.setdefault(result.agent, []).append(result)
     ends = {agent: [r.success[-task.end_window:].mean() for r in runs] for agent, runs in by_agent.items()}
-    ceiling = float(np.mean(ends["scripted"])) if "scripted" in ends else None
+    ceilings = {name: float(np.mean(ends[name])) if name in ends else None for name in NOT_LEARNERS}
     rows = []
     for agent in sorted(by_agent, key=lambda a: task.agents.index(a) if a in task.agents else len(task.agents)):
         runs = by_agent[agent]
@@ -143,7 +146,8 @@ def summarise(task: CompareTask, results: Sequence[SeedResult]) -> list[AgentSum
             to_80=Quartiles.of([trials_to_success(r.success, 0.8) for r in runs]),
             end_success=end,
             end_success_iqr=(float(np.quantile(ends[agent], 0.25)), float(np.quantile(ends[agent], 0.75))),
-            of_ceiling=None if not ceiling else end / ceiling,
+            of_scripted=end / ceilings["scripted"] if ceilings["scripted"] else None,
+            of_reactive=end / ceilings["reactive"] if ceilings["reactive"] else None,
             to_threshold=threshold,
             end_return=float(np.mean([r.returns[-task.end_window:].mean() for r in runs])),
             size=float(np.median([r.size for r in runs])), size_unit=runs[0].size_unit,
@@ -155,14 +159,14 @@ def summarise(task: CompareTask, results: Sequence[SeedResult]) -> list[AgentSum
 
 def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     """The issue's two targets on one task: the learner's median trials to 80 % over the best
-    baseline's (goal at most 0.5), and the learner's end success over the ceiling (goal at least 0.9).
+    baseline's (goal at most 0.5), and the learner's end success over each ceiling (goal at least 0.9).
 
     The learner is the best of its rows (agents named iss*); a baseline is any other learning agent.
     """
     learners = [r for r in rows if r.agent.startswith("iss")]
     baselines = [r for r in rows if not r.agent.startswith("iss") and r.agent not in NOT_LEARNERS]
     if not learners:
-        return {"learner": None, "best_baseline": None, "ratio_to_80": None, "of_ceiling": None}
+        return {"learner": None, "best_baseline": None, "ratio_to_80": None, "of_scripted": None, "of_reactive": None}
     learner = min(learners, key=lambda r: (r.to_80.median, -r.end_success))
     best = min(baselines, key=lambda r: (r.to_80.median, -r.end_success)) if baselines else None
     ratio = None
@@ -170,13 +174,13 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
         ratio = learner.to_80.median / best.to_80.median if math.isfinite(best.to_80.median) else 0.0
     return {
         "learner": learner.agent, "best_baseline": None if best is None else best.agent,
-        "ratio_to_80": ratio, "of_ceiling": learner.of_ceiling,
+        "ratio_to_80": ratio, "of_scripted": learner.of_scripted, "of_reactive": learner.of_reactive,
     }
 
 
 _CSV_COLUMNS = (
     "task", "agent", "seeds", "trials", "to50_median", "to50_q25", "to50_q75", "to50_reached", "to80_median",
-    "to80_q25", "to80_q75", "to80_reached", "end_success", "end_success_q25", "end_success_q75", "of_ceiling",
+    "to80_q25", "to80_q75", "to80_reached", "end_success", "end_success_q25", "end_success_q75", "of_scripted", "of_reactive",
     "to_threshold_median", "to_threshold_q25", "to_threshold_q75", "to_threshold_reached", "end_return", "size",
     "size_unit", "env_steps", "wall_time_s",
 )
@@ -187,7 +191,8 @@ def _csv_row(row: AgentSummary) -> dict[str, object]:
         "task": row.task, "agent": row.agent, "seeds": row.seeds, "trials": row.trials,
         "end_success": round(row.end_success, 4), "end_success_q25": round(row.end_success_iqr[0], 4),
         "end_success_q75": round(row.end_success_iqr[1], 4),
-        "of_ceiling": "" if row.of_ceiling is None else round(row.of_ceiling, 4), "end_return": round(row.end_return, 3),
+        "of_scripted": "" if row.of_scripted is None else round(row.of_scripted, 4),
+        "of_reactive": "" if row.of_reactive is None else round(row.of_reactive, 4), "end_return": round(row.end_return, 3),
         "size": row.size, "size_unit": row.size_unit, "env_steps": row.env_steps, "wall_time_s": round(row.wall_time_s, 2),
     }
     for prefix, quartiles in (("to50", row.to_50), ("to80", row.to_80), ("to_threshold", row.to_threshold)):
@@ -199,8 +204,8 @@ def _csv_row(row: AgentSummary) -> dict[str, object]:
 def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
     end_label = f"success, last {task.end_window}"
     header = ["agent", "trials to 50 %", "trials to 80 %", end_label]
-    if any(r.of_ceiling is not None for r in rows):
-        header.append("of scripted")
+    ceilings = [name for name in NOT_LEARNERS if any(getattr(r, f"of_{name}") is not None for r in rows)]
+    header += [f"of {name}" for name in ceilings]
     if task.reward_threshold is not None:
         header += [f"episodes to {task.reward_threshold:g} (mean of {task.threshold_window})", f"return, last {task.end_window}"]
     header += ["states / parameters", "env steps", "wall time"]
@@ -215,8 +220,9 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
     ]
     for row in rows:
         cells = [row.agent, row.to_50.text(), row.to_80.text(), f"{100 * row.end_success:.1f} %"]
-        if "of scripted" in header:
-            cells.append("" if row.of_ceiling is None else f"{row.of_ceiling:.2f}")
+        for name in ceilings:
+            share = getattr(row, f"of_{name}")
+            cells.append("" if share is None else f"{share:.2f}")
         if task.reward_threshold is not None:
             cells += [row.to_threshold.text() if row.to_threshold else "", f"{row.end_return:.1f}"]
         size = "nothing learned" if row.agent in NOT_LEARNERS else f"{row.size:,.0f} {row.size_unit}"
@@ -228,8 +234,9 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
         ratio_text = "learner does not reach 80 %" if ratio is None else f"{ratio:.2f}"
         lines += ["", f"Learner ({top['learner']}) trials to 80 % / best baseline's ({top['best_baseline']}): {ratio_text}"
                   " (goal <= 0.5; 0 when no baseline reaches 80 %)."]
-        if top["of_ceiling"] is not None:
-            lines.append(f"Learner's end success / scripted ceiling: {top['of_ceiling']:.2f} (goal >= 0.9).")
+        for name in ceilings:
+            if top[f"of_{name}"] is not None:
+                lines.append(f"Learner's end success / {name} ceiling: {top[f'of_{name}']:.2f} (goal >= 0.9).")
     return "\n".join(lines) + "\n"
 
 

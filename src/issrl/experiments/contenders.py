@@ -1,13 +1,14 @@
 """The tasks and agents of `issrl compare`, with the settings each agent uses on each task.
 
-Tasks: the soccer task from the `easy` and `paper` starts (1,500 trials, success = a goal), and
+Tasks: the soccer task from the `easy`, `paper` and `wide` starts (1,500 trials, success = a goal), and
 gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
 also by the registry's reward threshold), to show that the method is not tuned to one task.
 
 Agents: the paper's learner in both action modes (`iss-paper`, `iss-primitive`; on the gymnasium
 tasks `iss`, in primitive mode since they have no objects to lose), and the baselines of
-`issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `dqn`, `scripted` (the soccer task's
-ceiling). Every agent of a task meets the same starts on the same seed (`issrl.seeding`).
+`issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `dqn`, and the two references that learn
+nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
+ceiling: the hand-written shooter on the five features). Every agent of a task meets the same starts on the same seed (`issrl.seeding`).
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ import numpy as np
 
 import issrl
 from issrl.agent import ISSAgent
-from issrl.baselines import SOCCER_UNIFORM_BOUNDS, Grid319, MacroQAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid
+from issrl.baselines import (
+    SOCCER_UNIFORM_BOUNDS, Grid319, MacroQAgent, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
+)
 from issrl.experiments.config import ShootConfig
 
 __all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents"]
@@ -53,7 +56,7 @@ class CompareTask:
         return gym.make(self.env_id, **self.env_kwargs)
 
 
-_SOCCER_AGENTS = ("iss-paper", "iss-primitive", "grid319", "uniform", "tilecoding", "dqn", "scripted")
+_SOCCER_AGENTS = ("iss-paper", "iss-primitive", "grid319", "uniform", "tilecoding", "dqn", "reactive", "scripted")
 _GYM_AGENTS = ("iss", "tilecoding", "dqn")
 
 
@@ -68,6 +71,7 @@ def _gym_task(env_id: str) -> CompareTask:
 TASKS: dict[str, CompareTask] = {
     "soccer-easy": CompareTask("soccer-easy", issrl.SOCCER_ENV_ID, {"start": "easy"}, agents=_SOCCER_AGENTS),
     "soccer-paper": CompareTask("soccer-paper", issrl.SOCCER_ENV_ID, {"start": "paper"}, agents=_SOCCER_AGENTS),
+    "soccer-wide": CompareTask("soccer-wide", issrl.SOCCER_ENV_ID, {"start": "wide"}, agents=_SOCCER_AGENTS),
     "MountainCar-v0": _gym_task("MountainCar-v0"),
     "Acrobot-v1": _gym_task("Acrobot-v1"),
 }
@@ -145,4 +149,6 @@ def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any
         if task.is_soccer:
             return DQNAgent(env, seed=seed, **SOCCER_DQN)
         return DQNAgent(env, seed=seed, success_when="terminated", **DQN_HYPERPARAMETERS[task.env_id])
+    if agent == "reactive":
+        return ReactiveAgent(seed=seed)
     return ScriptedAgent(seed=seed)
