@@ -22,32 +22,44 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from issrl.agent import ISSAgent, _Macro
+from issrl.agent import ISSAgent
+from issrl.learner import ISSConfig, Macro, SegmentedStates
 
 
 def filled_agent(n_data: int, seed: int = 0) -> ISSAgent:
+    """An agent whose state space holds `n_data` random data in 32 states, each with local models.
+
+    Random gradients misfit any linear model, so policy A (a tiny variance threshold) splits by
+    2-means until the 32-state cap; every region's models are fitted on the way.
+    """
     box = spaces.Box(low=np.array([-2, 0, -2, 0, -1.6]), high=np.array([2, 1, 2, 1, 1.6]), dtype=np.float64)
-    agent = ISSAgent(box, spaces.Discrete(7), seed=seed, eps=0.05, variance_threshold=1e9, min_region_data=8)
-    agent._initialise()
+    config = ISSConfig(eps=0.05, variance_threshold=1e-12, min_region_data=8, max_states=32)
+    agent = ISSAgent(box, spaces.Discrete(7), config=config, seed=seed)
+    agent.train(_NoTask(box), 0)  # builds the empty state space and values
     rng = np.random.default_rng(seed)
     seg = agent.segmentation_
     for s, m in zip(rng.uniform(box.low, box.high, size=(n_data, 5)), rng.integers(7, size=n_data)):
         seg.add(int(m), s, rng.normal(size=5))
-    while seg.n_states < 32:  # carve 32 states by repeated 2-means of the biggest one
-        biggest = int(np.argmax(np.bincount(seg.labels[: seg.store.n])))
-        halves = seg._two_means(seg.members(biggest), seeds=None)
-        seg._apply_split(biggest, halves[1])
-    seg._dirty = set(range(seg.n_states))
-    seg.resegment()
-    agent._grow_tables()
+    t = agent.states_.resegment(end_of_trial=False)
+    if t is not None:
+        agent.values_.transfer(t)
     return agent
+
+
+class _NoTask(gym.Env):
+    """The spaces of the benchmark's agent, for `train(env, 0)`; it is never stepped."""
+
+    def __init__(self, box: spaces.Box) -> None:
+        self.observation_space, self.action_space = box, spaces.Discrete(7)
 
 
 def time_steps(agent: ISSAgent, steps: int, seed: int) -> float:
     rng = np.random.default_rng(seed)
     box = agent.observation_space
-    seg = agent.segmentation_
-    store = seg.store
+    states = agent.states_
+    assert isinstance(states, SegmentedStates)
+    seg = states.segmentation
+    store = states.store
     revisit = rng.integers(store.n, size=steps)
     jitter = rng.normal(size=(steps, 5))
     jitter *= (0.25 * store.eps / np.linalg.norm(jitter, axis=1, keepdims=True)) / store.weights
@@ -57,14 +69,13 @@ def time_steps(agent: ISSAgent, steps: int, seed: int) -> float:
     inputs[new] = rng.uniform(box.low, box.high, size=(int(new.sum()), 5))
     gradients = rng.normal(size=(steps, 5))
     target_state = 1
-    macro = _Macro(
-        0, agent.n_primitives + target_state, inputs[0], seg.representative(target_state), agent._stacked_models(0)
-    )
+    macro = Macro(0, agent.n_primitives + target_state, inputs[0], states.representative(target_state).copy(),
+                  states.local_models(0))
     start = time.perf_counter()
     for s, sdot, m in zip(inputs, gradients, primitives):
         state = seg.classify(s)
         seg.add(int(m), s, sdot, state)
-        agent._primitive(macro, s)
+        agent.actions_.primitive(macro, s, rng)
     return (time.perf_counter() - start) / steps * 1e6
 
 

@@ -8,6 +8,8 @@ import pytest
 from gymnasium import spaces
 
 from issrl.agent import ISSAgent, ISSConfig, eq2_primitive, q_learning_update
+from issrl.learner import MacroTransition
+from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Flicker, PointRobot2D
 
 POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04}
@@ -15,7 +17,7 @@ POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04}
 
 def trained(trials=20, seed=0, **settings) -> tuple[ISSAgent, PointRobot2D]:
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, seed=seed, **{**POINT_SETTINGS, **settings})
+    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**{**POINT_SETTINGS, **settings}), seed=seed)
     agent.train(env, trials)
     return agent, env
 
@@ -70,16 +72,17 @@ def test_queries_before_training_are_clear_errors():
 
 def test_hyperparameters_are_stored_as_given():
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, seed=3, alpha=0.5, action_mode="primitive")
-    assert agent.seed == 3 and agent.config.alpha == 0.5 and agent.config.action_mode == "primitive"
-    assert not hasattr(agent, "q_")
+    config = ISSConfig(alpha=0.5, action_mode="primitive")
+    agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=3)
+    assert agent.seed == 3 and agent.config is config and agent.states is None
+    assert not hasattr(agent, "values_")
 
 
 def test_same_seed_same_log_and_q_table():
     logs = []
     for _ in range(2):
         env = PointRobot2D()
-        agent = ISSAgent(env.observation_space, env.action_space, seed=4, **POINT_SETTINGS)
+        agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS), seed=4)
         logs.append([{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 30).rows()])
     assert logs[0] == logs[1]
     a, _ = trained(trials=30, seed=4)
@@ -92,7 +95,7 @@ def test_same_seed_same_log_and_q_table():
 
 def test_training_log_has_one_row_per_trial():
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, **POINT_SETTINGS)
+    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS))
     log = agent.train(env, 7)
     assert len(log) == 7 and log.trial == list(range(7))
     row = log.rows()[0]
@@ -102,7 +105,7 @@ def test_training_log_has_one_row_per_trial():
 
 def test_callback_sees_every_trial_and_can_stop_training():
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, **POINT_SETTINGS)
+    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS))
     seen = []
     log = agent.train(env, 10, callback=lambda trial, row: seen.append(trial) or trial < 3)
     assert seen == [0, 1, 2, 3] and len(log) == 4
@@ -116,7 +119,7 @@ def test_split_states_inherit_their_parents_q():
     old_labels, n_old = seg.labels[: agent.n_data].copy(), seg.n_states
     members = seg.members(parent)
     child = seg._apply_split(parent, members[: len(members) // 2])
-    agent._transfer(old_labels, n_old)
+    agent.values_.transfer(count_matrix(old_labels, seg.labels[: agent.n_data], n_old, seg.n_states))
     assert agent.q_[child, :5] == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5])
     assert agent.q_[parent, :5] == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5])
 
@@ -125,7 +128,7 @@ def test_steps_across_a_visibility_change_never_enter_the_models():
     settings = {"lost_position_features": (0,), "lost_position_threshold": 1.5}
     for lost, stored in ((True, False), (False, True)):
         env = Flicker(lost=lost)
-        agent = ISSAgent(env.observation_space, env.action_space, **settings)
+        agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**settings))
         agent.train(env, 2)
         assert (agent.n_data > 0) == stored
 
@@ -145,10 +148,10 @@ def test_backward_replay_carries_the_goal_back_along_the_trial_by_hand():
     = 0.03125. Replayed first to last, Q(0, 0) would be 0.25 * -0.1 = -0.025.
     """
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, alpha=0.25, gamma=0.9, replay_backward=True)
+    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(alpha=0.25, gamma=0.9, replay_backward=True))
     agent.train(env, 0)
     a, b, c = np.array([0.1, 0.1]), np.array([0.15, 0.1]), np.array([0.9, 0.9])
-    agent._replay_after_trial([(a, 0, None, -0.1, b, False, 5), (b, 1, None, 1.0, c, True, 7)])
+    agent._replay_after_trial([MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, c, True, 7)])
     assert agent.q_[0, :2] == pytest.approx([0.03125, 0.25])
 
 
@@ -156,10 +159,11 @@ def test_per_step_discount_raises_gamma_to_the_action_duration_by_hand():
     """The same two actions with discount "per_step": Q(0, 1) = 0.25, then Q(0, 0) = 0.25 *
     (-0.1 + 0.9**5 * 0.25) = 0.25 * (-0.1 + 0.1476225) = 0.011905625."""
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, alpha=0.25, gamma=0.9, discount="per_step", replay_backward=True)
+    config = ISSConfig(alpha=0.25, gamma=0.9, discount="per_step", replay_backward=True)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config)
     agent.train(env, 0)
     a, b, c = np.array([0.1, 0.1]), np.array([0.15, 0.1]), np.array([0.9, 0.9])
-    agent._replay_after_trial([(a, 0, None, -0.1, b, False, 5), (b, 1, None, 1.0, c, True, 7)])
+    agent._replay_after_trial([MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, c, True, 7)])
     assert agent.q_[0, :2] == pytest.approx([0.011905625, 0.25])
 
 
@@ -201,7 +205,7 @@ def test_saved_model_is_plain_json_and_pickle_free_npz(tmp_path):
     agent, _ = trained(trials=5)
     agent.save(tmp_path)
     document = json.loads((tmp_path / "agent.json").read_text())
-    assert document["format"] == "issrl.ISSAgent/1"
+    assert document["format"] == "issrl.ISSAgent/2"
     with np.load(tmp_path / "agent.npz", allow_pickle=False) as archive:
         assert "q" in archive.files
 
@@ -244,7 +248,9 @@ def test_spaces_must_be_box_and_discrete():
 
 def test_unknown_hyperparameter_is_named():
     with pytest.raises(ValueError, match="learning_rate"):
-        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), learning_rate=0.1)
+        ISSConfig.from_dict({"learning_rate": 0.1})
+    with pytest.raises(TypeError, match="ISSConfig"):
+        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), config={"alpha": 0.1})
 
 
 @pytest.mark.parametrize(
@@ -261,11 +267,12 @@ def test_unknown_hyperparameter_is_named():
         ({"replay_samples": 10}, "needs replay_memory"),
         ({"replay_memory": -1}, "replay_memory=-1"),
         ({"discount": "per_second"}, "'per_second'"),
+        ({"gamma": "abc"}, "gamma='abc' is not a number"),
     ],
 )
 def test_bad_hyperparameter_values_are_named(settings, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(")):
-        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), **settings)
+        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), config=ISSConfig.from_dict(settings))
 
 
 def test_nan_and_wrongly_shaped_observations_are_refused():
@@ -301,7 +308,7 @@ def test_config_round_trips_through_a_dict():
 def test_learns_the_point_task_with_far_fewer_states_than_a_grid():
     # Random play scores a few per cent; the 0.05 resolution grid of the unit square has 400 cells.
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, seed=0, **POINT_SETTINGS)
+    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS))
     log = agent.train(env, 300)
     success = np.array(log.success, dtype=float)
     assert success[:20].mean() <= 0.2
@@ -312,9 +319,8 @@ def test_learns_the_point_task_with_far_fewer_states_than_a_grid():
 @pytest.mark.slow
 def test_mountain_car_reaches_the_goal_and_episodes_shorten():
     env = gym.make("MountainCar-v0")
-    agent = ISSAgent(
-        env.observation_space, env.action_space, seed=0, success_when="terminated", variance_threshold=1e-6, eps=0.02
-    )
+    config = ISSConfig(success_when="terminated", variance_threshold=1e-6, eps=0.02)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config)
     log = agent.train(env, 150)
     steps = np.array(log.steps)
     assert any(log.success)

@@ -33,4 +33,7 @@ if SOCCER_REAL_ENV_ID not in registry:
         kwargs=REAL_ROBOT_ENV_KWARGS,
     )
 
-__all__ = ["SOCCER_ENV_ID", "SOCCER_MAX_EPISODE_STEPS", "SOCCER_REAL_ENV_ID", "__version__"]
+from issrl.agent import ISSAgent  # noqa: E402  (after the registration, which it does not need)
+from issrl.learner.config import ISSConfig  # noqa: E402
+
+__all__ = ["ISSAgent", "ISSConfig", "SOCCER_ENV_ID", "SOCCER_MAX_EPISODE_STEPS", "SOCCER_REAL_ENV_ID", "__version__"]

@@ -122,9 +122,11 @@ def _parse_settings(pairs: Sequence[str]) -> dict[str, Any]:
 def _shoot_config(args: argparse.Namespace) -> ShootConfig:
     config = load_config(args.config) if args.config else ShootConfig()
     overrides = _parse_settings(args.set)
-    for name in ("start", "trials", "action_mode", "condition"):
+    for name in ("start", "trials", "condition"):
         if getattr(args, name, None) is not None:
             overrides[name] = getattr(args, name)
+    if getattr(args, "action_mode", None) is not None:
+        overrides["agent.action_mode"] = args.action_mode
     return config.with_overrides(overrides)
 
 
@@ -180,7 +182,8 @@ def _shoot(args: argparse.Namespace, console: Console) -> int:
 
 
 def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, console: Console) -> None:
-    from issrl.experiments.runner import read_metrics, success_last
+    from issrl.experiments.curves import success_last
+    from issrl.experiments.runner import read_metrics
 
     table = Table(title=f"{config.task}, {config.agent_name}: {config.trials} trials")
     for column in ("seed", "trials to 80 % (last 20)", "success, last 200", "states", "data", "wall time"):

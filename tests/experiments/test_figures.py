@@ -6,7 +6,8 @@ from PIL import Image
 
 from issrl.cli import main
 from issrl.experiments.config import ShootConfig
-from issrl.experiments.figures import bootstrap_band, figure_4, figure_5, figure_6, figure_8, figure_9, figure_10
+from issrl.experiments.curves import bootstrap_band
+from issrl.experiments.figures import figure_4, figure_5, figure_6, figure_8, figure_9, figure_10
 
 TINY = ShootConfig(start="easy", trials=4, checkpoint_every=2, snapshot_trials=(3,))
 

@@ -5,7 +5,8 @@ import csv
 import pytest
 
 from issrl.experiments.config import ShootConfig, load_config, save_config
-from issrl.experiments.runner import read_metrics, run_shoot, success_last
+from issrl.experiments.curves import success_last
+from issrl.experiments.runner import read_metrics, run_shoot
 
 TINY = ShootConfig(start="easy", trials=6, checkpoint_every=2, snapshot_trials=(4,))
 
@@ -104,6 +105,25 @@ def test_config_overrides_and_toml_round_trip(tmp_path):
         ShootConfig().with_overrides({"tirals": 3})
     with pytest.raises(ValueError, match="learning_rate"):
         ShootConfig(agent={"learning_rate": 1.0})
+
+
+def test_the_action_mode_has_one_owner_that_names_the_run_and_reruns_it(tmp_path):
+    # `--set agent.action_mode=primitive` once trained in primitive mode in a folder named
+    # iss-paper whose saved config reran in paper mode (two owners of one setting).
+    config = ShootConfig().with_overrides({"agent.action_mode": "primitive"})
+    assert config.agent_name == "iss-primitive" and config.run_name(0).endswith("__iss-primitive__seed0")
+    save_config(config, tmp_path / "c.toml")
+    again = load_config(tmp_path / "c.toml")
+    assert again.agent_config().action_mode == "primitive" and again.run_name(0) == config.run_name(0)
+    with pytest.raises(ValueError, match="action_mode"):
+        ShootConfig().with_overrides({"action_mode": "primitive"})
+
+
+def test_each_trial_resets_with_its_start_and_ball():
+    config = ShootConfig(start="wide", curriculum_trials=10, ball_change_trial=12)
+    assert config.reset_options(0) == {"start": "easy"}
+    assert config.reset_options(11) == {"start": "wide"}
+    assert config.reset_options(12) == {"start": "wide", "ball_radius": 0.16}
 
 
 def test_curriculum_moves_from_easy_to_the_chosen_start():

@@ -1,9 +1,10 @@
 """What users would pick instead of the paper's learner, each trained trial by trial like it.
 
-- `MacroQAgent` over `Grid319` (the predecessor's hand-designed 319 states, Asada et al. 1995) or a
-  `UniformGrid`: tabular Q-learning with primitive-until-the-state-changes actions;
+- `Grid319` (the predecessor's hand-designed 319 states, Asada et al. 1995) and `UniformGrid`:
+  fixed partitions; the tabular baselines are the learner's own macro-action Q-learning over them
+  (`ISSAgent(..., states=issrl.learner.FixedStates(Grid319()))`), so that only the states differ;
 - `SarsaLambdaAgent` over a `TileCoder`: linear Sarsa(lambda) on tile-coded features (CMAC);
-- `DQNAgent`: Stable-Baselines3's DQN (`pip install "issrl[dqn]"`);
+- `DQNAgent`: Stable-Baselines3's DQN (`pip install "issrl[dqn]"`, `issrl.baselines.dqn`);
 - `ScriptedAgent`: the ground-truth scripted shooter, the ceiling;
 - `ReactiveAgent`: the hand-written shooter on the five features, the reactive ceiling.
 
@@ -11,22 +12,8 @@
 """
 
 from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, Grid319, UniformGrid
-from issrl.baselines.macro_q import MacroQAgent, StateSpace
 from issrl.baselines.sarsa_lambda import SarsaLambdaAgent
 from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
-from issrl.baselines.trials import TrialLearner, TrialOutcome
 
-__all__ = [
-    "Grid319",
-    "MacroQAgent",
-    "SOCCER_UNIFORM_BOUNDS",
-    "ReactiveAgent",
-    "SarsaLambdaAgent",
-    "ScriptedAgent",
-    "StateSpace",
-    "TileCoder",
-    "TrialLearner",
-    "TrialOutcome",
-    "UniformGrid",
-]
+__all__ = ["Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]

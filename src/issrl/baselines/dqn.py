@@ -11,13 +11,12 @@ with one thread, so parallel seeds do not compete for cores and a seed gives the
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
 
-from issrl.agent import TrainingLog, check_success_rule, is_success
 from issrl.seeding import trial_seed
+from issrl.trials import Callback, ResetOptions, TrainingLog, check_trials, check_success_rule, is_success
 
 __all__ = ["DQNAgent", "DQN_HYPERPARAMETERS", "SOCCER_DQN", "require_sb3"]
 
@@ -71,7 +70,8 @@ def require_sb3() -> Any:
 
 
 class _SeededTrials(gym.Wrapper):
-    """Resets trial k with trial_seed(seed, k), logs each finished trial, adds the failure reward."""
+    """Resets trial k with trial_seed(seed, k) and the agent's reset options of trial k, logs each
+    finished trial, adds the failure reward."""
 
     def __init__(self, env: gym.Env, agent: DQNAgent) -> None:
         super().__init__(env)
@@ -83,7 +83,11 @@ class _SeededTrials(gym.Wrapper):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         self._steps, self._return, self._started = 0, 0.0, time.perf_counter()
-        return self.env.reset(seed=trial_seed(self.agent.seed, self.agent.trials_started_), options=options)
+        trial = self.agent.trials_started_
+        per_trial = self.agent.reset_options_
+        if per_trial is not None:
+            options = per_trial(trial)
+        return self.env.reset(seed=trial_seed(self.agent.seed, trial), options=options)
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         observation, reward, terminated, truncated, info = self.env.step(action)
@@ -147,6 +151,7 @@ class DQNAgent:
         self.success_when = check_success_rule(success_when)
         self.trials_started_ = 0
         self.trials_done_ = 0
+        self.reset_options_: ResetOptions | None = None
         torch.set_num_threads(1)
         self.env_ = _SeededTrials(env, self)
         self.model_ = sb3.DQN(
@@ -174,7 +179,8 @@ class DQNAgent:
         return int(action)
 
     def train(
-        self, env: gym.Env | None = None, trials: int = 1, callback: Callable[[int, dict[str, Any]], Any] | None = None
+        self, env: gym.Env | None = None, trials: int = 1, callback: Callback | None = None,
+        reset_options: ResetOptions | None = None,
     ) -> TrainingLog:
         """Learn for `trials` more trials on the environment given at construction.
 
@@ -182,13 +188,14 @@ class DQNAgent:
             env: must be None or the construction's environment (DQN keeps its own wrapper).
             trials: number of trials to run.
             callback: called after each trial as callback(trial, row); False stops early.
+            reset_options: the reset options of each trial by its number (None: none).
         """
         from stable_baselines3.common.callbacks import BaseCallback
 
         if env is not None and env is not self.env_.env:
             raise ValueError("DQNAgent trains on the environment it was built with")
-        if not isinstance(trials, int) or isinstance(trials, bool) or trials < 0:
-            raise ValueError(f"trials={trials!r} must be a non-negative integer")
+        check_trials(trials)
+        self.reset_options_ = reset_options
         log = TrainingLog()
         goal = self.trials_done_ + trials
         agent = self

@@ -10,13 +10,14 @@ costs O(active traces), not O(weights).
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from issrl.agent import check_success_rule, is_success
 from issrl.baselines.tile_coding import TileCoder
-from issrl.baselines.trials import TrialLearner, TrialOutcome, epsilon_greedy, greedy
+from issrl.trials import TrialLearner, TrialOutcome, check_success_rule, epsilon_greedy, greedy, is_success
 
 __all__ = ["SarsaLambdaAgent"]
 
@@ -94,8 +95,8 @@ class SarsaLambdaAgent(TrialLearner):
         """The greedy primitive (ties broken at random)."""
         return greedy(self.values(self.coder.active(observation)), self.rng_)
 
-    def _run_trial(self, env: gym.Env, reset_seed: int) -> TrialOutcome:
-        observation, _ = env.reset(seed=reset_seed)
+    def _run_trial(self, env: gym.Env, reset_seed: int, options: dict[str, Any] | None) -> TrialOutcome:
+        observation, _ = env.reset(seed=reset_seed, options=options)
         alpha = self.step_size / self.coder.tilings
         flat = self.weights_.reshape(-1)
         n_features = self.coder.n_features

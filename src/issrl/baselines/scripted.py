@@ -13,14 +13,14 @@ from __future__ import annotations
 
 from abc import abstractmethod
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from issrl.agent import is_success
-from issrl.baselines.trials import TrialLearner, TrialOutcome
 from issrl.envs.reactive import FeatureController
 from issrl.envs.scripted import ScriptedShooter
+from issrl.trials import TrialLearner, TrialOutcome, is_success
 
 __all__ = ["ReactiveAgent", "ScriptedAgent"]
 
@@ -40,9 +40,9 @@ class _ControllerAgent(TrialLearner):
     def _controller(self, env: gym.Env) -> Callable[[np.ndarray], int]:
         """The controller of one trial on `env`."""
 
-    def _run_trial(self, env: gym.Env, reset_seed: int) -> TrialOutcome:
+    def _run_trial(self, env: gym.Env, reset_seed: int, options: dict[str, Any] | None) -> TrialOutcome:
         controller = self._controller(env)
-        observation, _ = env.reset(seed=reset_seed)
+        observation, _ = env.reset(seed=reset_seed, options=options)
         steps, env_return = 0, 0.0
         while True:
             observation, reward, terminated, truncated, _ = env.step(controller(observation))

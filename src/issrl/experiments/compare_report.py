@@ -29,8 +29,7 @@ import numpy as np  # noqa: E402
 
 from issrl.experiments.compare import SeedResult  # noqa: E402
 from issrl.experiments.contenders import TASKS, CompareTask  # noqa: E402
-from issrl.experiments.figures import bootstrap_band  # noqa: E402
-from issrl.experiments.runner import success_last, trailing_sum  # noqa: E402
+from issrl.experiments.curves import bootstrap_band, success_last, trailing_sum  # noqa: E402
 from issrl.persistence import atomic_write_bytes  # noqa: E402
 
 __all__ = [

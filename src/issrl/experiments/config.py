@@ -53,8 +53,6 @@ class ShootConfig:
     `issrl/SoccerShootReal-v0`: image features, noise, delay, 30 ms sampling; `issrl.presets`)."""
     trials: int = 1500
     """Trials per run (the paper's Fig. 4 spans about 1,500)."""
-    action_mode: str = "paper"
-    """The learner's action mode: "paper" (target states, 4.3) or "primitive"."""
     ball_change_trial: int | None = None
     """From this trial on the ball's radius is `ball_change_radius_m` (Fig. 6: trial 500)."""
     ball_change_radius_m: float = 0.16
@@ -105,7 +103,7 @@ class ShootConfig:
 
     @property
     def agent_name(self) -> str:
-        return f"iss-{self.action_mode}"
+        return f"iss-{self.agent_config().action_mode}"
 
     def run_name(self, seed: int) -> str:
         """Folder name of one run: `{task}__{agent}__seed{n}`."""
@@ -114,7 +112,7 @@ class ShootConfig:
     def agent_config(self) -> ISSConfig:
         """The learner's settings: the soccer defaults (with the condition's time step) under `agent`."""
         dt_s = self.env_kwargs().get("control_dt_s", SOCCER_AGENT_DEFAULTS["dt_s"])
-        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, "action_mode": self.action_mode, **self.agent})
+        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **self.agent})
 
     def env_kwargs(self) -> dict[str, Any]:
         """Arguments of the environment: the condition's preset, the start, then `env`."""
@@ -135,11 +133,17 @@ class ShootConfig:
         easy_share = 1.0 - trial / self.curriculum_trials if trial < self.curriculum_trials else 0.0
         return "easy" if (trial * _GOLDEN_RATIO_FRACTION) % 1.0 < easy_share else self.start
 
-    def ball_radius_for(self, trial: int, default: float) -> float:
-        """The ball's radius in a trial (the environment change of Fig. 6)."""
+    def reset_options(self, trial: int) -> dict[str, Any]:
+        """The environment's reset options of a trial: its start preset (`start_for`) and, from
+        `ball_change_trial` on, the changed ball (the environment change of Fig. 6).
+
+        >>> ShootConfig(ball_change_trial=500).reset_options(500)
+        {'start': 'paper', 'ball_radius': 0.16}
+        """
+        options: dict[str, Any] = {"start": self.start_for(trial)}
         if self.ball_change_trial is not None and trial >= self.ball_change_trial:
-            return self.ball_change_radius_m
-        return default
+            options["ball_radius"] = self.ball_change_radius_m
+        return options
 
     def with_overrides(self, overrides: dict[str, Any]) -> ShootConfig:
         """A copy with top-level fields, or `agent.NAME` / `env.NAME` entries, replaced."""
@@ -162,9 +166,7 @@ class ShootConfig:
         """Plain TOML-ready data, the learner's settings resolved in full so that the file alone
         reruns the experiment; None fields are left out (TOML has no null)."""
         document = {key: value for key, value in asdict(self).items() if value is not None}
-        resolved = asdict(self.agent_config())
-        del resolved["action_mode"]
-        document["agent"] = resolved
+        document["agent"] = asdict(self.agent_config())
         document["snapshot_trials"] = list(self.snapshot_trials)
         document["issrl_version"] = issrl.__version__
         document["env_id"] = self.env_id

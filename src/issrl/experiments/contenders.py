@@ -13,7 +13,7 @@ ceiling: the hand-written shooter on the five features). Every agent of a task m
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
@@ -22,9 +22,10 @@ import numpy as np
 import issrl
 from issrl.agent import ISSAgent
 from issrl.baselines import (
-    SOCCER_UNIFORM_BOUNDS, Grid319, MacroQAgent, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
+    SOCCER_UNIFORM_BOUNDS, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
 )
 from issrl.experiments.config import ShootConfig
+from issrl.learner import FixedStates, ISSConfig
 
 __all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents"]
 
@@ -97,11 +98,6 @@ _GYM_TILES: dict[str, dict[str, Any]] = {
 }
 
 
-_MACRO_Q_SETTINGS = (
-    "alpha", "gamma", "epsilon", "goal_reward", "action_reward", "failure_reward", "max_macro_steps",
-)
-
-
 def _soccer_tile_coder() -> TileCoder:
     low, high = SOCCER_UNIFORM_BOUNDS
     return TileCoder(low, high, tiles=5, tilings=8)
@@ -113,6 +109,10 @@ def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
     shrunk = list(settings["shrunk_features"])
     low[shrunk], high[shrunk] = low[shrunk] * settings["shrink"], high[shrunk] * settings["shrink"]
     return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
+
+
+def _soccer_learner(action_mode: str) -> ISSConfig:
+    return ShootConfig(agent={"action_mode": action_mode}).agent_config()
 
 
 def check_agents(task: CompareTask, agents: tuple[str, ...]) -> None:
@@ -127,16 +127,15 @@ def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any
     check_agents(task, (agent,))
     if agent.startswith("iss"):
         if task.is_soccer:
-            config = ShootConfig(start=task.env_kwargs["start"], action_mode=agent.removeprefix("iss-")).agent_config()
-            return ISSAgent(env.observation_space, env.action_space, seed=seed, **asdict(config))
-        settings = {"action_mode": "primitive", "success_when": "terminated", **_GYM_ISS[task.env_id]}
-        return ISSAgent(env.observation_space, env.action_space, seed=seed, **settings)
+            config = _soccer_learner(agent.removeprefix("iss-"))
+            return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
+        config = ISSConfig(action_mode="primitive", success_when="terminated", **_GYM_ISS[task.env_id])
+        return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
     if agent in ("grid319", "uniform"):
-        states = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
-        # The learner's own Q-learning settings, so that only the state space differs.
-        learner = ShootConfig(start=task.env_kwargs["start"]).agent_config()
-        shared = {name: getattr(learner, name) for name in _MACRO_Q_SETTINGS}
-        return MacroQAgent(states, env.action_space, seed=seed, **shared)
+        # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
+        partition = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
+        return ISSAgent(env.observation_space, env.action_space, config=_soccer_learner("primitive"), seed=seed,
+                        states=FixedStates(partition))
     if agent == "tilecoding":
         if task.is_soccer:
             return SarsaLambdaAgent(_soccer_tile_coder(), env.action_space, seed=seed, failure_reward=-1.0)

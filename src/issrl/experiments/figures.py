@@ -28,59 +28,13 @@ from issrl.agent import ISSAgent  # noqa: E402
 from issrl.envs.rendering import plot_trajectory, save_animation  # noqa: E402
 from issrl.experiments.config import ShootConfig  # noqa: E402
 from issrl.experiments.episodes import record_episode  # noqa: E402
-from issrl.experiments.runner import run_shoot, success_last  # noqa: E402
+from issrl.experiments.curves import plot_curves, success_last  # noqa: E402
+from issrl.experiments.runner import run_shoot  # noqa: E402
 from issrl.presets import REAL_ROBOT_TRIALS  # noqa: E402
 
-__all__ = [
-    "bootstrap_band", "figure_4", "figure_5", "figure_6", "figure_8", "figure_9", "figure_9_config", "figure_10",
-    "plot_run_curves",
-]
+__all__ = ["figure_4", "figure_5", "figure_6", "figure_8", "figure_9", "figure_9_config", "figure_10"]
 
 OnTrial = Callable[[int, dict[str, Any]], None]
-
-
-def bootstrap_band(curves: np.ndarray, seed: int = 0, draws: int = 1000, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
-    """Pointwise bootstrap interval of the mean over seeds (rows) of a set of curves."""
-    curves = np.asarray(curves, dtype=np.float64)
-    rng = np.random.default_rng(seed)
-    picks = rng.integers(len(curves), size=(draws, len(curves)))
-    means = curves[picks].mean(axis=1)
-    tail = (1.0 - level) / 2.0
-    return np.quantile(means, tail, axis=0), np.quantile(means, 1.0 - tail, axis=0)
-
-
-def plot_run_curves(rows: Sequence[dict[str, Any]], path: str | Path, title: str) -> Path:
-    """Success in the last 20 trials and number of states of one run (its folder's curves.png)."""
-    success = success_last(np.array([r["success"] for r in rows]))
-    states = np.array([r["states"] for r in rows])
-    return _plot_curves(success[None, :], states[None, :], path, title, change_trial=None)
-
-
-def _plot_curves(
-    success: np.ndarray, states: np.ndarray, path: str | Path, title: str, change_trial: int | None
-) -> Path:
-    trials = np.arange(1, success.shape[1] + 1)
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    panels = ((top, success, "successes in last 20 trials", "tab:blue"), (bottom, states, "number of states", "tab:green"))
-    for ax, curves, label, color in panels:
-        mean = curves.mean(axis=0)
-        ax.plot(trials, mean, color=color, lw=1.5, label=f"mean of {len(curves)} seed(s)")
-        if len(curves) > 1:
-            low, high = bootstrap_band(curves)
-            ax.fill_between(trials, low, high, color=color, alpha=0.25, label="95 % bootstrap interval")
-        if change_trial is not None:
-            ax.axvline(change_trial, color="k", ls="--", lw=1, label="ball diameter doubled")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper left", fontsize=8)
-    top.set_ylim(0, 20)
-    bottom.set_xlabel("trials")
-    top.set_title(title)
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    return out
 
 
 def _runs(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, on_trial: OnTrial | None) -> list[list[dict[str, Any]]]:
@@ -98,7 +52,7 @@ def _curves_figure(
     success = np.array([success_last(np.array([r["success"] for r in rows])) for rows in metrics])
     states = np.array([[r["states"] for r in rows] for rows in metrics])
     title = f"{name}: start '{config.start}', {config.agent_name}, seeds {list(seeds)}"
-    png = _plot_curves(success, states, out_dir / f"{name.lower().replace('. ', '')}.png", title, config.ball_change_trial)
+    png = plot_curves(success, states, out_dir / f"{name.lower().replace('. ', '')}.png", title, config.ball_change_trial)
     return {"png": png, "success_last20": success.mean(axis=0), "states": states.mean(axis=0), "seeds": list(seeds)}
 
 

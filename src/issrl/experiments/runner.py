@@ -14,18 +14,18 @@ import csv
 import io
 import shutil
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 from issrl.agent import ISSAgent
 from issrl.experiments.config import ShootConfig, load_config, save_config
+from issrl.experiments.curves import plot_run_curves
 from issrl.persistence import atomic_write_bytes, read_json, write_json
 
-__all__ = ["METRIC_COLUMNS", "RunResult", "read_metrics", "run_shoot", "success_last", "trailing_sum"]
+__all__ = ["METRIC_COLUMNS", "RunResult", "read_metrics", "run_shoot"]
 
 METRIC_COLUMNS = ("trial", "success", "steps", "return", "states", "data", "wall_time_s")
 """Columns of metrics.csv, one row a trial."""
@@ -40,18 +40,6 @@ class RunResult:
     run_dir: Path
     metrics: list[dict[str, Any]]
     agent: ISSAgent
-
-
-def trailing_sum(values: np.ndarray, window: int) -> np.ndarray:
-    """Sum of the last `window` values after each value (of all so far, before `window`)."""
-    cumulative = np.cumsum(values)
-    shifted = np.concatenate([np.zeros(window, dtype=cumulative.dtype), cumulative[:-window]])[: len(cumulative)]
-    return cumulative - shifted
-
-
-def success_last(successes: np.ndarray, window: int = 20) -> np.ndarray:
-    """Successes in the last `window` trials after each trial (the paper's Fig. 4 success rate)."""
-    return trailing_sum(np.asarray(successes, dtype=np.int64), window)
 
 
 def metrics_csv(rows: list[dict[str, Any]]) -> bytes:
@@ -152,14 +140,11 @@ def run_shoot(
         save_config(config, saved_config)
 
     env = gym.make(config.env_id, **config.env_kwargs())
-    default_radius = env.unwrapped.ball_radius_m
     if agent is None:
-        agent = ISSAgent(env.observation_space, env.action_space, seed=seed, **asdict(config.agent_config()))
+        agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
     while len(rows) < config.trials:
         trial = len(rows)
-        env.unwrapped.ball_radius_m = config.ball_radius_for(trial, default_radius)
-        env.unwrapped.start = config.start_for(trial)
-        log = agent.train(env, 1).rows()[0]
+        log = agent.train(env, 1, reset_options=config.reset_options).rows()[0]
         row = {
             "trial": trial,
             "success": bool(log["success"]),
@@ -180,7 +165,5 @@ def run_shoot(
     env.close()
     agent.save(run_dir / "model")
     atomic_write_bytes(run_dir / "metrics.csv", metrics_csv(rows))
-    from issrl.experiments.figures import plot_run_curves
-
     plot_run_curves(rows, run_dir / "curves.png", title=f"{config.run_name(seed)}")
     return RunResult(run_dir, rows, agent)

@@ -141,7 +141,18 @@ class DataStore:
     def from_arrays(
         cls, arrays: dict[str, np.ndarray], weights: np.ndarray, n_primitives: int, eps: float, beta: float, max_data: int
     ) -> DataStore:
-        """Rebuild a store from `arrays()` output; the k-d trees are rebuilt in insertion order."""
+        """Rebuild a store from `arrays()` output; the k-d trees are rebuilt in insertion order.
+
+        Arrays that do not fit together raise a ValueError naming the array.
+        """
+        n, dim = len(arrays["data_s"]), len(weights)
+        for name in ("data_s", "data_sdot", "data_primitive", "data_count", "data_goal_count", "data_other_count"):
+            shape = (n, dim) if name in ("data_s", "data_sdot") else (n,)
+            if arrays[name].shape != shape:
+                raise ValueError(f"saved array {name!r} has shape {arrays[name].shape}, expected {shape}")
+        primitives = arrays["data_primitive"].astype(np.int64)
+        if n and (primitives.min() < 0 or primitives.max() >= n_primitives):
+            raise ValueError("saved primitives are out of range")
         store = cls(weights, n_primitives, eps, beta, max_data)
         for s, sdot, m in zip(arrays["data_s"], arrays["data_sdot"], arrays["data_primitive"]):
             store._register(int(m), s, sdot)

@@ -12,14 +12,36 @@ The memory is a ring buffer of plain arrays, saved with the agent (no pickle).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, NamedTuple
+
 import numpy as np
 
-__all__ = ["NO_PRIMITIVE", "MacroMemory"]
+if TYPE_CHECKING:
+    from issrl.learner.state_space import StateSpace
+    from issrl.learner.values import QValues
+
+__all__ = ["NO_PRIMITIVE", "MacroMemory", "MacroTransition", "replay"]
 
 NO_PRIMITIVE = -1
 """The `primitive` of a target-state action."""
 
 _FIELDS = ("start", "primitive", "target", "reward", "end", "terminal", "steps")
+
+
+class MacroTransition(NamedTuple):
+    """One finished action (4.1), in sensor outputs so that it outlives re-segmentation."""
+
+    start: np.ndarray
+    primitive: int | None
+    """The primitive repeated, or None for a target-state action."""
+    target: np.ndarray | None
+    """The target state's representative (None for a primitive)."""
+    reward: float
+    end: np.ndarray
+    terminal: bool
+    steps: int
+    """Control steps it lasted."""
 
 
 class MacroMemory:
@@ -72,6 +94,21 @@ class MacroMemory:
         self.steps[slot] = steps
         self.appended += 1
 
+    def remember(self, transition: MacroTransition) -> None:
+        """`append` one named transition."""
+        self.append(*transition)
+
+    def transitions(self, slots: np.ndarray) -> list[MacroTransition]:
+        """The transitions in `slots`, as named tuples."""
+        found = []
+        for k in slots:
+            target_action = self.primitive[k] == NO_PRIMITIVE
+            found.append(MacroTransition(
+                self.start[k], None if target_action else int(self.primitive[k]), self.target[k] if target_action else None,
+                float(self.reward[k]), self.end[k], bool(self.terminal[k]), int(self.steps[k]),
+            ))
+        return found
+
     def arrays(self) -> dict[str, np.ndarray]:
         """The memory as named arrays (for `agent.npz`), oldest first."""
         order = self.chronological_slots()
@@ -100,3 +137,25 @@ class MacroMemory:
             getattr(memory, name)[:n] = saved
         memory.appended = n
         return memory
+
+
+Update = Callable[[int, int, float, int, np.ndarray, bool, int], None]
+"""Eq. 1 for (state, action, reward, next state, next sensor output, terminal, steps)."""
+
+
+def replay(transitions: Sequence[MacroTransition], states: StateSpace, values: QValues, update: Update) -> None:
+    """Eq. 1 again (`update`) for remembered macro transitions, classified with the current states.
+
+    A target-state action counts as the target its representative now falls in, and is skipped
+    where that state is not (or no longer) offered as a target (DESIGN 9).
+    """
+    for t in transitions:
+        state = states.classify(t.start)
+        if t.primitive is not None:
+            action = t.primitive
+        else:
+            target_state = states.classify(t.target)
+            if not values.targets[state, target_state]:
+                continue
+            action = values.n_primitives + target_state
+        update(state, action, t.reward, states.classify(t.end), t.end, t.terminal, t.steps)

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from issrl.replay import NO_PRIMITIVE, MacroMemory
+from issrl.learner.replay import NO_PRIMITIVE, MacroMemory
 
 
 def fill(memory: MacroMemory, count: int) -> None:

@@ -1,11 +1,21 @@
-"""Tabular Q-learning with macro actions: eq. 1 once per action, by hand, and learning on a small task."""
+"""The learner's loop over other state spaces: fixed partitions (the tabular baselines) and a
+frozen learned one (swap experiments as constructor arguments)."""
 
 import numpy as np
 import pytest
 
-from issrl.baselines import MacroQAgent, UniformGrid
+from issrl.agent import ISSAgent
+from issrl.baselines import UniformGrid
 from issrl.experiments.contenders import TASKS, build_learner
+from issrl.learner import FixedStates, FrozenStates, ISSConfig
 from tests.tasks import Corridor, PointRobot2D
+
+PRIMITIVE = {"action_mode": "primitive", "gamma": 0.95, "failure_reward": -1.0}
+
+
+def on_grid(env, grid, seed=0, **settings):
+    config = ISSConfig(**{**PRIMITIVE, **settings})
+    return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed, states=FixedStates(grid))
 
 
 def test_one_update_per_macro_action_by_hand():
@@ -13,18 +23,19 @@ def test_one_update_per_macro_action_by_hand():
     # Each action lasts two steps (one bin). Eq. 1 with alpha 0.25, gamma 0.95, Q = 0 before:
     # Q(0) = Q(1) = 0.25 (-0.1 + 0.95 * 0) = -0.025, then the goal: Q(2) = 0.25 * 1 = 0.25.
     env = Corridor()
-    agent = MacroQAgent(UniformGrid(low=(0.0,), high=(4.0,), bins=4), env.action_space, seed=0, epsilon=0.0)
+    agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=4), epsilon=0.0)
     log = agent.train(env, 1)
     assert log.success == [True] and log.steps == [6]
     np.testing.assert_allclose(agent.q_[:, 0], [-0.025, -0.025, 0.25, 0.0])
-    assert agent.size == 4  # every bin was visited
+    assert agent.size == 4 and log.n_states == [4]  # every bin was visited
+    assert agent.q_.shape == (4, env.action_space.n)  # no target columns in the primitive mode
 
 
 def test_the_step_cap_ends_an_action_that_never_leaves_its_state():
     # One bin for the whole corridor: the action is cut after 3 steps and bootstraps on itself.
     env = Corridor(step=0.1, max_steps=10)
-    agent = MacroQAgent(UniformGrid(low=(0.0,), high=(4.0,), bins=1), env.action_space, seed=0, epsilon=0.0,
-                        max_macro_steps=3, failure_reward=None)
+    agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
+                    failure_reward=None)
     agent.train(env, 1)
     # Four actions (3 + 3 + 3 + 1 steps, the last truncated), each -0.1 + 0.95 Q(s) from the current Q.
     q = 0.0
@@ -37,7 +48,7 @@ def test_same_seed_same_q_table():
     tables = []
     for _ in range(2):
         env = PointRobot2D()
-        agent = MacroQAgent(UniformGrid(low=(0.0, 0.0), high=(1.0, 1.0), bins=5), env.action_space, seed=3)
+        agent = on_grid(env, UniformGrid(low=(0.0, 0.0), high=(1.0, 1.0), bins=5), seed=3)
         agent.train(env, 20)
         tables.append(agent.q_.copy())
     np.testing.assert_array_equal(*tables)
@@ -46,23 +57,38 @@ def test_same_seed_same_q_table():
 def test_learns_the_point_task_on_a_grid():
     # "stay" or a wall holds the state: a short step cap keeps such actions from eating the trial.
     env = PointRobot2D()
-    agent = MacroQAgent(UniformGrid(low=(0.0, 0.0), high=(1.0, 1.0), bins=5), env.action_space, seed=0,
-                        failure_reward=None, max_macro_steps=10, success_when="terminated")
-    log = agent.train(env, 200)
-    success = np.array(log.success, dtype=float)
+    agent = on_grid(env, UniformGrid(low=(0.0, 0.0), high=(1.0, 1.0), bins=5), failure_reward=None,
+                    max_macro_steps=10, success_when="terminated")
+    success = np.array(agent.train(env, 200).success, dtype=float)
     assert success[:20].mean() <= 0.5
     assert success[-50:].mean() >= 0.85
+
+
+def test_a_frozen_partition_keeps_its_states_and_data_while_values_learn():
+    env = PointRobot2D()
+    settings = ISSConfig(variance_threshold=1e-5, eps=0.04, action_mode="primitive", success_when="terminated")
+    learned = ISSAgent(env.observation_space, env.action_space, config=settings)
+    learned.train(env, 30)
+    frozen = ISSAgent(env.observation_space, env.action_space, config=settings, seed=1,
+                      states=FrozenStates(learned.states_))
+    log = frozen.train(env, 20)
+    assert set(log.n_states) == {learned.n_states} and set(log.n_data) == {learned.n_data}
+    assert frozen.q_.shape == (learned.n_states, env.action_space.n) and np.any(frozen.q_ != 0.0)
+    probe = np.array([0.3, 0.6])
+    assert frozen.classify(probe) == learned.classify(probe)
+    with pytest.raises(TypeError, match="FrozenStates"):
+        frozen.save("unused")
 
 
 def test_bad_settings_are_refused():
     env = Corridor()
     grid = UniformGrid(low=(0.0,), high=(4.0,), bins=4)
     with pytest.raises(ValueError, match="epsilon=1.5"):
-        MacroQAgent(grid, env.action_space, epsilon=1.5)
+        on_grid(env, grid, epsilon=1.5)
     with pytest.raises(ValueError, match="success_when='sometimes'"):
-        MacroQAgent(grid, env.action_space, success_when="sometimes")
+        on_grid(env, grid, success_when="sometimes")
     with pytest.raises(ValueError, match="trials=-1"):
-        MacroQAgent(grid, env.action_space).train(env, -1)
+        on_grid(env, grid).train(env, -1)
 
 
 @pytest.mark.slow

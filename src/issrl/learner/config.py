@@ -1,0 +1,169 @@
+"""The settings of the paper's learner (`issrl.agent.ISSAgent`), one owner for each.
+
+Every distance is in the weighted norm |x|_W = sqrt(sum_k (w_k x_k)^2) of section 4.1, and every
+gradient is per `dt_s` seconds, so thresholds are in weighted units. The soccer task's values of
+these settings are `issrl.experiments.config.SOCCER_AGENT_DEFAULTS`; nothing else sets defaults.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from issrl.trials import check_success_rule
+
+__all__ = ["ACTION_MODES", "DISCOUNTS", "ISSConfig"]
+
+ACTION_MODES = ("paper", "primitive")
+DISCOUNTS = ("per_action", "per_step")
+
+
+@dataclass(frozen=True)
+class ISSConfig:
+    """Hyperparameters of `ISSAgent`: Q-learning (eq. 1), data (4.1), segmentation (4.2), actions (4.3)."""
+
+    action_mode: str = "paper"
+    """"paper": target states where all objects are visible, primitives where one is lost (4.3);
+    "primitive": every action is a primitive repeated until the state changes."""
+    alpha: float = 0.25
+    """Learning rate of eq. 1."""
+    gamma: float = 0.9
+    """Discount factor of eq. 1, per action (macro action) or per control step (see `discount`)."""
+    discount: str = "per_action"
+    """"per_action": gamma once per macro action, eq. 1 as written; "per_step" (beyond the paper,
+    semi-Markov Q-learning): gamma to the power of the action's duration in control steps, so a
+    long wait costs time (an action that only idles is no longer as good as one that scores soon)."""
+    epsilon: float = 0.1
+    """Share of random actions (section 6: 90 % greedy, 10 % random)."""
+    goal_reward: float = 1.0
+    """Reward of an action that reaches the goal (section 6)."""
+    action_reward: float = -0.1
+    """Reward of every other action (section 6)."""
+    failure_reward: float | None = None
+    """Reward of an action that ends the trial without the goal (the soccer task: ball out of
+    play). None: `action_reward`, the paper's "otherwise" (which makes failing cheaper than
+    going on); a value well below the return of going on makes failure unattractive."""
+    success_when: str = "positive_reward"
+    """What counts as reaching the goal (`issrl.trials.is_success`): "positive_reward" (a
+    terminating step paid > 0, the soccer task's goal) or "terminated" (e.g. MountainCar)."""
+    initial_q: float = 0.0
+    """Q of actions never tried, and of states that hold no data after a split."""
+    eps: float = 0.15
+    """Similarity threshold of the merge rule (4.1)."""
+    beta: float = 0.7
+    """Share of the stored gradient kept on a merge (4.1): sdot_i <- (1 - beta) sdot_j + beta sdot_i."""
+    max_data: int = 100_000
+    """Hard bound on stored data; beyond it every observation merges into its nearest datum."""
+    feature_weights: tuple[float, ...] | None = None
+    """Weights of the norm; None: 1 / (high - low) of the observation space's bounds."""
+    dt_s: float = 1.0
+    """Time step of the gradient, sdot = (s' - s) / dt_s (1: per control step)."""
+    variance_threshold: float = 1e-3
+    """Policy A: a region splits while some primitive's unbiased residual variance exceeds this."""
+    prediction_factor: float = 9.0
+    """A datum whose squared prediction error exceeds prediction_factor x variance_threshold
+    triggers a refit of its region."""
+    min_model_data: int | None = None
+    """Data of one primitive in one region needed for its local model; None: 2 (dim + 1). Never
+    below dim + 2, where the unbiased residual variance first exists (see `model_data`)."""
+    min_region_data: int = 24
+    """No split leaves a region with fewer data: splitting settles."""
+    min_outcome_support: int = 3
+    """Policy B needs this many goal and this many non-goal outcomes of one primitive in a region."""
+    min_goal_share_gap: float = 0.3
+    """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
+    max_states: int = 300
+    """The partition never grows past this many states."""
+    max_macro_steps: int = 60
+    """An action that has not changed the state after this many steps ends (4.1)."""
+    lost_position_features: tuple[int, ...] = ()
+    """Features that read +-L when their object is lost (the soccer task: (0, 2))."""
+    lost_position_threshold: float = 1.5
+    """A feature listed above with |value| >= this marks its object as lost."""
+    replay_backward: bool = False
+    """Beyond the paper (DESIGN 9): after each trial, apply eq. 1 again to the trial's macro
+    transitions from the last to the first, so a goal's value reaches the trial's start at once
+    (Lin's backward experience replay). False: the paper's one update per action."""
+    replay_memory: int = 0
+    """Beyond the paper (DESIGN 9): macro transitions remembered for Dyna-style replay (0: none)."""
+    replay_samples: int = 0
+    """Remembered transitions replayed through eq. 1 after each trial, drawn at random."""
+
+    def __post_init__(self) -> None:
+        _check_choice("action_mode", self.action_mode, ACTION_MODES)
+        _check_choice("discount", self.discount, DISCOUNTS)
+        check_success_rule(self.success_when)
+        for name in ("alpha", "gamma", "epsilon"):
+            _check_range(name, getattr(self, name), 0.0, 1.0)
+        _check_range("beta", self.beta, 0.0, 1.0, open_ends=True)
+        for name in ("eps", "dt_s", "variance_threshold", "prediction_factor"):
+            if not (_is_number(getattr(self, name)) and math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a positive finite number")
+        if self.failure_reward is not None and not (_is_number(self.failure_reward) and math.isfinite(self.failure_reward)):
+            raise ValueError(f"failure_reward={self.failure_reward!r} must be finite or None")
+        if self.min_model_data is not None and (not _is_count(self.min_model_data) or self.min_model_data < 1):
+            raise ValueError(f"min_model_data={self.min_model_data!r} must be a positive integer or None")
+        for name in ("max_data", "min_region_data", "min_outcome_support", "max_states", "max_macro_steps"):
+            value = getattr(self, name)
+            if not _is_count(value) or value < 1:
+                raise ValueError(f"{name}={value!r} must be a positive integer")
+        for name in ("replay_memory", "replay_samples"):
+            value = getattr(self, name)
+            if not _is_count(value) or value < 0:
+                raise ValueError(f"{name}={value!r} must be a non-negative integer")
+        if self.replay_samples and not self.replay_memory:
+            raise ValueError(f"replay_samples={self.replay_samples} needs replay_memory > 0 to draw from")
+        if not isinstance(self.replay_backward, bool):
+            raise ValueError(f"replay_backward={self.replay_backward!r} must be true or false")
+        for name in ("goal_reward", "action_reward", "initial_q", "lost_position_threshold", "min_goal_share_gap"):
+            if not (_is_number(getattr(self, name)) and math.isfinite(getattr(self, name))):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be finite")
+        if self.feature_weights is not None:
+            weights = np.asarray(self.feature_weights, dtype=np.float64)
+            if weights.ndim != 1 or not np.all(np.isfinite(weights)) or np.any(weights <= 0):
+                raise ValueError(f"feature_weights={self.feature_weights!r} must be positive finite numbers")
+            object.__setattr__(self, "feature_weights", tuple(float(w) for w in weights))
+        object.__setattr__(self, "lost_position_features", tuple(int(k) for k in self.lost_position_features))
+
+    def model_data(self, dim: int) -> int:
+        """Data of one primitive in one region that its local model needs, for `dim` features."""
+        return max(self.min_model_data or 2 * (dim + 1), dim + 2)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> ISSConfig:
+        """Build from a mapping, refusing unknown names with the list of known ones."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown hyperparameter(s) {unknown}; known: {sorted(known)}")
+        values = dict(values)
+        for name in ("feature_weights", "lost_position_features"):
+            if isinstance(values.get(name), list):
+                values[name] = tuple(values[name])
+        return cls(**values)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _is_count(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ValueError(f"{name}={value!r} is not one of {list(choices)}")
+
+
+def _check_range(name: str, value: Any, low: float, high: float, open_ends: bool = False) -> None:
+    if not _is_number(value):
+        raise ValueError(f"{name}={value!r} is not a number")
+    number = float(value)
+    inside = low < number < high if open_ends else low <= number <= high
+    if not (math.isfinite(number) and inside):
+        bounds = f"({low}, {high})" if open_ends else f"[{low}, {high}]"
+        raise ValueError(f"{name}={value!r} must lie in {bounds}")

@@ -1,0 +1,101 @@
+"""The action values of the learner: eq. 1 and their reuse after re-segmentation (eq. 3, 4).
+
+Q(state, action) over the actions of section 4.3: columns 0..n_primitives-1 are the primitives
+repeated until the state changes; with target states (the "paper" action mode), column
+n_primitives + j is "go to state j" (eq. 2), offered in a state once j was seen to follow it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from issrl.segmentation.transfer import transfer_q
+
+__all__ = ["QValues", "q_learning_update"]
+
+
+def q_learning_update(q: float, reward: float, next_value: float, alpha: float, gamma: float, terminal: bool) -> float:
+    """Eq. 1: (1 - alpha) Q(s, a) + alpha (r + gamma max_a' Q(s', a')); r alone when s' is terminal.
+
+    >>> round(q_learning_update(0.0, -0.1, 1.0, alpha=0.5, gamma=0.9, terminal=False), 10)
+    0.4
+    """
+    target = reward if terminal else reward + gamma * next_value
+    return (1.0 - alpha) * q + alpha * target
+
+
+class QValues:
+    """The Q table, with target-state columns when `with_targets`.
+
+    Attributes:
+        q: (n_states, n_primitives [+ n_states]) action values.
+        targets: (n_states, n_states) which target states each state offers (all False without
+            target columns).
+    """
+
+    def __init__(self, n_states: int, n_primitives: int, initial_q: float, with_targets: bool) -> None:
+        self.n_primitives = n_primitives
+        self.initial_q = initial_q
+        self.with_targets = with_targets
+        self.q = np.full((n_states, n_primitives + (n_states if with_targets else 0)), initial_q)
+        self.targets = np.zeros((n_states, n_states), dtype=bool)
+
+    @property
+    def n_states(self) -> int:
+        return self.q.shape[0]
+
+    def columns(self, state: int, offer_targets: bool) -> np.ndarray:
+        """The action columns offered in a state: the primitives, and its targets if asked."""
+        columns = np.arange(self.n_primitives)
+        if offer_targets and self.with_targets:
+            columns = np.concatenate([columns, self.n_primitives + np.flatnonzero(self.targets[state])])
+        return columns
+
+    def update(
+        self, state: int, action: int, reward: float, next_value: float, alpha: float, gamma: float, terminal: bool
+    ) -> None:
+        """Eq. 1 for one finished action."""
+        self.q[state, action] = q_learning_update(self.q[state, action], reward, next_value, alpha, gamma, terminal)
+
+    def add_target(self, state: int, successor: int, action: int) -> None:
+        """Offer `successor` as a target state of `state` (4.3), valued like the action that got there.
+
+        A new target starts from the Q of the action that just reached it rather than from
+        `initial_q`: with the paper's negative action reward, 0 would be optimistic and every newly
+        seen successor would be tried before anything learned.
+        """
+        if not self.targets[state, successor]:
+            self.targets[state, successor] = True
+            self.q[state, self.n_primitives + successor] = self.q[state, action]
+
+    def transfer(self, t: np.ndarray) -> None:
+        """Eq. 3-4 after a re-segmentation with count matrix `t` (n_old x n_new): new Q rows, and
+        target columns, are the count-weighted mix of the old ones."""
+        n_old, n_new = t.shape
+        p, default = self.n_primitives, self.initial_q
+        rows = transfer_q(self.q[:n_old], t, default)  # eq. 3 over the states
+        if not self.with_targets:
+            self.q = rows
+            self.targets = np.zeros((n_new, n_new), dtype=bool)
+            return
+        q = np.empty((n_new, p + n_new))
+        q[:, :p] = rows[:, :p]
+        q[:, p:] = transfer_q(rows[:, p:].T, t, default).T  # and over the target states
+        # A new state offers a target where one of its old states offered one of the target's.
+        moved = (t > 0).astype(np.int64)
+        targets = (moved.T @ self.targets[:n_old, :n_old].astype(np.int64) @ moved) > 0
+        np.fill_diagonal(targets, False)
+        self.q, self.targets = q, targets
+
+    @classmethod
+    def from_arrays(
+        cls, q: np.ndarray, targets: np.ndarray, n_primitives: int, initial_q: float, n_states: int, with_targets: bool
+    ) -> QValues:
+        """Rebuild saved values of `n_states` states; arrays that do not fit raise naming the array."""
+        expected = {"q": (n_states, n_primitives + (n_states if with_targets else 0)), "targets": (n_states, n_states)}
+        for name, array in (("q", q), ("targets", targets)):
+            if array.shape != expected[name]:
+                raise ValueError(f"saved array {name!r} has shape {array.shape}, expected {expected[name]}")
+        values = cls(0, n_primitives, initial_q, with_targets)
+        values.q, values.targets = q.astype(np.float64), targets.astype(bool)
+        return values

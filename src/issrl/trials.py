@@ -1,0 +1,169 @@
+"""The trial protocol every agent trains through: trials, their seeds, reset options and log.
+
+An agent is trained trial by trial (`train(env, trials)`): trial k is reset with
+`issrl.seeding.trial_seed(seed, k)`, so every agent meets the same starts on the same seed and a
+resumed run replays exactly; `reset_options(k)` may give each trial reset options of its own
+(a start preset for a curriculum, Fig. 6's ball change); the log has one row a trial; a callback
+after each trial may stop training. A trial reaches the goal by `is_success`.
+
+This module sits below the learner and the baselines alike, so neither depends on the other.
+"""
+
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any, NamedTuple
+
+import gymnasium as gym
+import numpy as np
+
+from issrl.seeding import trial_seed
+
+__all__ = [
+    "SUCCESS_RULES", "Callback", "ResetOptions", "TrainingLog", "TrialLearner", "TrialOutcome", "check_success_rule",
+    "check_trials", "epsilon_greedy", "greedy", "is_success",
+]
+
+SUCCESS_RULES = ("positive_reward", "terminated")
+
+Callback = Callable[[int, dict[str, Any]], Any]
+"""Called after each trial as callback(trial, row); a return value of False stops training."""
+
+ResetOptions = Callable[[int], dict[str, Any] | None]
+"""The reset options of trial k (e.g. {"start": "easy"} or {"ball_radius": 0.16}), or None."""
+
+
+def is_success(terminated: bool, reward: float, success_when: str) -> bool:
+    """Whether a step that ended a trial reached the goal: a terminating step that paid a positive
+    reward ("positive_reward": the soccer task's goal, not its ball out of play), or any
+    termination ("terminated": MountainCar, Acrobot)."""
+    return terminated and (success_when == "terminated" or reward > 0.0)
+
+
+def check_success_rule(success_when: str) -> str:
+    """`success_when` if it is one of `SUCCESS_RULES`, else a ValueError naming it."""
+    if success_when not in SUCCESS_RULES:
+        raise ValueError(f"success_when={success_when!r} is not one of {list(SUCCESS_RULES)}")
+    return success_when
+
+
+def greedy(values: np.ndarray, rng: np.random.Generator) -> int:
+    """The index of the largest value, ties broken at random (no draw when there is no tie)."""
+    return int(rng.choice(np.flatnonzero(values == values.max())))
+
+
+def epsilon_greedy(values: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
+    """A uniformly random index with probability epsilon, else `greedy`."""
+    if rng.random() < epsilon:
+        return int(rng.integers(len(values)))
+    return greedy(values, rng)
+
+
+class TrialOutcome(NamedTuple):
+    """How one trial ended."""
+
+    success: bool
+    steps: int
+    env_return: float
+
+
+@dataclass
+class TrainingLog:
+    """One row per trial: what `train` returns."""
+
+    trial: list[int] = field(default_factory=list)
+    success: list[bool] = field(default_factory=list)
+    steps: list[int] = field(default_factory=list)
+    env_return: list[float] = field(default_factory=list)
+    n_states: list[int] = field(default_factory=list)
+    n_data: list[int] = field(default_factory=list)
+    wall_time_s: list[float] = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return len(self.trial)
+
+    def append(self, row: dict[str, Any]) -> None:
+        """Add one trial's row (a value for every column)."""
+        for name in self.__dataclass_fields__:
+            getattr(self, name).append(row[name])
+
+    def rows(self) -> list[dict[str, Any]]:
+        """The log as a list of dicts (one per trial), e.g. for a CSV writer."""
+        columns = asdict(self)
+        return [{name: columns[name][i] for name in columns} for i in range(len(self))]
+
+
+def check_trials(trials: Any) -> int:
+    """`trials` if it is a non-negative integer, else a ValueError naming it."""
+    if not isinstance(trials, int) or isinstance(trials, bool) or trials < 0:
+        raise ValueError(f"trials={trials!r} must be a non-negative integer")
+    return trials
+
+
+class TrialLearner(ABC):
+    """A learner trained trial by trial with seeded resets.
+
+    Subclasses implement `_run_trial` (one learning trial from a reset with the given seed and
+    options), `size` (the states or parameters that describe what was learned) and, if they
+    store data, `n_data`.
+    """
+
+    seed: int
+    trials_done_: int
+
+    size_unit: str = "states"
+    """What `size` counts: "states" (a table) or "parameters" (a function approximator)."""
+
+    @property
+    @abstractmethod
+    def size(self) -> int:
+        """States (tabular learners) or learned parameters (function approximators)."""
+
+    @property
+    def n_data(self) -> int:
+        """Stored data (0 for learners that keep none)."""
+        return 0
+
+    @abstractmethod
+    def _run_trial(self, env: gym.Env, reset_seed: int, options: dict[str, Any] | None) -> TrialOutcome:
+        """One learning trial from `env.reset(seed=reset_seed, options=options)`."""
+
+    def _before_training(self, env: gym.Env) -> None:
+        """Checks and set-up before the first trial of a `train` call (nothing by default)."""
+
+    def train(
+        self, env: gym.Env, trials: int, callback: Callback | None = None, reset_options: ResetOptions | None = None
+    ) -> TrainingLog:
+        """Learn for `trials` trials, continuing where a previous call stopped.
+
+        Args:
+            env: the task.
+            trials: number of trials to run.
+            callback: called after each trial as callback(trial, row); False stops early.
+            reset_options: the reset options of each trial by its number (None: none).
+        """
+        check_trials(trials)
+        self._before_training(env)
+        log = TrainingLog()
+        for _ in range(trials):
+            started = time.perf_counter()
+            trial = self.trials_done_
+            options = reset_options(trial) if reset_options is not None else None
+            outcome = self._run_trial(env, trial_seed(self.seed, trial), options)
+            self.trials_done_ += 1
+            row = {
+                "trial": trial,
+                "success": outcome.success,
+                "steps": outcome.steps,
+                "env_return": outcome.env_return,
+                "n_states": self.size,
+                "n_data": self.n_data,
+                "wall_time_s": time.perf_counter() - started,
+            }
+            log.append(row)
+            if callback is not None and callback(trial, row) is False:
+                break
+        return log
