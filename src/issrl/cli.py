@@ -1,4 +1,8 @@
-"""The `issrl` command."""
+"""The `issrl` command: one handler per subcommand, and the parser that names them.
+
+Over 400 lines: nine subcommands, each a short handler that prints what an experiment function
+returns; the experiments themselves live in `issrl.experiments`.
+"""
 
 from __future__ import annotations
 

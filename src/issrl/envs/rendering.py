@@ -9,17 +9,16 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 from PIL import Image, ImageDraw
 
+from issrl.envs.camera import Camera
 from issrl.envs.camera_image import BALL_RGB, GOAL_RGB
+from issrl.envs.detection import ColourDetector
 
-if TYPE_CHECKING:
-    from issrl.envs.soccer import SoccerShootEnv
-
-__all__ = ["draw_scene", "draw_camera_view", "draw_detection", "plot_trajectory", "save_animation"]
+__all__ = ["Scene", "Window", "draw_camera_view", "draw_detection", "draw_scene", "plot_trajectory", "save_animation"]
 
 PIXELS_PER_M = 150
 MARGIN_PX = 12
@@ -29,18 +28,45 @@ ROBOT_RGB = (40, 40, 40)
 CONE_RGB = (255, 255, 160)
 
 
-def _to_px(x: float, y: float, env: SoccerShootEnv) -> tuple[float, float]:
+class Scene(Protocol):
+    """What the pictures read of the soccer task (`SoccerShootEnv`'s public geometry and state)."""
+
+    field_length_m: float
+    field_width_m: float
+    behind_goal_m: float
+    mouth_width_m: float
+    goal_depth_m: float
+    robot_length_m: float
+    robot_width_m: float
+    camera: Camera
+    detector: ColourDetector
+
+    @property
+    def robot_pose(self) -> tuple[float, float, float]: ...
+
+    @property
+    def ball_position(self) -> tuple[float, float]: ...
+
+    @property
+    def ball_radius(self) -> float: ...
+
+    def camera_image(self, noise: bool = True) -> np.ndarray: ...
+
+    def observed_image(self) -> np.ndarray: ...
+
+
+def _to_px(x: float, y: float, env: Scene) -> tuple[float, float]:
     """World metres to picture pixels (x to the right, +y up the picture)."""
     half_w = env.field_width_m / 2.0
     return MARGIN_PX + x * PIXELS_PER_M, MARGIN_PX + (half_w - y) * PIXELS_PER_M
 
 
-def draw_camera_view(env: SoccerShootEnv) -> np.ndarray:
+def draw_camera_view(env: Scene) -> np.ndarray:
     """The robot camera's picture of the scene, noise-free (`SoccerShootEnv.camera_image`)."""
     return env.camera_image(noise=False)
 
 
-def draw_detection(env: SoccerShootEnv, scale: int = 2) -> np.ndarray:
+def draw_detection(env: Scene, scale: int = 2) -> np.ndarray:
     """The paper's Fig. 8: the camera image of the current observation (`observed_image`, with
     its noise in the image modes) beside the detected image (ball white, goal grey), each
     enlarged `scale` times, with a gap between them."""
@@ -51,7 +77,7 @@ def draw_detection(env: SoccerShootEnv, scale: int = 2) -> np.ndarray:
     return np.repeat(np.repeat(both, scale, axis=0), scale, axis=1)
 
 
-def draw_scene(env: SoccerShootEnv) -> np.ndarray:
+def draw_scene(env: Scene) -> np.ndarray:
     """Top-down RGB picture: field, goal, ball, robot with its camera cone, camera view inset."""
     length = env.field_length_m + env.behind_goal_m
     width_px = int(2 * MARGIN_PX + length * PIXELS_PER_M)
@@ -64,8 +90,7 @@ def draw_scene(env: SoccerShootEnv) -> np.ndarray:
     draw.line([_to_px(gx, half_w, env), _to_px(gx, -half_w, env)], fill=LINE_RGB, width=1)
     draw.rectangle([_to_px(gx, mouth, env), _to_px(gx + depth, -mouth, env)], fill=GOAL_RGB, outline=LINE_RGB, width=2)
 
-    x, y = env._robot.position
-    heading = env._robot.angle
+    x, y, heading = env.robot_pose
     fov = math.radians(env.camera.hfov_deg) / 2.0
     reach = 1.2
     cone = [_to_px(x, y, env)] + [
@@ -76,8 +101,8 @@ def draw_scene(env: SoccerShootEnv) -> np.ndarray:
     image = Image.blend(image, overlay, 0.3)
     draw = ImageDraw.Draw(image)
 
-    bx, by = env._ball.position
-    r = env._ball_radius * PIXELS_PER_M
+    bx, by = env.ball_position
+    r = env.ball_radius * PIXELS_PER_M
     cbx, cby = _to_px(bx, by, env)
     draw.ellipse([cbx - r, cby - r, cbx + r, cby + r], fill=BALL_RGB, outline=(0, 0, 0))
 
@@ -96,7 +121,7 @@ def draw_scene(env: SoccerShootEnv) -> np.ndarray:
 
 
 def plot_trajectory(
-    env: SoccerShootEnv,
+    env: Scene,
     robot_path: Sequence[tuple[float, float, float]],
     ball_path: Sequence[tuple[float, float]],
     path: str | Path,
@@ -130,8 +155,8 @@ def plot_trajectory(
     ball = np.asarray(ball_path, dtype=float)
     ax.plot(robot[:, 0], robot[:, 1], color="k", lw=1.5, label="robot")
     ax.plot(ball[:, 0], ball[:, 1], color="#ff8c00", lw=2, label="ball")
-    ax.add_patch(Circle(tuple(ball[0]), env._ball_radius, facecolor="none", edgecolor="#ff8c00", ls="--"))
-    ax.add_patch(Circle(tuple(ball[-1]), env._ball_radius, facecolor="#ff8c00", edgecolor="k"))
+    ax.add_patch(Circle(tuple(ball[0]), env.ball_radius, facecolor="none", edgecolor="#ff8c00", ls="--"))
+    ax.add_patch(Circle(tuple(ball[-1]), env.ball_radius, facecolor="#ff8c00", edgecolor="k"))
     half_l, half_b = env.robot_length_m / 2.0, env.robot_width_m / 2.0
     for number, index in enumerate(moments, start=1):
         x, y, heading = robot[index]
@@ -170,3 +195,40 @@ def save_animation(frames: Sequence[np.ndarray], path: str | Path, fps: int = 30
     else:
         raise ValueError(f"unsupported animation format {suffix!r} for {out}; use .gif or .mp4")
     return out
+
+
+class Window:
+    """A live pygame window showing frames at a fixed rate (`render_mode="human"`).
+
+    pygame is imported on the first frame; without it, an ImportError names the extra to install.
+    """
+
+    def __init__(self, title: str, fps: int) -> None:
+        self.title = title
+        self.fps = fps
+        self._display: Any = None
+        self._clock: Any = None
+
+    def show(self, frame: np.ndarray) -> None:
+        try:
+            import pygame
+        except ImportError as exc:
+            raise ImportError('render_mode="human" needs pygame: pip install "issrl[window]"') from exc
+        if self._display is None:
+            pygame.init()
+            self._display = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
+            pygame.display.set_caption(self.title)
+            self._clock = pygame.time.Clock()
+        surface = pygame.surfarray.make_surface(np.transpose(frame, (1, 0, 2)))
+        self._display.blit(surface, (0, 0))
+        pygame.event.pump()
+        pygame.display.flip()
+        self._clock.tick(self.fps)
+
+    def close(self) -> None:
+        if self._display is not None:
+            import pygame
+
+            pygame.display.quit()
+            pygame.quit()
+            self._display = None

@@ -66,20 +66,19 @@ class ScriptedShooter:
     def __call__(self, observation: Any = None) -> int:
         """The primitive to execute now (the observation is ignored: the controller sees the truth)."""
         env = self.env
-        if env._elapsed_steps == 0:
+        if env.elapsed_steps == 0:
             self._reverse_left = 0
         if self._reverse_left > 0:
             self._reverse_left -= 1
             return int(Primitive.BACKWARD)
-        x, y = env._robot.position
-        heading = env._robot.angle
-        bx, by = env._ball.position
+        x, y, heading = env.robot_pose
+        bx, by = env.ball_position
         # Aim inside the mouth, toward the side the ball is on, so the line never grazes a post.
         aim_x = env.field_length_m + env.goal_depth_m / 2.0
         aim_y = max(-env.mouth_width_m / 6.0, min(env.mouth_width_m / 6.0, 0.25 * by))
         line = math.atan2(aim_y - by, aim_x - bx)
         ux, uy = math.cos(line), math.sin(line)
-        contact = env._ball_radius + env.robot_length_m / 2.0
+        contact = env.ball_radius + env.robot_length_m / 2.0
         along = (x - bx) * ux + (y - by) * uy
         across = -(x - bx) * uy + (y - by) * ux
         pushing_range = -contact - self.stage_distance_m - 0.1 < along < -contact + 0.05

@@ -4,6 +4,12 @@ A car-like robot with one forward camera must push or kick a ball into a goal. T
 only the paper's five image features of the ball and the goal; the geometry, the camera and the
 vehicle are unknown to it. Physics (contacts of robot, ball, walls and goal posts, the ball's
 rolling) is simulated by the pymunk 2D rigid-body engine, seen from above.
+
+This file is over 400 lines on purpose: an environment reads top to bottom in one file (Gymnasium's
+classic_control, STYLE.md), and its class docstring's fixed sections alone take 110. What is not the
+trial's own loop lives beside it: the world's bodies (`field.py`), the start distributions
+(`starts.py`), the five features from the camera's views (`features.py`), argument checks
+(`validation.py`) and pictures (`rendering.py`).
 """
 
 from __future__ import annotations
@@ -22,7 +28,10 @@ from issrl.envs.camera import Camera, ObjectView
 from issrl.envs.camera_image import CameraRenderer, FieldGeometry
 from issrl.envs.car import CarModel, Primitive
 from issrl.envs.detection import ColourDetector
-from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart, check_start
+from issrl.envs.features import LOST_POSITION, FeatureReader
+from issrl.envs.field import build_world
+from issrl.envs.starts import START_PRESETS, ManoeuvreStart, check_start, sample_start
+from issrl.envs.validation import check_fraction, check_nonnegative, check_positive
 
 __all__ = ["SoccerShootEnv", "START_PRESETS", "LOST_POSITION", "OBSERVATION_MODES", "RENDER_VIEWS"]
 
@@ -32,12 +41,7 @@ OBSERVATION_MODES = ("geometric", "image", "pixels")
 RENDER_VIEWS = ("scene", "camera")
 """What `render()` draws: the top-down scene, or the camera image beside its detected image."""
 
-LOST_POSITION = 2.0
-"""The constant L of a lost object's position feature: +L if last seen on the right, -L on the left.
-Visible positions lie in [-1, 1], so L is well outside the visible range (DESIGN.md section 1)."""
-
 _GRAVITY_MPS2 = 9.81
-_MAX_PLACEMENT_TRIES = 10_000
 
 
 class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
@@ -191,34 +195,32 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self.stray_pixels = stray_pixels
         self.detector = detector if detector is not None else ColourDetector()
         self.start = check_start(start)
-        self.ball_radius_m = _check_positive("ball_radius_m", ball_radius_m)
-        self.ball_mass_kg = _check_positive("ball_mass_kg", ball_mass_kg)
-        self.ball_restitution = _check_fraction("ball_restitution", ball_restitution)
-        self.ball_damping_per_s = _check_fraction("ball_damping_per_s", ball_damping_per_s)
-        self.ball_rolling_friction = _check_nonnegative("ball_rolling_friction", ball_rolling_friction)
-        self.mouth_width_m = _check_positive("mouth_width_m", mouth_width_m)
+        self.ball_radius_m = check_positive("ball_radius_m", ball_radius_m)
+        self.ball_mass_kg = check_positive("ball_mass_kg", ball_mass_kg)
+        self.ball_restitution = check_fraction("ball_restitution", ball_restitution)
+        self.ball_damping_per_s = check_fraction("ball_damping_per_s", ball_damping_per_s)
+        self.ball_rolling_friction = check_nonnegative("ball_rolling_friction", ball_rolling_friction)
+        self.mouth_width_m = check_positive("mouth_width_m", mouth_width_m)
         if self.mouth_width_m >= self.field_width_m:
             raise ValueError(f"mouth_width_m={mouth_width_m!r} must be narrower than the field ({self.field_width_m} m)")
-        self.step_penalty = _check_nonnegative("step_penalty", step_penalty)
-        self.control_dt_s = _check_positive("control_dt_s", control_dt_s)
+        self.step_penalty = check_nonnegative("step_penalty", step_penalty)
+        self.control_dt_s = check_positive("control_dt_s", control_dt_s)
         if not isinstance(physics_substeps, int) or physics_substeps < 1:
             raise ValueError(f"physics_substeps={physics_substeps!r} must be a positive integer")
         self.physics_substeps = physics_substeps
         self.car = car if car is not None else CarModel()
         self.camera = camera if camera is not None else Camera()
-        noise = np.broadcast_to(np.asarray(sensor_noise_std, dtype=np.float64), (5,))
-        if not np.all(np.isfinite(noise)) or np.any(noise < 0):
-            raise ValueError(f"sensor_noise_std={sensor_noise_std!r} must be finite and non-negative")
-        self.sensor_noise_std = tuple(float(s) for s in noise)
-        self.missed_detection_prob = _check_fraction("missed_detection_prob", missed_detection_prob)
-        self.motor_noise_std = _check_nonnegative("motor_noise_std", motor_noise_std)
+        self.missed_detection_prob = check_fraction("missed_detection_prob", missed_detection_prob)
+        self.motor_noise_std = check_nonnegative("motor_noise_std", motor_noise_std)
         self.actuation_delay = bool(actuation_delay)
 
         self.action_space = spaces.Discrete(len(Primitive))
         low = np.array([-LOST_POSITION, 0.0, -LOST_POSITION, 0.0, -math.pi / 2], dtype=np.float32)
         high = np.array([LOST_POSITION, 1.0, LOST_POSITION, 1.0, math.pi / 2], dtype=np.float32)
-        self._obs_low = low.astype(np.float64)
-        self._obs_high = high.astype(np.float64)
+        self.features = FeatureReader(
+            sensor_noise_std, self.missed_detection_prob, low.astype(np.float64), high.astype(np.float64)
+        )
+        self.sensor_noise_std = self.features.sensor_noise_std
         if observation_mode == "pixels":
             shape = (self.camera.height_px, self.camera.width_px, 3)
             self.observation_space = spaces.Box(low=0, high=255, shape=shape, dtype=np.uint8)
@@ -244,107 +246,27 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self._observed_image: np.ndarray | None = None
         self._end_reason: str | None = None
         self._window: Any = None
-        self._clock: Any = None
 
     # ------------------------------------------------------------------ physics world
     def _build_world(self, ball_radius: float) -> None:
-        """A fresh pymunk space: walls, goal, ball and robot (placed later by `_place`)."""
-        space = pymunk.Space()
-        space.gravity = (0.0, 0.0)
-        # Seen from above, the floor's drag acts through `damping`: the fraction of velocity a free
-        # body keeps after one second. The robot is held by its drive joints, so only the ball feels it.
-        space.damping = self.ball_damping_per_s
-        length, half_w = self.field_length_m, self.field_width_m / 2.0
-        back = length + self.behind_goal_m
-        mouth, depth = self.mouth_width_m / 2.0, self.goal_depth_m
-        segments = [
-            ((0.0, -half_w), (back, -half_w)),  # right side wall
-            ((0.0, half_w), (back, half_w)),  # left side wall
-            ((0.0, -half_w), (0.0, half_w)),  # own end wall
-            ((back, -half_w), (back, half_w)),  # wall behind the goal-line strip
-            ((length, mouth), (length + depth, mouth)),  # net, left side
-            ((length, -mouth), (length + depth, -mouth)),  # net, right side
-            ((length + depth, -mouth), (length + depth, mouth)),  # net, back
-        ]
-        statics: list[pymunk.Shape] = []
-        for a, b in segments:
-            wall = pymunk.Segment(space.static_body, a, b, self.wall_radius_m)
-            wall.elasticity, wall.friction = 0.5, 0.5
-            statics.append(wall)
-        for y in (mouth, -mouth):
-            post = pymunk.Circle(space.static_body, self.post_radius_m, (length, y))
-            post.elasticity, post.friction = 0.6, 0.5
-            statics.append(post)
-        space.add(*statics)
-
-        ball_moment = pymunk.moment_for_circle(self.ball_mass_kg, 0.0, ball_radius)
-        ball_body = pymunk.Body(self.ball_mass_kg, ball_moment)
-        ball_shape = pymunk.Circle(ball_body, ball_radius)
-        ball_shape.elasticity, ball_shape.friction = self.ball_restitution, 0.3
-        space.add(ball_body, ball_shape)
-
-        size = (self.robot_length_m, self.robot_width_m)
-        robot_body = pymunk.Body(self.robot_mass_kg, pymunk.moment_for_box(self.robot_mass_kg, size))
-        robot_shape = pymunk.Poly.create_box(robot_body, size, radius=0.005)
-        robot_shape.elasticity, robot_shape.friction = 0.7, 0.6
-        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        pivot = pymunk.PivotJoint(control, robot_body, (0.0, 0.0), (0.0, 0.0))
-        pivot.max_bias, pivot.max_force = 0.0, self.drive_max_force_n
-        gear = pymunk.GearJoint(control, robot_body, 0.0, 1.0)
-        gear.max_bias, gear.max_force = 0.0, self.drive_max_torque_nm
-        space.add(robot_body, robot_shape, control, pivot, gear)
-
-        self._space, self._ball, self._robot, self._control = space, ball_body, robot_body, control
+        """A fresh pymunk space: walls, goal, ball and robot (placed later by `set_state`)."""
+        self._space, self._ball, self._robot, self._control = build_world(self, ball_radius)
         self._ball_radius = ball_radius
 
     # ------------------------------------------------------------------ starting state
     def _sample_start(self, start: str | ManoeuvreStart) -> tuple[tuple[float, float, float], tuple[float, float]]:
-        """Robot pose (x, y, heading) and ball position drawn from a start preset."""
-        start = MANOEUVRE_STARTS.get(start, start) if isinstance(start, str) else start
-        rng = self.np_random
-        length, half_w = self.field_length_m, self.field_width_m / 2.0
-        r = self._ball_radius
-        margin = r + 0.05
-        robot_clear = r + math.hypot(self.robot_length_m, self.robot_width_m) / 2.0 + 0.05
-        goal = (length, 0.0)
-        for _ in range(_MAX_PLACEMENT_TRIES):
-            if start == "easy":
-                ball = (length - rng.uniform(0.8, 2.0), rng.uniform(-0.4, 0.4))
-                aim = math.atan2(goal[1] - ball[1], goal[0] - ball[0])
-                back = robot_clear + rng.uniform(0.0, 0.3)
-                robot = (
-                    ball[0] - back * math.cos(aim),
-                    ball[1] - back * math.sin(aim),
-                    aim + math.radians(rng.uniform(-10.0, 10.0)),
-                )
-            elif isinstance(start, ManoeuvreStart):
-                robot, ball = start.sample(rng, length, half_w)
-            else:
-                ball = (rng.uniform(margin, length - margin), rng.uniform(-half_w + margin, half_w - margin))
-                robot = (
-                    rng.uniform(0.3, length - 0.3),
-                    rng.uniform(-half_w + 0.3, half_w - 0.3),
-                    rng.uniform(-math.pi, math.pi),
-                )
-            if self._start_is_valid(start, robot, ball, robot_clear):
-                return robot, ball
-        raise RuntimeError(f"no valid start found for preset {start!r} in {_MAX_PLACEMENT_TRIES} tries")
+        """Robot pose (x, y, heading) and ball position drawn from a start preset (`starts.sample_start`)."""
 
-    def _start_is_valid(
-        self, start: str | ManoeuvreStart, robot: tuple[float, float, float], ball: tuple[float, float], robot_clear: float
-    ) -> bool:
-        """Robot inside the walls and clear of the ball; for a `ManoeuvreStart`, ball and goal in view."""
-        length, half_w = self.field_length_m, self.field_width_m / 2.0
-        robot_margin = math.hypot(self.robot_length_m, self.robot_width_m) / 2.0 + 0.02
-        if not (robot_margin < robot[0] < length - robot_margin and abs(robot[1]) < half_w - robot_margin):
-            return False
-        if math.hypot(robot[0] - ball[0], robot[1] - ball[1]) < robot_clear:
-            return False
-        if not isinstance(start, ManoeuvreStart) or not start.in_view:
-            return True
-        ball_view = self.camera.view_ball(*robot, *ball, self._ball_radius)
-        goal_view = self.camera.view_goal(*robot, length, self.mouth_width_m, self.goal_height_m)
-        return ball_view.visible and goal_view.visible
+        def in_view(robot: tuple[float, float, float], ball: tuple[float, float]) -> bool:
+            ball_view = self.camera.view_ball(*robot, *ball, self._ball_radius)
+            goal_view = self.camera.view_goal(*robot, self.field_length_m, self.mouth_width_m, self.goal_height_m)
+            return ball_view.visible and goal_view.visible
+
+        return sample_start(
+            start, self.np_random, length_m=self.field_length_m, half_width_m=self.field_width_m / 2.0,
+            ball_radius_m=self._ball_radius, robot_radius_m=math.hypot(self.robot_length_m, self.robot_width_m) / 2.0,
+            in_view=in_view,
+        )
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(
@@ -358,7 +280,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: ['ball_radius', 'start']")
         start = check_start(options.get("start", self.start))
         if "ball_radius" in options:
-            self.ball_radius_m = _check_positive("ball_radius", options["ball_radius"])
+            self.ball_radius_m = check_positive("ball_radius", options["ball_radius"])
         self._build_world(self.ball_radius_m)
         robot_pose, ball_position = self._sample_start(start)
         self._pending_action = int(Primitive.STOP)
@@ -405,8 +327,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self._ball.velocity = (float(ball_velocity[0]), float(ball_velocity[1]))
         self._speed = float(robot_speed)
         self._end_reason = None
-        self._ball_side = self._side_of(*self._ball.position)
-        self._goal_side = self._side_of(self.field_length_m, 0.0)
+        self.features.remember_sides(self._side_of(*self._ball.position), self._side_of(self.field_length_m, 0.0))
         self._space.reindex_shapes_for_body(self._robot)
         self._space.reindex_shapes_for_body(self._ball)
         self._read_bodies()
@@ -481,6 +402,27 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         bvx, bvy = self._ball.velocity
         self._ball_vxy = (bvx, bvy)
 
+    # ------------------------------------------------------------------ ground truth (read-only)
+    @property
+    def robot_pose(self) -> tuple[float, float, float]:
+        """The robot's (x, y, heading) now, metres and radians (what the learner never sees)."""
+        return self._robot_pose
+
+    @property
+    def ball_position(self) -> tuple[float, float]:
+        """The ball centre's (x, y) now, metres."""
+        return self._ball_xy
+
+    @property
+    def ball_radius(self) -> float:
+        """The ball's radius in this trial, metres (`ball_radius_m` from the trial's reset on)."""
+        return self._ball_radius
+
+    @property
+    def elapsed_steps(self) -> int:
+        """Control steps since the trial's reset."""
+        return self._elapsed_steps
+
     # ------------------------------------------------------------------ sensing
     def _side_of(self, px: float, py: float) -> float:
         """+1 if a point lies to the robot's right, -1 to its left (the lost-object sign)."""
@@ -529,27 +471,7 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
             ball, goal = detection.ball, detection.goal
         else:
             ball, goal = self.views()
-        if self.missed_detection_prob > 0.0:
-            if ball.visible and self.np_random.random() < self.missed_detection_prob:
-                ball = ObjectView(False)
-            if goal.visible and self.np_random.random() < self.missed_detection_prob:
-                goal = ObjectView(False)
-        if ball.visible:
-            self._ball_side = 1.0 if ball.x >= 0.0 else -1.0
-            ball_feats = [ball.x, ball.size]
-        else:
-            ball_feats = [self._ball_side * LOST_POSITION, 0.0]
-        if goal.visible:
-            self._goal_side = 1.0 if goal.x >= 0.0 else -1.0
-            goal_feats = [goal.x, goal.size, goal.orientation]
-        else:
-            goal_feats = [self._goal_side * LOST_POSITION, 0.0, 0.0]
-        obs = np.array(ball_feats + goal_feats, dtype=np.float64)
-        if any(self.sensor_noise_std):
-            visible = np.array([ball.visible] * 2 + [goal.visible] * 3)
-            noise = self.np_random.standard_normal(5) * np.asarray(self.sensor_noise_std)
-            obs = np.where(visible, np.clip(obs + noise, self._obs_low, self._obs_high), obs)
-        return obs.astype(np.float32)
+        return self.features.read(ball, goal, self.np_random)
 
     def _get_info(self) -> dict[str, Any]:
         return {
@@ -575,60 +497,14 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         if self.render_mode == "rgb_array":
             return frame
         if self.render_mode == "human":
-            self._show_in_window(frame)
-        return None
+            if self._window is None:
+                from issrl.envs.rendering import Window
 
-    def _show_in_window(self, frame: np.ndarray) -> None:
-        try:
-            import pygame
-        except ImportError as exc:
-            raise ImportError('render_mode="human" needs pygame: pip install "issrl[window]"') from exc
-        if self._window is None:
-            pygame.init()
-            self._window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
-            pygame.display.set_caption("issrl SoccerShoot-v0")
-            self._clock = pygame.time.Clock()
-        surface = pygame.surfarray.make_surface(np.transpose(frame, (1, 0, 2)))
-        self._window.blit(surface, (0, 0))
-        pygame.event.pump()
-        pygame.display.flip()
-        self._clock.tick(self.metadata["render_fps"])
+                self._window = Window("issrl SoccerShoot-v0", self.metadata["render_fps"])
+            self._window.show(frame)
+        return None
 
     def close(self) -> None:
         if self._window is not None:
-            import pygame
-
-            pygame.display.quit()
-            pygame.quit()
+            self._window.close()
             self._window = None
-
-
-def _check_number(name: str, value: Any) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r} is not a number") from None
-    if not math.isfinite(number):
-        raise ValueError(f"{name}={value!r} must be finite")
-    return number
-
-
-def _check_positive(name: str, value: Any) -> float:
-    number = _check_number(name, value)
-    if number <= 0.0:
-        raise ValueError(f"{name}={value!r} must be positive")
-    return number
-
-
-def _check_nonnegative(name: str, value: Any) -> float:
-    number = _check_number(name, value)
-    if number < 0.0:
-        raise ValueError(f"{name}={value!r} must be non-negative")
-    return number
-
-
-def _check_fraction(name: str, value: Any) -> float:
-    number = _check_number(name, value)
-    if not 0.0 <= number <= 1.0:
-        raise ValueError(f"{name}={value!r} must lie in [0, 1]")
-    return number

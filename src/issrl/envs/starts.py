@@ -11,11 +11,17 @@ ranges; `issrl.experiments.start_search` measures others.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ManoeuvreStart", "MANOEUVRE_STARTS", "START_PRESETS", "check_start"]
+__all__ = ["ManoeuvreStart", "MANOEUVRE_STARTS", "START_PRESETS", "check_start", "sample_start"]
+
+Pose = tuple[float, float, float]
+Point = tuple[float, float]
+
+_MAX_PLACEMENT_TRIES = 10_000
 
 
 @dataclass(frozen=True)
@@ -97,3 +103,48 @@ def check_start(start: object) -> str | ManoeuvreStart:
     if isinstance(start, ManoeuvreStart) or start in START_PRESETS:
         return start  # type: ignore[return-value]
     raise ValueError(f"unknown start preset {start!r}; known: {list(START_PRESETS)} or a ManoeuvreStart")
+
+
+def sample_start(
+    start: str | ManoeuvreStart,
+    rng: np.random.Generator,
+    *,
+    length_m: float,
+    half_width_m: float,
+    ball_radius_m: float,
+    robot_radius_m: float,
+    in_view: Callable[[Pose, Point], bool],
+) -> tuple[Pose, Point]:
+    """A robot pose (x, y, heading) and ball position from a start preset, redrawn until valid.
+
+    Valid: the robot inside the walls and clear of the ball, and for a `ManoeuvreStart` with
+    `in_view`, ball and goal both seen (`in_view(robot, ball)`). `easy`: ball 0.8-2.0 m before the
+    goal, robot 0.25-0.55 m behind it on the goal-ball line facing the ball within 10 degrees;
+    `anywhere`: ball and robot pose uniform.
+    """
+    start = MANOEUVRE_STARTS.get(start, start) if isinstance(start, str) else start
+    length = length_m
+    margin = ball_radius_m + 0.05
+    robot_clear = ball_radius_m + robot_radius_m + 0.05
+    robot_margin = robot_radius_m + 0.02
+    for _ in range(_MAX_PLACEMENT_TRIES):
+        if start == "easy":
+            ball = (length - rng.uniform(0.8, 2.0), rng.uniform(-0.4, 0.4))
+            aim = math.atan2(0.0 - ball[1], length - ball[0])
+            back = robot_clear + rng.uniform(0.0, 0.3)
+            robot = (ball[0] - back * math.cos(aim), ball[1] - back * math.sin(aim), aim + math.radians(rng.uniform(-10.0, 10.0)))
+        elif isinstance(start, ManoeuvreStart):
+            robot, ball = start.sample(rng, length, half_width_m)
+        else:
+            ball = (rng.uniform(margin, length - margin), rng.uniform(-half_width_m + margin, half_width_m - margin))
+            robot = (
+                rng.uniform(0.3, length - 0.3),
+                rng.uniform(-half_width_m + 0.3, half_width_m - 0.3),
+                rng.uniform(-math.pi, math.pi),
+            )
+        inside = robot_margin < robot[0] < length - robot_margin and abs(robot[1]) < half_width_m - robot_margin
+        if not inside or math.hypot(robot[0] - ball[0], robot[1] - ball[1]) < robot_clear:
+            continue
+        if not isinstance(start, ManoeuvreStart) or not start.in_view or in_view(robot, ball):
+            return robot, ball
+    raise RuntimeError(f"no valid start found for preset {start!r} in {_MAX_PLACEMENT_TRIES} tries")
