@@ -325,3 +325,10 @@ def test_mountain_car_reaches_the_goal_and_episodes_shorten():
     steps = np.array(log.steps)
     assert any(log.success)
     assert steps[50:150].mean() < steps[:50].mean() - 10
+
+
+def test_the_model_data_rule_has_one_owner_by_hand():
+    # 2 (dim + 1) by default; never below dim + 2, where the unbiased residual variance exists.
+    assert ISSConfig().model_data(5) == 12
+    assert ISSConfig(min_model_data=3).model_data(5) == 7
+    assert ISSConfig(min_model_data=20).model_data(5) == 20

@@ -53,7 +53,7 @@ class Segmentation:
         variance_threshold: policy A threshold on the unbiased residual variance (weighted units^2 / s^2).
         prediction_threshold: squared prediction error (weighted, per component) that marks a region.
         min_model_data: a primitive's local model is fitted from this many data in a region
-            (at least dim + 2, so that the unbiased variance exists).
+            (at least dim + 2, so that the unbiased variance exists; `ISSConfig.model_data` decides it).
         min_region_data: no split leaves a region with fewer data.
         min_outcome_support: policy B needs this many goal and this many other outcomes.
         min_goal_share_gap: policy B keeps a split only if the halves' goal shares differ this much.
@@ -76,7 +76,9 @@ class Segmentation:
         self.store = store
         self.variance_threshold = variance_threshold
         self.prediction_threshold = prediction_threshold
-        self.min_model_data = max(min_model_data, store.dim + 2)
+        if min_model_data < store.dim + 2:
+            raise ValueError(f"min_model_data={min_model_data} is below dim + 2 = {store.dim + 2}: no unbiased variance")
+        self.min_model_data = min_model_data
         self.min_region_data = min_region_data
         self.min_outcome_support = min_outcome_support
         self.min_goal_share_gap = min_goal_share_gap
