@@ -308,8 +308,13 @@ class ISSAgent(TrialLearner):
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | Path) -> Path:
-        """Save as plain data: `path/agent.json` (configuration, spaces, scalars) and `path/agent.npz`."""
+        """Save as plain data: `path/agent.json` (configuration, spaces, scalars) and `path/agent.npz`.
+
+        Only an agent over the paper's (learning) segmentation is saved: a model file rebuilds that.
+        """
         states = self._segmented()
+        if type(states) is not SegmentedStates:
+            raise TypeError(f"an ISSAgent over {type(states).__name__} is not saved: only the paper's segmentation is")
         folder = Path(path)
         segmentation_arrays, segmentation_values = states.segmentation.state_arrays()
         arrays = {**states.store.arrays(), **segmentation_arrays, "q": self.values_.q, "targets": self.values_.targets}

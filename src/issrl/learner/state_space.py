@@ -146,26 +146,11 @@ class SegmentedStates:
         return self.segmentation.representative(state)
 
 
-class FrozenStates:
+class FrozenStates(SegmentedStates):
     """A learned segmentation used as it is: nothing is stored and nothing splits any more."""
 
     def __init__(self, states: SegmentedStates) -> None:
-        self.states = states
-
-    @property
-    def n_states(self) -> int:
-        return self.states.n_states
-
-    @property
-    def size(self) -> int:
-        return self.states.n_states
-
-    @property
-    def n_data(self) -> int:
-        return self.states.n_data
-
-    def classify(self, s: np.ndarray) -> int:
-        return self.states.classify(s)
+        super().__init__(states.store, states.segmentation, states.lost, states.dt_s)
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         return None
@@ -175,12 +160,6 @@ class FrozenStates:
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
         return None
-
-    def local_models(self, state: int) -> LocalModels | None:
-        return self.states.local_models(state)
-
-    def representative(self, state: int) -> np.ndarray:
-        return self.states.representative(state)
 
 
 class FixedStates:
