@@ -95,6 +95,8 @@ class SegmentedStates:
         self.segmentation = segmentation
         self.lost = lost
         self.dt_s = dt_s
+        self.splits = {"A": 0, "B": 0}
+        """Splits made so far by policy A (prediction) and B (reward), for diagnosis (not saved)."""
 
     @property
     def n_states(self) -> int:
@@ -130,6 +132,8 @@ class SegmentedStates:
         splits += segmentation.resegment()
         if not splits:
             return None
+        for split in splits:
+            self.splits[split.policy] += 1
         return count_matrix(old_labels, segmentation.labels[: self.store.n], n_old, segmentation.n_states)
 
     def local_models(self, state: int) -> LocalModels | None:
