@@ -50,3 +50,12 @@ def test_bad_trials_are_refused_with_the_value(capsys):
 def test_console_script_help_runs():
     done = subprocess.run([sys.executable, "-m", "issrl.cli", "demo", "--help"], capture_output=True, text=True)
     assert done.returncode == 0 and "--start" in done.stdout
+
+
+def test_diagnose_prints_one_row_per_state_space(capsys):
+    argv = ["diagnose", "--seeds", "0", "--trials", "4", "--freeze-after", "2", "--window", "2", "--jobs", "1"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    for swap in ("learned", "grid319", "frozen", "policy B only"):
+        assert swap in out
+    assert main(["diagnose", "--seeds", "-1", "--trials", "2"]) == 2

@@ -1,6 +1,6 @@
 """The `issrl` command: one handler per subcommand, and the parser that names them.
 
-Over 400 lines: nine subcommands, each a short handler that prints what an experiment function
+Over 400 lines: ten subcommands, each a short handler that prints what an experiment function
 returns; the experiments themselves live in `issrl.experiments`.
 """
 
@@ -84,6 +84,28 @@ def _calibrate(args: argparse.Namespace, console: Console) -> int:
     for start in starts:
         if isinstance(start, ManoeuvreStart):
             console.print(f"range: {start}")
+    return 0
+
+
+def _diagnose(args: argparse.Namespace, console: Console) -> int:
+    import joblib
+
+    from issrl.experiments.diagnosis import SWAPS, swap_run, swap_table
+
+    if min(args.seeds) < 0 or args.freeze_after < 1:
+        raise ValueError(f"--seeds {args.seeds} must be non-negative and --freeze-after={args.freeze_after} positive")
+    jobs = [(swap, seed) for swap in SWAPS for seed in args.seeds]
+    with console.status(f"{len(jobs)} swap runs of {args.trials} easy trials on {args.jobs} process(es)"):
+        results = joblib.Parallel(n_jobs=args.jobs)(
+            joblib.delayed(swap_run)(swap, seed, args.trials, args.freeze_after, args.window) for swap, seed in jobs
+        )
+    table = Table(title=f"Easy starts, primitive actions, success over the last {args.window} of {args.trials} trials")
+    for column in ("state space", "success per seed", "median", "states", "splits A / B"):
+        table.add_column(column)
+    for row in swap_table(results):
+        table.add_row(row["swap"], ", ".join(f"{100 * v:.1f}" for v in row["success"]), f"{100 * row['median']:.1f} %",
+                      ", ".join(map(str, row["states"])), ", ".join(f"{a}/{b}" for a, b in row["splits A / B"]))
+    console.print(table)
     return 0
 
 
@@ -357,6 +379,17 @@ def build_parser() -> argparse.ArgumentParser:
     agree.add_argument("--placements", type=int, default=1000, help="random placements to compare (default: 1000)")
     agree.add_argument("--seed", type=int, default=0, help="first placement seed (default: 0)")
     agree.set_defaults(handler=_agreement)
+
+    diagnose = sub.add_parser(
+        "diagnose", help="swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states"
+    )
+    diagnose.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4], help="seeds (default: 0-4)")
+    diagnose.add_argument("--trials", type=int, default=600, help="easy trials per run (default: 600)")
+    diagnose.add_argument("--freeze-after", dest="freeze_after", type=int, default=100,
+                          help="trials the frozen partition is learned for (default: 100)")
+    diagnose.add_argument("--window", type=int, default=200, help="trials at the end the success is counted over (default: 200)")
+    diagnose.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
+    diagnose.set_defaults(handler=_diagnose)
 
     shoot = sub.add_parser("shoot", help="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
     _add_experiment_arguments(shoot, [0])
