@@ -116,7 +116,7 @@ class DQNAgent:
         exploration_steps: steps over which epsilon falls from `exploration_initial_eps`.
         net_arch: hidden layer widths of the Q network.
         failure_reward: added to the reward of a step that ends the trial without the goal.
-        success_when: "positive_reward" or "terminated" (`issrl.agent.is_success`).
+        success_when: "positive_reward" or "terminated" (`issrl.trials.is_success`).
     """
 
     size_unit = "parameters"
