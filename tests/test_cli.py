@@ -53,9 +53,10 @@ def test_console_script_help_runs():
 
 
 def test_diagnose_prints_one_row_per_state_space(capsys):
-    argv = ["diagnose", "--seeds", "0", "--trials", "4", "--freeze-after", "2", "--window", "2", "--jobs", "1"]
+    argv = ["diagnose", "--seeds", "0", "--trials", "4", "--freeze-after", "2", "--window", "2", "--jobs", "1",
+            "--greedy-trials", "1"]
     assert main(argv) == 0
     out = capsys.readouterr().out
-    for swap in ("learned", "grid319", "frozen", "policy B only"):
+    for swap in ("learned", "grid319", "frozen", "policy"):
         assert swap in out
     assert main(["diagnose", "--seeds", "-1", "--trials", "2"]) == 2

@@ -97,14 +97,21 @@ def _diagnose(args: argparse.Namespace, console: Console) -> int:
     jobs = [(swap, seed) for swap in SWAPS for seed in args.seeds]
     with console.status(f"{len(jobs)} swap runs of {args.trials} easy trials on {args.jobs} process(es)"):
         results = joblib.Parallel(n_jobs=args.jobs)(
-            joblib.delayed(swap_run)(swap, seed, args.trials, args.freeze_after, args.window) for swap, seed in jobs
+            joblib.delayed(swap_run)(swap, seed, args.trials, args.freeze_after, args.window, args.greedy_trials)
+            for swap, seed in jobs
         )
     table = Table(title=f"Easy starts, primitive actions, success over the last {args.window} of {args.trials} trials")
-    for column in ("state space", "success per seed", "median", "states", "splits A / B"):
+    table.add_column("state space", no_wrap=True, min_width=13)
+    for column in ("success", "per seed", "states", "splits A/B", "greedy", "changes", "back", "Q margin"):
         table.add_column(column)
     for row in swap_table(results):
-        table.add_row(row["swap"], ", ".join(f"{100 * v:.1f}" for v in row["success"]), f"{100 * row['median']:.1f} %",
-                      ", ".join(map(str, row["states"])), ", ".join(f"{a}/{b}" for a, b in row["splits A / B"]))
+        table.add_row(row["swap"], f"{100 * row['median']:.1f} %", " ".join(f"{100 * v:.0f}" for v in row["success"]),
+                      f"{min(row['states'])}-{max(row['states'])}",
+                      " ".join(f"{a}/{b}" for a, b in row["splits A / B"]), f"{100 * row['greedy']:.0f} %",
+                      f"{row['state changes']:.0f}", f"{row['revisits']:.0f}", f"{row['q margin']:.3f}")
+    console.print("success: median over seeds (and per seed, %); greedy: the trained values' greedy policy on other "
+                  "seeds, its state changes and changes back into the state just left per trial, and the best minus "
+                  "the second-best Q at its decisions (medians over seeds)")
     console.print(table)
     return 0
 
@@ -388,6 +395,8 @@ def build_parser() -> argparse.ArgumentParser:
     diagnose.add_argument("--freeze-after", dest="freeze_after", type=int, default=100,
                           help="trials the frozen partition is learned for (default: 100)")
     diagnose.add_argument("--window", type=int, default=200, help="trials at the end the success is counted over (default: 200)")
+    diagnose.add_argument("--greedy-trials", dest="greedy_trials", type=int, default=100,
+                          help="greedy trials traced after training (default: 100)")
     diagnose.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
     diagnose.set_defaults(handler=_diagnose)
 

@@ -6,14 +6,14 @@ from issrl.experiments.diagnosis import SWAPS, swap_run, swap_table
 
 
 def test_each_swap_runs_and_counts_what_split():
-    results = [swap_run(swap, seed=0, trials=6, freeze_after=4, window=3) for swap in SWAPS]
+    results = [swap_run(swap, seed=0, trials=6, freeze_after=4, window=3, greedy_trials=2) for swap in SWAPS]
     by_swap = {r.swap: r for r in results}
     learned, grid, frozen, only_b = (by_swap[s] for s in SWAPS)
     assert learned.splits_a > 0 and learned.states == 1 + learned.splits_a + learned.splits_b
     assert grid.splits_a == grid.splits_b == 0 and grid.states > 1  # states visited of the 319
     assert frozen.splits_a == frozen.splits_b == 0  # the frozen partition never splits
     assert only_b.splits_a == 0  # policy A is off
-    assert all(0.0 <= r.success <= 1.0 for r in results)
+    assert all(0.0 <= r.success <= 1.0 and sum(r.greedy.end_reasons.values()) == 2 for r in results)
     rows = swap_table(results)
     assert [row["swap"] for row in rows] == list(SWAPS)
 
@@ -21,3 +21,24 @@ def test_each_swap_runs_and_counts_what_split():
 def test_unknown_swaps_are_named():
     with pytest.raises(ValueError, match="'magic'"):
         swap_run("magic", seed=0, trials=1)
+
+
+def test_a_greedy_trace_counts_state_changes_by_hand():
+    from issrl.agent import ISSAgent
+    from issrl.baselines import UniformGrid
+    from issrl.experiments.diagnosis import greedy_trace
+    from issrl.learner import FixedStates, ISSConfig
+    from tests.tasks import Corridor
+
+    # Corridor from x = 0.25 by +-0.5 a step, bins of width 1 on [0, 4], goal at x >= 3. With Q
+    # preferring action 0 (right) by 1.0 everywhere, the greedy policy crosses bins 0 -> 1 -> 2 -> 3:
+    # three state changes, none back into the state just left, and scores every trial.
+    env = Corridor(n_actions=2)
+    config = ISSConfig(action_mode="primitive", epsilon=0.0)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config,
+                     states=FixedStates(UniformGrid(low=(0.0,), high=(4.0,), bins=4)))
+    agent.train(env, 0)
+    agent.values_.q[:, 0] = 1.0
+    trace = greedy_trace(agent, env, trials=2)
+    assert trace.success == 1.0 and trace.state_changes == 3 and trace.revisits == 0
+    assert trace.q_margin == 1.0 and trace.end_reasons == {"goal": 2}

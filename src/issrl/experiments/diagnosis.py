@@ -28,14 +28,35 @@ from issrl.baselines import Grid319
 from issrl.experiments.config import ShootConfig
 from issrl.learner import FixedStates, FrozenStates, SegmentedStates
 
-__all__ = ["SWAPS", "SwapResult", "swap_run", "swap_table"]
+__all__ = ["SWAPS", "GreedyTrace", "SwapResult", "greedy_trace", "swap_run", "swap_table"]
 
 SWAPS = ("learned", "grid319", "frozen", "policy B only")
 
 
 @dataclass(frozen=True)
+class GreedyTrace:
+    """What the greedy policy of a trained agent does over seeded trials (no learning, no exploration).
+
+    Attributes:
+        success: share of trials that scored.
+        state_changes: median state changes per trial (each is a decision of the macro policy).
+        revisits: median changes per trial back into the state just left (dithering at a border).
+        q_margin: median gap between the best and the second-best offered action at the
+            decisions: near 0, the greedy choice is noise.
+        end_reasons: trials per end ("goal", "out_of_play", "time limit").
+    """
+
+    success: float
+    state_changes: float
+    revisits: float
+    q_margin: float
+    end_reasons: dict[str, int]
+
+
+@dataclass(frozen=True)
 class SwapResult:
-    """One swap run: success over the last `window` trials, states at the end, splits by policy."""
+    """One swap run: success over the last `window` trials, states at the end, splits by policy,
+    and the trace of its greedy policy afterwards."""
 
     swap: str
     seed: int
@@ -44,10 +65,14 @@ class SwapResult:
     states: int
     splits_a: int
     splits_b: int
+    greedy: GreedyTrace
 
 
-def swap_run(swap: str, seed: int, trials: int, freeze_after: int = 100, window: int = 200) -> SwapResult:
-    """Train the learner on `easy` starts over the state space named `swap` (one of `SWAPS`)."""
+def swap_run(
+    swap: str, seed: int, trials: int, freeze_after: int = 100, window: int = 200, greedy_trials: int = 100
+) -> SwapResult:
+    """Train the learner on `easy` starts over the state space named `swap` (one of `SWAPS`), then
+    trace its greedy policy over `greedy_trials` other seeded trials."""
     if swap not in SWAPS:
         raise ValueError(f"unknown swap {swap!r}; known: {list(SWAPS)}")
     if trials < 1 or freeze_after < 1 or window < 1:
@@ -64,12 +89,55 @@ def swap_run(swap: str, seed: int, trials: int, freeze_after: int = 100, window:
         states = FrozenStates(partition.states_)  # type: ignore[arg-type]
     agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=seed, states=states)
     log = agent.train(env, trials)
+    greedy = greedy_trace(agent, env, greedy_trials)
     env.close()
     counted = agent.states_ if type(agent.states_) is SegmentedStates else None
     splits = counted.splits if counted is not None else {"A": 0, "B": 0}
     return SwapResult(
-        swap, seed, trials, float(np.mean(log.success[-window:])), int(log.n_states[-1]), splits["A"], splits["B"]
+        swap, seed, trials, float(np.mean(log.success[-window:])), int(log.n_states[-1]), splits["A"], splits["B"], greedy
     )
+
+
+def greedy_trace(agent: ISSAgent, env: gym.Env, trials: int, first_seed: int = 10_000) -> GreedyTrace:
+    """Run `agent.act` greedily for `trials` seeded trials (seeds `first_seed` on) and trace it.
+
+    Ties are broken with the agent's own generator, so trace an agent after its training."""
+    if trials < 1:
+        raise ValueError(f"trials={trials!r} must be at least 1")
+    goals, changes, revisits, margins = 0, [], [], []
+    ends: dict[str, int] = {}
+    for k in range(trials):
+        obs, _ = env.reset(seed=first_seed + k)
+        agent.reset_policy()
+        previous, state = None, agent.classify(obs)
+        margins.append(_margin(agent, state, obs))
+        changed = back = 0
+        while True:
+            obs, reward, terminated, truncated, info = env.step(agent.act(obs))
+            now = agent.classify(obs)
+            if now != state:
+                changed += 1
+                back += int(now == previous)
+                previous, state = state, now
+                margins.append(_margin(agent, state, obs))
+            if terminated or truncated:
+                break
+        scored = terminated and float(reward) > 0.0
+        goals += int(scored)
+        reason = info.get("end_reason") or ("goal" if scored else "terminated" if terminated else "time limit")
+        ends[reason] = ends.get(reason, 0) + 1
+        changes.append(changed)
+        revisits.append(back)
+    finite = [m for m in margins if np.isfinite(m)]
+    return GreedyTrace(goals / trials, float(np.median(changes)), float(np.median(revisits)),
+                       float(np.median(finite)) if finite else float("nan"), ends)
+
+
+def _margin(agent: ISSAgent, state: int, obs: np.ndarray) -> float:
+    """Best minus second-best value of the actions offered in `state` at `obs`."""
+    s = np.asarray(obs, dtype=np.float64)
+    values = np.sort(agent.values_.q[state, agent.actions_.columns(agent.values_, state, s)])
+    return float(values[-1] - values[-2]) if len(values) > 1 else float("inf")
 
 
 def swap_table(results: Sequence[SwapResult]) -> list[dict[str, object]]:
@@ -82,5 +150,9 @@ def swap_table(results: Sequence[SwapResult]) -> list[dict[str, object]]:
                 "swap": swap, "seeds": [r.seed for r in runs], "success": [r.success for r in runs],
                 "median": float(np.median([r.success for r in runs])), "states": [r.states for r in runs],
                 "splits A / B": [(r.splits_a, r.splits_b) for r in runs],
+                "greedy": float(np.median([r.greedy.success for r in runs])),
+                "state changes": float(np.median([r.greedy.state_changes for r in runs])),
+                "revisits": float(np.median([r.greedy.revisits for r in runs])),
+                "q margin": float(np.median([r.greedy.q_margin for r in runs])),
             })
     return rows
