@@ -1,14 +1,15 @@
 """The tasks and agents of `issrl compare`, with the settings each agent uses on each task.
 
-Tasks: the soccer task from the `easy`, `paper` and `wide` starts (1,500 trials, success = a goal), and
-gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
+Tasks: the soccer task from the `easy`, `paper` and `wide` starts (1,500 trials, success = a
+goal), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
 also by the registry's reward threshold), to show that the method is not tuned to one task.
 
 Agents: the paper's learner in both action modes (`iss-paper`, `iss-primitive`; on the gymnasium
 tasks `iss`, in primitive mode since they have no objects to lose), and the baselines of
 `issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
-ceiling: the hand-written shooter on the five features). Every agent of a task meets the same starts on the same seed (`issrl.seeding`).
+ceiling: the hand-written shooter on the five features). Every agent of a task meets the same
+starts on the same seed (`issrl.seeding`).
 """
 
 from __future__ import annotations
