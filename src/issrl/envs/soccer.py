@@ -105,8 +105,8 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     - `paper` (default): ball 0.4-1.6 m before the goal; robot 0.35-1.0 m from the ball, facing it
       within 30 degrees, with ball and goal both in view, and not lined up: the robot->ball and
       ball->goal directions differ by 20 to 90 degrees, so it must manoeuvre (the paper's Fig. 10).
-      Chosen by measurement (`issrl calibrate`, 500 seeds): one primitive alone scores 9 % and
-      random primitives 3 %, while a controller that sees only the five features scores 86 %, so
+      Chosen by measurement (`issrl calibrate`, 500 seeds): one primitive alone scores 5.6 % and
+      random primitives 2.8 %, while a controller that sees only the five features scores 86 %, so
       what the robot must do is visible to it. The README's "Choosing the `paper` starts" gives the
       trade-off against other ranges.
     - `wide`: as `paper`, but 20-150 degrees off the line, 0.35-1.5 m from the ball and facing
@@ -210,7 +210,6 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self.physics_substeps = physics_substeps
         self.car = car if car is not None else CarModel()
         self.camera = camera if camera is not None else Camera()
-        self.missed_detection_prob = check_fraction("missed_detection_prob", missed_detection_prob)
         self.motor_noise_std = check_nonnegative("motor_noise_std", motor_noise_std)
         self.actuation_delay = bool(actuation_delay)
 
@@ -218,9 +217,9 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         low = np.array([-LOST_POSITION, 0.0, -LOST_POSITION, 0.0, -math.pi / 2], dtype=np.float32)
         high = np.array([LOST_POSITION, 1.0, LOST_POSITION, 1.0, math.pi / 2], dtype=np.float32)
         self.features = FeatureReader(
-            sensor_noise_std, self.missed_detection_prob, low.astype(np.float64), high.astype(np.float64)
+            sensor_noise_std, check_fraction("missed_detection_prob", missed_detection_prob),
+            low.astype(np.float64), high.astype(np.float64),
         )
-        self.sensor_noise_std = self.features.sensor_noise_std
         if observation_mode == "pixels":
             shape = (self.camera.height_px, self.camera.width_px, 3)
             self.observation_space = spaces.Box(low=0, high=255, shape=shape, dtype=np.uint8)
@@ -401,6 +400,17 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self._ball_xy = (bx, by)
         bvx, bvy = self._ball.velocity
         self._ball_vxy = (bvx, bvy)
+
+    # ------------------------------------------------------------------ sensor noise (read-only)
+    @property
+    def sensor_noise_std(self) -> tuple[float, ...]:
+        """Per-feature noise on visible features (owned by `features`, the feature reader)."""
+        return self.features.sensor_noise_std
+
+    @property
+    def missed_detection_prob(self) -> float:
+        """Chance per object and step that a seen object is reported lost (owned by `features`)."""
+        return self.features.missed_detection_prob
 
     # ------------------------------------------------------------------ ground truth (read-only)
     @property

@@ -5,7 +5,7 @@ learner setting (DESIGN section 6). Two presets are fixed geometries (`easy`: be
 the ball-goal line; `anywhere`: uniform). The presets in between are `ManoeuvreStart` ranges: the
 ball and the goal both in view, the robot off the ball-goal line by an angle drawn from a range,
 so that it must manoeuvre before it can push (the paper's Fig. 10). `paper` and `wide` are two such
-ranges; `issrl.experiments.start_search` measures others.
+ranges; `issrl calibrate --off-line LOW HIGH` measures others.
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ MANOEUVRE_STARTS: dict[str, ManoeuvreStart] = {
 }
 """The manoeuvre presets. `paper`: the robot 20-90 degrees off the ball-goal line, 0.35-1.0 m from
 the ball, facing it within 30 degrees; measured within the features' reach (README, "Choosing the
-`paper` starts": a feature-only controller scores 86 % there, always-forward 9 %). `wide`: farther
+`paper` starts": a feature-only controller scores 86 % there, always-forward 5.6 %). `wide`: farther
 off the line (up to 150 degrees, beside and ahead of the ball), up to 1.5 m away and facing
 anywhere, so ball and goal are often out of view at the start: the stress test for what a
 reactive policy cannot remember."""

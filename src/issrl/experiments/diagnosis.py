@@ -91,8 +91,8 @@ def swap_run(
     log = agent.train(env, trials)
     greedy = greedy_trace(agent, env, greedy_trials)
     env.close()
-    counted = agent.states_ if type(agent.states_) is SegmentedStates else None
-    splits = counted.splits if counted is not None else {"A": 0, "B": 0}
+    # A frozen partition counts its own splits too: none.
+    splits = agent.states_.splits if isinstance(agent.states_, SegmentedStates) else {"A": 0, "B": 0}
     return SwapResult(
         swap, seed, trials, float(np.mean(log.success[-window:])), int(log.n_states[-1]), splits["A"], splits["B"], greedy
     )
