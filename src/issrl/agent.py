@@ -33,6 +33,7 @@ from gymnasium import spaces
 
 from issrl.learner.action_generation import ActionGenerator, Macro, eq2_primitive
 from issrl.learner.config import ISSConfig
+from issrl.learner.planning import Rewards, TrajectoryMemory, plan_values
 from issrl.learner.replay import MacroMemory, MacroTransition, replay
 from issrl.learner.state_space import LostObjects, SegmentedStates, StateSpace
 from issrl.learner.values import QValues, q_learning_update
@@ -62,7 +63,8 @@ class ISSAgent(TrialLearner):
     Learned state (set by `train`): `states_`, `values_` (`q_`: columns 0..n_primitives-1 are
     primitives, column n_primitives + j the target state j; `targets_`: which targets each state
     offers), `actions_`, `trials_done_`, `memory_` (remembered macro transitions, only with
-    `replay_memory`) and `rng_`.
+    `replay_memory`), `trajectories_` (the recorded control steps that values are planned from,
+    only with `plan_memory`) and `rng_`.
     """
 
     def __init__(
@@ -126,6 +128,7 @@ class ISSAgent(TrialLearner):
             min_goal_share_gap=cfg.min_goal_share_gap,
             max_states=cfg.max_states,
             rng=rng,
+            split_by=cfg.split_by,
         )
         return SegmentedStates(store, segmentation, self._lost(), cfg.dt_s)
 
@@ -139,7 +142,9 @@ class ISSAgent(TrialLearner):
             self.states_ = self.states
         self.values_ = QValues(self.states_.n_states, self.n_primitives, cfg.initial_q, cfg.action_mode == "paper")
         self.actions_ = ActionGenerator(cfg.action_mode, self.n_primitives, cfg.epsilon, self._lost(), self._weights())
-        self.memory_ = MacroMemory(cfg.replay_memory, self.observation_space.shape[0]) if cfg.replay_memory else None
+        dim = self.observation_space.shape[0]
+        self.memory_ = MacroMemory(cfg.replay_memory, dim) if cfg.replay_memory else None
+        self.trajectories_ = TrajectoryMemory(cfg.plan_memory, dim) if cfg.plan_memory else None
         self._policy_macro: Macro | None = None
 
     def _require_fitted(self) -> None:
@@ -228,6 +233,16 @@ class ISSAgent(TrialLearner):
             slots = self.memory_.chronological_slots()[self.rng_.integers(len(self.memory_), size=cfg.replay_samples)]
             replay(self.memory_.transitions(slots), self.states_, self.values_, self._q_update)
 
+    def _plan(self) -> None:
+        """Beyond the paper (`issrl.learner.planning`): value iteration over every remembered step,
+        re-cut into macro actions under the current states; the planned pairs replace eq. 1's values."""
+        cfg = self.config
+        failure = cfg.action_reward if cfg.failure_reward is None else cfg.failure_reward
+        rewards = Rewards(goal=cfg.goal_reward, failure=failure, action=cfg.action_reward)
+        macros = self.trajectories_.macro_actions(self.states_, rewards, cfg.max_macro_steps)
+        discount = cfg.gamma ** macros.steps if cfg.discount == "per_step" else np.full(len(macros), cfg.gamma)
+        self.values_.q, _ = plan_values(macros, self.values_.q, self.n_primitives, discount)
+
     def _action_reward(self, success: bool, terminated: bool) -> float:
         cfg = self.config
         if success:
@@ -267,6 +282,10 @@ class ISSAgent(TrialLearner):
             next_state = states.classify(s_next)
             success = is_success(terminated, float(reward), cfg.success_when)
             done = terminated or truncated
+            if self.trajectories_ is not None:
+                self.trajectories_.record(
+                    s, primitive, s_next, state, next_state, first=steps == 1, terminated=terminated, success=success, done=done
+                )
             if next_state != macro.state or done or macro.steps >= cfg.max_macro_steps:
                 reward = self._action_reward(success, terminated)
                 self._q_update(macro.state, macro.action, reward, next_state, s_next, terminated, macro.steps)
@@ -280,8 +299,12 @@ class ISSAgent(TrialLearner):
                 if t is not None:
                     values.transfer(t)
                     next_state = states.classify(s_next)
+                    if self.trajectories_ is not None:
+                        self.trajectories_.invalidate()
                 if done:
                     self._replay_after_trial(transitions)
+                    if self.trajectories_ is not None:
+                        self._plan()
                     return TrialOutcome(success, steps, env_return)
                 macro = actions.choose(values, states, next_state, s_next, rng, explore=True)
             s, state = s_next, next_state
@@ -320,6 +343,8 @@ class ISSAgent(TrialLearner):
         arrays = {**states.store.arrays(), **segmentation_arrays, "q": self.values_.q, "targets": self.values_.targets}
         if self.memory_ is not None:
             arrays.update(self.memory_.arrays())
+        if self.trajectories_ is not None:
+            arrays.update(self.trajectories_.arrays())
         box = self.observation_space
         document = {
             "format": FORMAT,
@@ -371,4 +396,6 @@ class ISSAgent(TrialLearner):
         )
         if cfg.replay_memory:
             self.memory_ = MacroMemory.from_arrays(arrays, cfg.replay_memory, self.observation_space.shape[0])
+        if cfg.plan_memory:
+            self.trajectories_ = TrajectoryMemory.from_arrays(arrays, cfg.plan_memory, self.observation_space.shape[0])
         self.trials_done_ = int(document["trials_done"])

@@ -1,6 +1,7 @@
 """Section 4.2: splitting by prediction (policy A) and by reward (policy B), NN classification."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -8,7 +9,9 @@ from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import Segmentation
 
 
-def segmentation(dim=1, n_primitives=1, variance_threshold=1e-4, min_region_data=5, seed=0, eps=1e-6) -> Segmentation:
+def segmentation(
+    dim=1, n_primitives=1, variance_threshold=1e-4, min_region_data=5, seed=0, eps=1e-6, split_by=("prediction", "reward")
+) -> Segmentation:
     store = DataStore(np.ones(dim), n_primitives, eps=eps, beta=0.5, max_data=100_000)
     return Segmentation(
         store,
@@ -20,6 +23,7 @@ def segmentation(dim=1, n_primitives=1, variance_threshold=1e-4, min_region_data
         min_goal_share_gap=0.3,
         max_states=50,
         rng=np.random.default_rng(seed),
+        split_by=split_by,
     )
 
 
@@ -40,6 +44,37 @@ def test_fig2_piecewise_linear_field_splits_into_its_two_pieces():
     assert len(set(left)) == 1 and len(set(right)) == 1 and left[0] != right[0]
     for state in (0, 1):
         assert seg.model(state, 0).residual_variance < 1e-20, "each piece is linear: splitting settles"
+
+
+def test_without_the_prediction_policy_fig2_fits_models_but_does_not_split():
+    seg = segmentation(split_by=("reward",))
+    for x in np.linspace(0.0, 1.0, 40):
+        seg.add(0, np.array([x]), np.array([x if x < 0.5 else 1.0 - x]))
+    assert seg.resegment() == [] and seg.n_states == 1
+    # The one state's model is the least-squares line through the tent: a misfit, kept for eq. 2.
+    assert seg.model(0, 0) is not None and seg.model(0, 0).residual_variance > 1e-3
+
+
+def test_without_the_reward_policy_outcomes_do_not_split():
+    seg = segmentation(split_by=("prediction",))
+    for x in np.linspace(0.0, 1.0, 40):
+        index, _ = seg.add(0, np.array([x]), np.array([1.0]))
+        seg.store.record_outcome(np.array([index]), reached_goal=x > 0.5)
+    assert seg.reward_resegment() == [] and seg.n_states == 1
+
+
+def test_unknown_split_policies_are_named():
+    with pytest.raises(ValueError, match="unknown policies \\['value'\\]"):
+        segmentation(split_by=("prediction", "value"))
+
+
+def test_classify_many_agrees_with_classify():
+    seg = segmentation()
+    for x in np.linspace(0.0, 1.0, 40):
+        seg.add(0, np.array([x]), np.array([x if x < 0.5 else 1.0 - x]))
+    seg.resegment()
+    probes = np.random.default_rng(1).uniform(-0.2, 1.2, size=(200, 1))
+    assert seg.classify_many(probes).tolist() == [seg.classify(p) for p in probes]
 
 
 def test_a_linear_field_never_splits():

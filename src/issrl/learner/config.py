@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from issrl.segmentation.segmentation import SPLIT_POLICIES
 from issrl.trials import check_success_rule
 
 __all__ = ["ACTION_MODES", "DISCOUNTS", "ISSConfig"]
@@ -73,6 +74,10 @@ class ISSConfig:
     """No split leaves a region with fewer data: splitting settles."""
     min_outcome_support: int = 3
     """Policy B needs this many goal and this many non-goal outcomes of one primitive in a region."""
+    split_by: tuple[str, ...] = ("prediction", "reward")
+    """The policies that split states (4.2): "prediction" (A: a primitive's local model misfits)
+    and "reward" (B: a primitive led both to the goal and elsewhere). Without "prediction" (beyond
+    the paper) the local models are still fitted for eq. 2, but only rewards split states."""
     min_goal_share_gap: float = 0.3
     """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
     max_states: int = 300
@@ -91,6 +96,11 @@ class ISSConfig:
     """Beyond the paper (DESIGN 9): macro transitions remembered for Dyna-style replay (0: none)."""
     replay_samples: int = 0
     """Remembered transitions replayed through eq. 1 after each trial, drawn at random."""
+    plan_memory: int = 0
+    """Beyond the paper (`issrl.learner.planning`): control steps remembered (a ring buffer, saved
+    with the model) and, after each trial, re-cut into macro actions under the current states and
+    planned by value iteration. 0: no planning, the paper's eq. 1 alone. Needs the "primitive"
+    action mode (a target-state action is not a run of one primitive)."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
@@ -114,6 +124,15 @@ class ISSConfig:
             value = getattr(self, name)
             if not _is_count(value) or value < 0:
                 raise ValueError(f"{name}={value!r} must be a non-negative integer")
+        if not _is_count(self.plan_memory) or self.plan_memory < 0:
+            raise ValueError(f"plan_memory={self.plan_memory!r} must be a non-negative integer")
+        if self.plan_memory and self.action_mode != "primitive":
+            raise ValueError(f"plan_memory={self.plan_memory} needs action_mode='primitive', not {self.action_mode!r}")
+        split_by = tuple(self.split_by) if isinstance(self.split_by, list | tuple) else (self.split_by,)
+        unknown = [p for p in split_by if p not in SPLIT_POLICIES]
+        if unknown or len(set(split_by)) != len(split_by):
+            raise ValueError(f"split_by={self.split_by!r} must list distinct policies of {list(SPLIT_POLICIES)}")
+        object.__setattr__(self, "split_by", split_by)
         if self.replay_samples and not self.replay_memory:
             raise ValueError(f"replay_samples={self.replay_samples} needs replay_memory > 0 to draw from")
         if not isinstance(self.replay_backward, bool):
@@ -140,7 +159,7 @@ class ISSConfig:
         if unknown:
             raise ValueError(f"unknown hyperparameter(s) {unknown}; known: {sorted(known)}")
         values = dict(values)
-        for name in ("feature_weights", "lost_position_features"):
+        for name in ("feature_weights", "lost_position_features", "split_by"):
             if isinstance(values.get(name), list):
                 values[name] = tuple(values[name])
         return cls(**values)

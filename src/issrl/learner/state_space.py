@@ -57,6 +57,9 @@ class StateSpace(Protocol):
     def classify(self, s: np.ndarray) -> int:
         """The state of a sensor output."""
 
+    def classify_many(self, points: np.ndarray) -> np.ndarray:
+        """The states of many sensor outputs (rows), as `classify` gives them."""
+
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         """Take in one control step from s (in `state`) to s_next; the datum it went to, if any."""
 
@@ -112,6 +115,9 @@ class SegmentedStates:
 
     def classify(self, s: np.ndarray) -> int:
         return self.segmentation.classify(s)
+
+    def classify_many(self, points: np.ndarray) -> np.ndarray:
+        return self.segmentation.classify_many(points)
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         if self.lost(s) != self.lost(s_next):
@@ -191,6 +197,9 @@ class FixedStates:
 
     def classify(self, s: np.ndarray) -> int:
         return self.partition.state(s)
+
+    def classify_many(self, points: np.ndarray) -> np.ndarray:
+        return np.array([self.partition.state(s) for s in points], dtype=np.int64)
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         self.visited[state] = True

@@ -28,12 +28,16 @@ from typing import Any
 
 import numpy as np
 from scipy.cluster.vq import kmeans2
+from scipy.spatial import cKDTree
 
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.local_model import LocalModel, fit_local_model
 from issrl.segmentation.nearest import IncrementalNearest
 
-__all__ = ["Segmentation", "Split"]
+__all__ = ["SPLIT_POLICIES", "Segmentation", "Split"]
+
+SPLIT_POLICIES = ("prediction", "reward")
+"""The paper's two split policies, A (prediction) and B (reward)."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +63,9 @@ class Segmentation:
         min_goal_share_gap: policy B keeps a split only if the halves' goal shares differ this much.
         max_states: the partition never grows past this many states.
         rng: the owner's random generator (2-means initialisation).
+        split_by: the policies that split states: "prediction" (A) and "reward" (B), the paper's
+            two. Without "prediction" the local models are still fitted and refitted (eq. 2 uses
+            them) but a misfit no longer splits the state.
     """
 
     def __init__(
@@ -72,6 +79,7 @@ class Segmentation:
         min_goal_share_gap: float,
         max_states: int,
         rng: np.random.Generator,
+        split_by: tuple[str, ...] = SPLIT_POLICIES,
     ) -> None:
         self.store = store
         self.variance_threshold = variance_threshold
@@ -84,6 +92,10 @@ class Segmentation:
         self.min_goal_share_gap = min_goal_share_gap
         self.max_states = max_states
         self.rng = rng
+        unknown = sorted(set(split_by) - set(SPLIT_POLICIES))
+        if unknown:
+            raise ValueError(f"split_by has unknown policies {unknown}; known: {list(SPLIT_POLICIES)}")
+        self.split_by = tuple(split_by)
         self.labels = np.empty(len(store.s), dtype=np.int64)
         self.n_states = 1
         self._index = IncrementalNearest(store.dim)
@@ -113,6 +125,14 @@ class Segmentation:
         """The state of a sensor output: the state of its nearest stored representative (NN)."""
         _, nearest = self._neighbours(s)
         return int(self.labels[nearest]) if nearest >= 0 else 0
+
+    def classify_many(self, points: np.ndarray) -> np.ndarray:
+        """`classify` of each row of `points` at once (one k-d tree over the representatives)."""
+        n = self.store.n
+        if n == 0:
+            return np.zeros(len(points), dtype=np.int64)
+        _, nearest = cKDTree(self.store.scaled(self.store.s[:n])).query(self.store.scaled(points))
+        return self.labels[np.asarray(nearest, dtype=np.int64)].astype(np.int64)
 
     def members(self, state: int) -> np.ndarray:
         """Indices of the data that belong to a state."""
@@ -242,6 +262,8 @@ class Segmentation:
             state = queue.pop(0)
             members = self.members(state)
             models = self._fit(state, members)
+            if "prediction" not in self.split_by:
+                continue
             if not any(model.residual_variance > self.variance_threshold for model in models):
                 continue
             halves = self._two_means(members, seeds=None)
@@ -256,6 +278,8 @@ class Segmentation:
         """Split regions where one primitive led both to the goal and elsewhere (policy B)."""
         store = self.store
         splits: list[Split] = []
+        if "reward" not in self.split_by:
+            return splits
         n, n_primitives = store.n, store.n_primitives
         goal, other = store.goal_count[:n], store.other_count[:n]
         labels, primitives = self.labels[:n], store.primitive[:n]
