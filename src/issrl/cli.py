@@ -26,7 +26,7 @@ from rich.table import Table
 
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
-from issrl.experiments.config import ShootConfig, load_config
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
 from issrl.presets import CONDITIONS
 
@@ -158,8 +158,8 @@ def _shoot_config(args: argparse.Namespace) -> ShootConfig:
     for name in ("start", "trials", "condition"):
         if getattr(args, name, None) is not None:
             overrides[name] = getattr(args, name)
-    if getattr(args, "action_mode", None) is not None:
-        overrides["agent.action_mode"] = args.action_mode
+    if getattr(args, "learner", None) is not None:
+        overrides["learner"] = args.learner
     return config.with_overrides(overrides)
 
 
@@ -344,7 +344,8 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
     parser.add_argument("--seeds", nargs="+", type=int, default=list(seeds_default), help="learner seeds")
     parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
     parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
-    parser.add_argument("--action-mode", dest="action_mode", choices=["paper", "primitive"], help="learner action mode")
+    parser.add_argument("--learner", choices=list(LEARNERS),
+                        help=f"named learner configuration, iss-faithful the paper as written (default: {DEFAULT_LEARNER})")
     parser.add_argument("--condition", choices=CONDITIONS,
                         help="simulation (section 6) or real-robot (section 7: image features, noise, delay, 30 ms)")
     parser.add_argument("--config", help="TOML file of ShootConfig settings")

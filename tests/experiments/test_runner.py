@@ -69,7 +69,9 @@ def test_a_finished_run_is_reused_not_rerun(tmp_path):
 def test_another_configuration_in_the_same_folder_is_refused(tmp_path):
     run_shoot(TINY, seed=0, out_dir=tmp_path)
     with pytest.raises(ValueError, match="another configuration"):
-        run_shoot(TINY.with_overrides({"agent.alpha": 0.5}), seed=0, out_dir=tmp_path)
+        run_shoot(TINY.with_overrides({"env.sensor_noise_std": 0.01}), seed=0, out_dir=tmp_path)
+    # A changed learner setting is another run folder (its name says what changed), not a clash.
+    assert TINY.with_overrides({"agent.alpha": 0.5}).run_name(0) != TINY.run_name(0)
 
 
 def snapshot(folder):
@@ -107,16 +109,29 @@ def test_config_overrides_and_toml_round_trip(tmp_path):
         ShootConfig(agent={"learning_rate": 1.0})
 
 
-def test_the_action_mode_has_one_owner_that_names_the_run_and_reruns_it(tmp_path):
+def test_the_learner_and_its_changed_settings_name_the_run_and_rerun_it(tmp_path):
     # `--set agent.action_mode=primitive` once trained in primitive mode in a folder named
     # iss-paper whose saved config reran in paper mode (two owners of one setting).
-    config = ShootConfig().with_overrides({"agent.action_mode": "primitive"})
-    assert config.agent_name == "iss-primitive" and config.run_name(0).endswith("__iss-primitive__seed0")
+    config = ShootConfig(learner="iss-paper").with_overrides({"agent.action_mode": "primitive"})
+    assert config.run_name(0).endswith("__iss-paper+action_mode=primitive__seed0")
     save_config(config, tmp_path / "c.toml")
     again = load_config(tmp_path / "c.toml")
     assert again.agent_config().action_mode == "primitive" and again.run_name(0) == config.run_name(0)
     with pytest.raises(ValueError, match="action_mode"):
         ShootConfig().with_overrides({"action_mode": "primitive"})
+    named = ShootConfig(learner="iss-reward")
+    assert named.agent_name == "iss-reward" and named.agent_config().split_by == ("reward",)
+    # Setting what the learner already sets changes nothing, and the name says so.
+    assert ShootConfig(learner="iss-reward", agent={"split_by": ["reward"]}).agent_name == "iss-reward"
+    with pytest.raises(ValueError, match="learner='iss-x' is not one of"):
+        ShootConfig(learner="iss-x")
+
+
+def test_the_faithful_learner_is_section_4_as_written():
+    config = ShootConfig(learner="iss-faithful").agent_config()
+    assert config.action_mode == "paper" and config.split_by == ("prediction", "reward")
+    assert config.goal_reward == 1.0 and config.action_reward == config.failure_reward == -0.1
+    assert config.epsilon == 0.1 and config.discount == "per_action" and config.plan_memory == 0
 
 
 def test_each_trial_resets_with_its_start_and_ball():

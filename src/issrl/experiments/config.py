@@ -6,7 +6,9 @@ as `config.toml` (everything needed to rerun it), and quoted in plot titles.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import re
 import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
@@ -20,7 +22,7 @@ from issrl.envs.soccer import START_PRESETS
 from issrl.persistence import atomic_write_bytes
 from issrl.presets import CONDITIONS, REAL_ROBOT_ENV_KWARGS
 
-__all__ = ["ShootConfig", "SOCCER_AGENT_DEFAULTS", "load_config", "save_config"]
+__all__ = ["DEFAULT_LEARNER", "LEARNERS", "ShootConfig", "SOCCER_AGENT_DEFAULTS", "load_config", "save_config"]
 
 SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     "dt_s": 1.0 / 30.0,
@@ -39,6 +41,26 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
 }
 """The learner's settings for the soccer task: what the task's features and time step call for."""
 
+LEARNERS: dict[str, dict[str, Any]] = {
+    # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
+    # -0.1 for every other action (a kick out of play included), gamma once per action.
+    "iss-faithful": {"action_mode": "paper", "failure_reward": -0.1, "gamma": 0.9},
+    # The paper's actions and splits with the task's failure reward and a longer horizon (DESIGN 9).
+    "iss-paper": {"action_mode": "paper"},
+    # Primitive actions (each repeated until the state changes), policies A and B.
+    "iss-primitive": {"action_mode": "primitive"},
+    # Beyond the paper (the learner issue): only rewards split states; policy A's models are kept for eq. 2.
+    "iss-reward": {"action_mode": "primitive", "split_by": ("reward",)},
+    # Beyond the paper: values planned after each trial from the last 20,000 control steps.
+    "iss-plan": {"action_mode": "primitive", "plan_memory": 20_000},
+    "iss-reward-plan": {"action_mode": "primitive", "split_by": ("reward",), "plan_memory": 20_000},
+}
+"""Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
+rows of the comparison's ablation (`issrl compare --agents iss-faithful iss-paper ...`)."""
+
+DEFAULT_LEARNER = "iss-paper"
+"""The learner `issrl shoot` runs when none is named."""
+
 _GOLDEN_RATIO_FRACTION = (math.sqrt(5.0) - 1.0) / 2.0
 
 
@@ -46,6 +68,8 @@ _GOLDEN_RATIO_FRACTION = (math.sqrt(5.0) - 1.0) / 2.0
 class ShootConfig:
     """One shooting experiment: the task, the learner, the trial budget and what to save."""
 
+    learner: str = DEFAULT_LEARNER
+    """The named learner configuration (`LEARNERS`); it names the run folder."""
     start: str = "paper"
     """Start preset of the soccer task: easy, paper, wide or anywhere (`issrl.envs.starts`)."""
     condition: str = "simulation"
@@ -68,9 +92,12 @@ class ShootConfig:
     env: dict[str, Any] = field(default_factory=dict)
     """Extra arguments of the soccer environment (noise of the real-robot condition, ...)."""
     agent: dict[str, Any] = field(default_factory=dict)
-    """Learner hyperparameters (fields of `issrl.agent.ISSConfig`) over `SOCCER_AGENT_DEFAULTS`."""
+    """Learner hyperparameters (fields of `issrl.agent.ISSConfig`) over `SOCCER_AGENT_DEFAULTS` and
+    the named `learner`'s settings."""
 
     def __post_init__(self) -> None:
+        if self.learner not in LEARNERS:
+            raise ValueError(f"learner={self.learner!r} is not one of {list(LEARNERS)}")
         if self.start not in START_PRESETS:
             raise ValueError(f"start={self.start!r} is not one of {list(START_PRESETS)}")
         if self.condition not in CONDITIONS:
@@ -103,16 +130,30 @@ class ShootConfig:
 
     @property
     def agent_name(self) -> str:
-        return f"iss-{self.agent_config().action_mode}"
+        """The learner's name in run folders: the named `learner`, followed by the settings that
+        `agent` changes from it (`iss-paper+epsilon=0.02`), so a run's name says what ran.
+
+        >>> ShootConfig(learner="iss-reward", agent={"epsilon": 0.02}).agent_name
+        'iss-reward+epsilon=0.02'
+        """
+        ours, named = asdict(self.agent_config()), asdict(replace(self, agent={}).agent_config())
+        changed = [f"{key}={_name_part(ours[key])}" for key in sorted(ours) if ours[key] != named[key]]
+        if not changed:
+            return self.learner
+        suffix = "+".join(changed)
+        if len(suffix) > 60:
+            suffix = hashlib.sha256(suffix.encode()).hexdigest()[:10]
+        return f"{self.learner}+{suffix}"
 
     def run_name(self, seed: int) -> str:
         """Folder name of one run: `{task}__{agent}__seed{n}`."""
         return f"{self.task}__{self.agent_name}__seed{seed}"
 
     def agent_config(self) -> ISSConfig:
-        """The learner's settings: the soccer defaults (with the condition's time step) under `agent`."""
+        """The learner's settings: the soccer defaults (with the condition's time step), then the
+        named learner's, then `agent`."""
         dt_s = self.env_kwargs().get("control_dt_s", SOCCER_AGENT_DEFAULTS["dt_s"])
-        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **self.agent})
+        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **LEARNERS[self.learner], **self.agent})
 
     def env_kwargs(self) -> dict[str, Any]:
         """Arguments of the environment: the condition's preset, the start, then `env`."""
@@ -171,6 +212,11 @@ class ShootConfig:
         document["issrl_version"] = issrl.__version__
         document["env_id"] = self.env_id
         return document
+
+
+def _name_part(value: Any) -> str:
+    text = ",".join(map(str, value)) if isinstance(value, tuple | list) else str(value)
+    return re.sub(r"[^A-Za-z0-9._,=-]", "", text)
 
 
 def save_config(config: ShootConfig, path: str | Path) -> None:

@@ -4,8 +4,9 @@ Tasks: the soccer task from the `easy`, `paper` and `wide` starts (1,500 trials,
 goal), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
 also by the registry's reward threshold), to show that the method is not tuned to one task.
 
-Agents: the paper's learner in both action modes (`iss-paper`, `iss-primitive`; on the gymnasium
-tasks `iss`, in primitive mode since they have no objects to lose), and the baselines of
+Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
+the paper as written, and the options beyond it; on the gymnasium tasks `iss`, in primitive mode
+since they have no objects to lose), and the baselines of
 `issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
 ceiling: the hand-written shooter on the five features). Every agent of a task meets the same
@@ -25,7 +26,7 @@ from issrl.agent import ISSAgent
 from issrl.baselines import (
     SOCCER_UNIFORM_BOUNDS, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
 )
-from issrl.experiments.config import ShootConfig
+from issrl.experiments.config import LEARNERS, ShootConfig
 from issrl.learner import FixedStates, ISSConfig
 
 __all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents"]
@@ -58,7 +59,7 @@ class CompareTask:
         return gym.make(self.env_id, **self.env_kwargs)
 
 
-_SOCCER_AGENTS = ("iss-paper", "iss-primitive", "grid319", "uniform", "tilecoding", "dqn", "reactive", "scripted")
+_SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "dqn", "reactive", "scripted")
 _GYM_AGENTS = ("iss", "tilecoding", "dqn")
 
 
@@ -112,8 +113,8 @@ def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
     return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
 
 
-def _soccer_learner(action_mode: str) -> ISSConfig:
-    return ShootConfig(agent={"action_mode": action_mode}).agent_config()
+def _soccer_learner(learner: str) -> ISSConfig:
+    return ShootConfig(learner=learner).agent_config()
 
 
 def check_agents(task: CompareTask, agents: tuple[str, ...]) -> None:
@@ -128,14 +129,14 @@ def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any
     check_agents(task, (agent,))
     if agent.startswith("iss"):
         if task.is_soccer:
-            config = _soccer_learner(agent.removeprefix("iss-"))
+            config = _soccer_learner(agent)
             return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
         config = ISSConfig(action_mode="primitive", success_when="terminated", **_GYM_ISS[task.env_id])
         return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
     if agent in ("grid319", "uniform"):
         # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
         partition = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
-        return ISSAgent(env.observation_space, env.action_space, config=_soccer_learner("primitive"), seed=seed,
+        return ISSAgent(env.observation_space, env.action_space, config=_soccer_learner("iss-primitive"), seed=seed,
                         states=FixedStates(partition))
     if agent == "tilecoding":
         if task.is_soccer:
