@@ -129,6 +129,7 @@ class ISSAgent(TrialLearner):
             max_states=cfg.max_states,
             rng=rng,
             split_by=cfg.split_by,
+            reward_split_p=cfg.reward_split_p,
         )
         return SegmentedStates(store, segmentation, self._lost(), cfg.dt_s)
 

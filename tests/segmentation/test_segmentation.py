@@ -10,7 +10,8 @@ from issrl.segmentation.segmentation import Segmentation
 
 
 def segmentation(
-    dim=1, n_primitives=1, variance_threshold=1e-4, min_region_data=5, seed=0, eps=1e-6, split_by=("prediction", "reward")
+    dim=1, n_primitives=1, variance_threshold=1e-4, min_region_data=5, seed=0, eps=1e-6, split_by=("prediction", "reward"),
+    reward_split_p=None,
 ) -> Segmentation:
     store = DataStore(np.ones(dim), n_primitives, eps=eps, beta=0.5, max_data=100_000)
     return Segmentation(
@@ -24,6 +25,7 @@ def segmentation(
         max_states=50,
         rng=np.random.default_rng(seed),
         split_by=split_by,
+        reward_split_p=reward_split_p,
     )
 
 
@@ -53,6 +55,28 @@ def test_without_the_prediction_policy_fig2_fits_models_but_does_not_split():
     assert seg.resegment() == [] and seg.n_states == 1
     # The one state's model is the least-squares line through the tent: a misfit, kept for eq. 2.
     assert seg.model(0, 0) is not None and seg.model(0, 0).residual_variance > 1e-3
+
+
+def _rare_goals_right_of_half(seg):
+    # 40 data on a line, a linear field. Right of 0.5 four data (well inside) led to the goal twice, the
+    # others there 8 times elsewhere; left of it every datum 10 times elsewhere. Goal shares: right
+    # 8 / 136 = 0.06, left 0 / 200: a gap of 0.06, below the 0.3 the share test asks for, while
+    # Fisher's exact test on [[0, 200], [8, 128]] gives p = 0.0006.
+    for k, x in enumerate(np.linspace(0.0, 1.0, 40)):
+        index, _ = seg.add(0, np.array([x]), np.array([1.0]))
+        goal_datum = x > 0.6 and k % 4 == 1
+        for _ in range(2 if goal_datum else (8 if x > 0.5 else 10)):
+            seg.store.record_outcome(np.array([index]), reached_goal=goal_datum)
+    return seg.reward_resegment()
+
+
+def test_rare_goals_split_by_fisher_test_but_not_by_the_share_gap():
+    assert _rare_goals_right_of_half(segmentation()) == []
+    seg = segmentation(reward_split_p=0.01)
+    assert [split.policy for split in _rare_goals_right_of_half(seg)] == ["B"]
+    assert seg.classify(np.array([0.9])) != seg.classify(np.array([0.1]))
+    # At a stricter level than the p-value the split is refused.
+    assert _rare_goals_right_of_half(segmentation(reward_split_p=1e-4)) == []
 
 
 def test_without_the_reward_policy_outcomes_do_not_split():

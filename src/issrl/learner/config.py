@@ -80,6 +80,10 @@ class ISSConfig:
     the paper) the local models are still fitted for eq. 2, but only rewards split states."""
     min_goal_share_gap: float = 0.3
     """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
+    reward_split_p: float | None = None
+    """None: policy B keeps a split when the halves' goal shares differ by `min_goal_share_gap`
+    (our reading of 4.2). A level (beyond the paper): it keeps a split when Fisher's exact test on
+    the halves' goal and other outcomes gives p <= this, so rare goals split too."""
     max_states: int = 300
     """The partition never grows past this many states."""
     max_macro_steps: int = 60
@@ -112,6 +116,8 @@ class ISSConfig:
         for name in ("eps", "dt_s", "variance_threshold", "prediction_factor"):
             if not (_is_number(getattr(self, name)) and math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a positive finite number")
+        if self.reward_split_p is not None:
+            _check_range("reward_split_p", self.reward_split_p, 0.0, 1.0, open_ends=True)
         if self.failure_reward is not None and not (_is_number(self.failure_reward) and math.isfinite(self.failure_reward)):
             raise ValueError(f"failure_reward={self.failure_reward!r} must be finite or None")
         if self.min_model_data is not None and (not _is_count(self.min_model_data) or self.min_model_data < 1):

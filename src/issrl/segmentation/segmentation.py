@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
+from scipy.stats import fisher_exact
 
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.local_model import LocalModel, fit_local_model
@@ -66,6 +67,10 @@ class Segmentation:
         split_by: the policies that split states: "prediction" (A) and "reward" (B), the paper's
             two. Without "prediction" the local models are still fitted and refitted (eq. 2 uses
             them) but a misfit no longer splits the state.
+        reward_split_p: None keeps a policy B split when the halves' goal shares differ by
+            `min_goal_share_gap`; a level instead keeps it when Fisher's exact test on the halves'
+            goal and other outcomes gives a p-value at most this (beyond the paper: a rare goal
+            still splits where it is significantly more frequent).
     """
 
     def __init__(
@@ -80,6 +85,7 @@ class Segmentation:
         max_states: int,
         rng: np.random.Generator,
         split_by: tuple[str, ...] = SPLIT_POLICIES,
+        reward_split_p: float | None = None,
     ) -> None:
         self.store = store
         self.variance_threshold = variance_threshold
@@ -96,6 +102,7 @@ class Segmentation:
         if unknown:
             raise ValueError(f"split_by has unknown policies {unknown}; known: {list(SPLIT_POLICIES)}")
         self.split_by = tuple(split_by)
+        self.reward_split_p = reward_split_p
         self.labels = np.empty(len(store.s), dtype=np.int64)
         self.n_states = 1
         self._index = IncrementalNearest(store.dim)
@@ -309,15 +316,21 @@ class Segmentation:
             if halves is None:
                 continue
             in_second = np.isin(rows, halves[1])
-            outcomes = goal + other
-            share = [goal[rows[side]].sum() / max(1, outcomes[rows[side]].sum()) for side in (~in_second, in_second)]
-            if abs(share[0] - share[1]) < self.min_goal_share_gap:
+            table = [[int(goal[rows[side]].sum()), int(other[rows[side]].sum())] for side in (~in_second, in_second)]
+            if not self._reward_split_holds(table):
                 continue
             child = self._apply_split(state, halves[1])
             splits.append(Split(state, child, "B"))
             split_states.add(state)
             self._dirty.update((state, child))
         return splits
+
+    def _reward_split_holds(self, table: list[list[int]]) -> bool:
+        """Whether halves with (goal, other) outcomes `table` differ enough to split (policy B)."""
+        if self.reward_split_p is not None:
+            return bool(fisher_exact(table)[1] <= self.reward_split_p)
+        share = [g / max(1, g + o) for g, o in table]
+        return abs(share[0] - share[1]) >= self.min_goal_share_gap
 
     def _two_means(self, members: np.ndarray, seeds: np.ndarray | None) -> tuple[np.ndarray, np.ndarray] | None:
         """2-means of the members' sensor outputs in the weighted norm; None if a half is too small."""
