@@ -332,3 +332,29 @@ def test_the_model_data_rule_has_one_owner_by_hand():
     assert ISSConfig().model_data(5) == 12
     assert ISSConfig(min_model_data=3).model_data(5) == 7
     assert ISSConfig(min_model_data=20).model_data(5) == 20
+
+
+def test_each_action_s_data_get_the_discounted_return_to_the_trial_s_end_by_hand():
+    # Two actions: -0.1 over 5 steps, then +1 over 7 steps; per-step gamma 0.9:
+    # G_2 = 1, G_1 = -0.1 + 0.9**5 * 1 = 0.49049.
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(discount="per_step", split_by=("value",)))
+    agent.train(env, 1)
+    store = agent.store_
+    (first, _), (second, _) = (store.observe(0, np.array([x, 5.0]), np.zeros(2)) for x in (5.0, 9.0))
+    before = store.return_sum[[first, second]].copy()
+    a, b = np.zeros(2), np.ones(2)
+    transitions = [MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, a, True, 7)]
+    agent._record_returns([[first], [second]], transitions)
+    assert store.return_sum[[first, second]] - before == pytest.approx([-0.1 + 0.9**5, 1.0])
+    assert store.return_count[[first, second]].tolist() == [1, 1]
+
+
+def test_the_value_split_learns_and_resumes_exactly(tmp_path):
+    agent, env = trained(trials=30, seed=2, split_by=("reward", "value"), action_mode="primitive")
+    assert agent.store_.return_count[: agent.n_data].sum() > 0
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 10).rows()]
+    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 10).rows()]
+    assert resumed == straight and np.array_equal(loaded.q_, agent.q_)

@@ -130,6 +130,7 @@ class ISSAgent(TrialLearner):
             rng=rng,
             split_by=cfg.split_by,
             reward_split_p=cfg.reward_split_p,
+            value_split_p=cfg.value_split_p,
         )
         return SegmentedStates(store, segmentation, self._lost(), cfg.dt_s)
 
@@ -234,6 +235,16 @@ class ISSAgent(TrialLearner):
             slots = self.memory_.chronological_slots()[self.rng_.integers(len(self.memory_), size=cfg.replay_samples)]
             replay(self.memory_.transitions(slots), self.states_, self.values_, self._q_update)
 
+    def _record_returns(self, trial_data: list[list[int]], transitions: list[MacroTransition]) -> None:
+        """Beyond the paper (the value split): give each action's data the discounted return from
+        that action to the end of the trial, G_k = r_k + gamma_k G_(k+1), the last G its reward."""
+        cfg = self.config
+        value = 0.0
+        for data, transition in zip(reversed(trial_data), reversed(transitions)):
+            gamma = cfg.gamma**transition.steps if cfg.discount == "per_step" else cfg.gamma
+            value = transition.reward + gamma * value  # value is 0 after the last action
+            self.states_.record_return(data, value)
+
     def _plan(self) -> None:
         """Beyond the paper (`issrl.learner.planning`): value iteration over every remembered step,
         re-cut into macro actions under the current states; the planned pairs replace eq. 1's values."""
@@ -270,6 +281,8 @@ class ISSAgent(TrialLearner):
         macro = actions.choose(values, states, state, s, rng, explore=True)
         steps, env_return = 0, 0.0
         transitions: list[MacroTransition] = []
+        returns_wanted = "value" in cfg.split_by
+        trial_data: list[list[int]] = []
         while True:
             primitive = actions.primitive(macro, s, rng)
             obs, reward, terminated, truncated, _ = env.step(primitive)
@@ -296,6 +309,10 @@ class ISSAgent(TrialLearner):
                 if actions.learns_target(macro, s, s_next, next_state, done):
                     values.add_target(macro.state, next_state, macro.action)
                 states.end_action(macro.data, success)
+                if returns_wanted:
+                    trial_data.append(macro.data)
+                    if done:
+                        self._record_returns(trial_data, transitions)
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)

@@ -79,6 +79,32 @@ def test_rare_goals_split_by_fisher_test_but_not_by_the_share_gap():
     assert _rare_goals_right_of_half(segmentation(reward_split_p=1e-4)) == []
 
 
+def _returns_on_a_line(seg, right_return, left_return=-1.0, noise=0.0):
+    rng = np.random.default_rng(0)
+    for x in np.linspace(0.0, 1.0, 40):
+        index, _ = seg.add(0, np.array([x]), np.array([1.0]))
+        for _ in range(3):
+            value = (right_return if x > 0.5 else left_return) + noise * rng.standard_normal()
+            seg.store.record_return(np.array([index]), value)
+    return seg.value_resegment()
+
+
+def test_the_value_split_separates_where_returns_differ():
+    # One primitive, a linear field (no policy A split), no goal: returns -1 left of 0.5, +0.5 right.
+    seg = segmentation(split_by=("value",))
+    assert [split.policy for split in _returns_on_a_line(seg, right_return=0.5, noise=0.1)] == ["V"]
+    right = seg.labels[:40][np.linspace(0.0, 1.0, 40) > 0.5]
+    assert len(set(right)) == 1 and seg.classify(np.array([0.9])) != seg.classify(np.array([0.1]))
+    # Mean returns per datum: 20 near -1 against 20 near 0.5, the KS statistic 1.
+    assert np.allclose(seg.store.return_count[:40], 3)
+
+
+def test_the_value_split_leaves_equal_returns_alone():
+    assert _returns_on_a_line(segmentation(split_by=("value",)), right_return=-1.0, noise=0.1) == []
+    # And without the value policy, differing returns split nothing.
+    assert _returns_on_a_line(segmentation(split_by=("prediction", "reward")), right_return=0.5, noise=0.1) == []
+
+
 def test_without_the_reward_policy_outcomes_do_not_split():
     seg = segmentation(split_by=("prediction",))
     for x in np.linspace(0.0, 1.0, 40):
@@ -88,8 +114,8 @@ def test_without_the_reward_policy_outcomes_do_not_split():
 
 
 def test_unknown_split_policies_are_named():
-    with pytest.raises(ValueError, match="unknown policies \\['value'\\]"):
-        segmentation(split_by=("prediction", "value"))
+    with pytest.raises(ValueError, match="unknown policies \\['values'\\]"):
+        segmentation(split_by=("prediction", "values"))
 
 
 def test_classify_many_agrees_with_classify():

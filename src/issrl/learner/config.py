@@ -76,8 +76,12 @@ class ISSConfig:
     """Policy B needs this many goal and this many non-goal outcomes of one primitive in a region."""
     split_by: tuple[str, ...] = ("prediction", "reward")
     """The policies that split states (4.2): "prediction" (A: a primitive's local model misfits)
-    and "reward" (B: a primitive led both to the goal and elsewhere). Without "prediction" (beyond
-    the paper) the local models are still fitted for eq. 2, but only rewards split states."""
+    and "reward" (B: a primitive led both to the goal and elsewhere); beyond the paper, "value"
+    (the returns that followed a primitive differ between the halves, after U-Tree). Without
+    "prediction" the local models are still fitted for eq. 2, but they no longer split states."""
+    value_split_p: float = 0.001
+    """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
+    per datum gives p <= this."""
     min_goal_share_gap: float = 0.3
     """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
     reward_split_p: float | None = None
@@ -116,6 +120,7 @@ class ISSConfig:
         for name in ("eps", "dt_s", "variance_threshold", "prediction_factor"):
             if not (_is_number(getattr(self, name)) and math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a positive finite number")
+        _check_range("value_split_p", self.value_split_p, 0.0, 1.0, open_ends=True)
         if self.reward_split_p is not None:
             _check_range("reward_split_p", self.reward_split_p, 0.0, 1.0, open_ends=True)
         if self.failure_reward is not None and not (_is_number(self.failure_reward) and math.isfinite(self.failure_reward)):

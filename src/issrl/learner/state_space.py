@@ -66,6 +66,9 @@ class StateSpace(Protocol):
     def end_action(self, data: list[int], success: bool) -> None:
         """An action that stored `data` ended, reaching the goal or not."""
 
+    def record_return(self, data: list[int], value: float) -> None:
+        """The discounted return from an action that stored `data` to the end of its trial."""
+
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
         """Re-segment where the data ask for it; the count matrix T (old x new states) if the
         states changed, else None."""
@@ -98,8 +101,9 @@ class SegmentedStates:
         self.segmentation = segmentation
         self.lost = lost
         self.dt_s = dt_s
-        self.splits = {"A": 0, "B": 0}
-        """Splits made so far by policy A (prediction) and B (reward), for diagnosis (not saved)."""
+        self.splits = {"A": 0, "B": 0, "V": 0}
+        """Splits made so far by policy A (prediction), B (reward) and the value split, for diagnosis
+        (not saved)."""
 
     @property
     def n_states(self) -> int:
@@ -129,12 +133,17 @@ class SegmentedStates:
         if data:
             self.store.record_outcome(np.array(data), success)
 
+    def record_return(self, data: list[int], value: float) -> None:
+        if data:
+            self.store.record_return(np.array(data), value)
+
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
-        """Policy B (at the end of a trial, when outcomes are known), then policy A (4.2)."""
+        """Policy B and the value split (at the end of a trial, when outcomes are known), then
+        policy A (4.2)."""
         segmentation = self.segmentation
         old_labels = segmentation.labels[: self.store.n].copy()
         n_old = segmentation.n_states
-        splits = segmentation.reward_resegment() if end_of_trial else []
+        splits = segmentation.reward_resegment() + segmentation.value_resegment() if end_of_trial else []
         splits += segmentation.resegment()
         if not splits:
             return None
@@ -166,6 +175,9 @@ class FrozenStates(SegmentedStates):
         return None
 
     def end_action(self, data: list[int], success: bool) -> None:
+        return None
+
+    def record_return(self, data: list[int], value: float) -> None:
         return None
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
@@ -207,6 +219,9 @@ class FixedStates:
         return None
 
     def end_action(self, data: list[int], success: bool) -> None:
+        return None
+
+    def record_return(self, data: list[int], value: float) -> None:
         return None
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:

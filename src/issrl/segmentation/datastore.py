@@ -11,7 +11,9 @@ share beta, the new one gets 1 - beta (the paper's own form). The nearest stored
 primitive is the candidate i, found with a k-d tree per primitive (`IncrementalNearest`).
 
 Each datum also counts how often it was observed (`count`) and how the macro actions that passed
-through it ended (`goal_count`, `other_count`, for the reward split of section 4.2).
+through it ended (`goal_count`, `other_count`, for the reward split of section 4.2), and, beyond
+the paper, the discounted returns that followed them (`return_sum`, `return_count`, for the value
+split).
 """
 
 from __future__ import annotations
@@ -50,6 +52,8 @@ class DataStore:
         self.count = np.empty(capacity, dtype=np.int64)
         self.goal_count = np.empty(capacity, dtype=np.int64)
         self.other_count = np.empty(capacity, dtype=np.int64)
+        self.return_sum = np.empty(capacity)
+        self.return_count = np.empty(capacity, dtype=np.int64)
         self.n = 0
         self._by_primitive = [IncrementalNearest(self.dim) for _ in range(n_primitives)]
 
@@ -110,12 +114,14 @@ class DataStore:
         self.count[i] = 1
         self.goal_count[i] = 0
         self.other_count[i] = 0
+        self.return_sum[i] = 0.0
+        self.return_count[i] = 0
         self.n += 1
         self._by_primitive[primitive].add(self.scaled(s), i)
         return i
 
     def _grow(self) -> None:
-        for name in ("s", "sdot", "primitive", "count", "goal_count", "other_count"):
+        for name in ("s", "sdot", "primitive", "count", "goal_count", "other_count", "return_sum", "return_count"):
             array = getattr(self, name)
             setattr(self, name, np.concatenate([array, np.empty_like(array)]))
 
@@ -123,6 +129,13 @@ class DataStore:
         """Count one macro-action outcome for the data it passed through (reward split, 4.2)."""
         target = self.goal_count if reached_goal else self.other_count
         np.add.at(target, np.asarray(indices, dtype=np.int64), 1)
+
+    def record_return(self, indices: np.ndarray, value: float) -> None:
+        """Add one discounted return (of the macro action that passed through the data, to the
+        end of its trial) to each datum listed (value split, beyond the paper)."""
+        indices = np.asarray(indices, dtype=np.int64)
+        np.add.at(self.return_sum, indices, value)
+        np.add.at(self.return_count, indices, 1)
 
     # ------------------------------------------------------------------ persistence
     def arrays(self) -> dict[str, np.ndarray]:
@@ -135,6 +148,8 @@ class DataStore:
             "data_count": self.count[:n].copy(),
             "data_goal_count": self.goal_count[:n].copy(),
             "data_other_count": self.other_count[:n].copy(),
+            "data_return_sum": self.return_sum[:n].copy(),
+            "data_return_count": self.return_count[:n].copy(),
         }
 
     @classmethod
@@ -143,10 +158,14 @@ class DataStore:
     ) -> DataStore:
         """Rebuild a store from `arrays()` output; the k-d trees are rebuilt in insertion order.
 
-        Arrays that do not fit together raise a ValueError naming the array.
+        Arrays that do not fit together raise a ValueError naming the array. A model saved before
+        returns were recorded has none: its data start with no returns.
         """
         n, dim = len(arrays["data_s"]), len(weights)
-        for name in ("data_s", "data_sdot", "data_primitive", "data_count", "data_goal_count", "data_other_count"):
+        arrays = {"data_return_sum": np.zeros(n), "data_return_count": np.zeros(n, dtype=np.int64), **arrays}
+        names = ("data_s", "data_sdot", "data_primitive", "data_count", "data_goal_count", "data_other_count",
+                 "data_return_sum", "data_return_count")
+        for name in names:
             shape = (n, dim) if name in ("data_s", "data_sdot") else (n,)
             if arrays[name].shape != shape:
                 raise ValueError(f"saved array {name!r} has shape {arrays[name].shape}, expected {shape}")
@@ -159,4 +178,6 @@ class DataStore:
         store.count[: store.n] = arrays["data_count"]
         store.goal_count[: store.n] = arrays["data_goal_count"]
         store.other_count[: store.n] = arrays["data_other_count"]
+        store.return_sum[: store.n] = arrays["data_return_sum"]
+        store.return_count[: store.n] = arrays["data_return_count"]
         return store

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
-from scipy.stats import fisher_exact
+from scipy.stats import fisher_exact, ks_2samp
 
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.local_model import LocalModel, fit_local_model
@@ -37,8 +37,9 @@ from issrl.segmentation.nearest import IncrementalNearest
 
 __all__ = ["SPLIT_POLICIES", "Segmentation", "Split"]
 
-SPLIT_POLICIES = ("prediction", "reward")
-"""The paper's two split policies, A (prediction) and B (reward)."""
+SPLIT_POLICIES = ("prediction", "reward", "value")
+"""The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, a value
+split (V: the returns that followed one primitive differ between the halves, after U-Tree)."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ class Split:
 
     parent: int
     child: int
-    policy: str  # "A" (prediction) or "B" (reward)
+    policy: str  # "A" (prediction), "B" (reward) or "V" (value)
 
 
 class Segmentation:
@@ -71,6 +72,9 @@ class Segmentation:
             `min_goal_share_gap`; a level instead keeps it when Fisher's exact test on the halves'
             goal and other outcomes gives a p-value at most this (beyond the paper: a rare goal
             still splits where it is significantly more frequent).
+        value_split_p: the value split (policy "value") keeps a split when a two-sample
+            Kolmogorov-Smirnov test on the halves' mean returns per datum (one primitive) gives a
+            p-value at most this (McCallum's U-Tree test, on the halves of 2-means).
     """
 
     def __init__(
@@ -86,6 +90,7 @@ class Segmentation:
         rng: np.random.Generator,
         split_by: tuple[str, ...] = SPLIT_POLICIES,
         reward_split_p: float | None = None,
+        value_split_p: float = 0.001,
     ) -> None:
         self.store = store
         self.variance_threshold = variance_threshold
@@ -103,6 +108,8 @@ class Segmentation:
             raise ValueError(f"split_by has unknown policies {unknown}; known: {list(SPLIT_POLICIES)}")
         self.split_by = tuple(split_by)
         self.reward_split_p = reward_split_p
+        self.value_split_p = value_split_p
+        self._value_checked: dict[tuple[int, int], int] = {}
         self.labels = np.empty(len(store.s), dtype=np.int64)
         self.n_states = 1
         self._index = IncrementalNearest(store.dim)
@@ -210,6 +217,7 @@ class Segmentation:
             "n_states": self.n_states,
             "fitted_size": [[k[0], k[1], v] for k, v in sorted(self._fitted_size.items())],
             "reward_checked": [[k[0], k[1], v] for k, v in sorted(self._reward_checked.items())],
+            "value_checked": [[k[0], k[1], v] for k, v in sorted(self._value_checked.items())],
             "dirty": sorted(self._dirty),
         }
         return arrays, values
@@ -238,6 +246,7 @@ class Segmentation:
             self._models[(int(state), int(m))] = LocalModel(coef, intercept, float(variance), int(n_fit))
         self._fitted_size = {(int(a), int(b)): int(v) for a, b, v in values["fitted_size"]}
         self._reward_checked = {(int(a), int(b)): int(v) for a, b, v in values["reward_checked"]}
+        self._value_checked = {(int(a), int(b)): int(v) for a, b, v in values.get("value_checked", [])}
         self._dirty = {int(k) for k in values["dirty"]}
 
     # ------------------------------------------------------------------ re-segmentation
@@ -321,6 +330,54 @@ class Segmentation:
                 continue
             child = self._apply_split(state, halves[1])
             splits.append(Split(state, child, "B"))
+            split_states.add(state)
+            self._dirty.update((state, child))
+        return splits
+
+    def value_resegment(self) -> list[Split]:
+        """Split regions where the returns that followed one primitive differ between the halves
+        (the value split, beyond the paper; after McCallum's U-Tree).
+
+        For each (state, primitive) with returns recorded at `min_outcome_support` data or more,
+        the state's data are divided by 2-means seeded at the centroids of that primitive's data
+        with returns above and not above their median; the split is kept if the halves' mean
+        returns per datum differ by a two-sample Kolmogorov-Smirnov test at `value_split_p`.
+        """
+        store = self.store
+        splits: list[Split] = []
+        if "value" not in self.split_by:
+            return splits
+        n, n_primitives = store.n, store.n_primitives
+        labels, primitives, counts = self.labels[:n], store.primitive[:n], store.return_count[:n]
+        pair = np.where(counts > 0, labels * n_primitives + primitives, -1)
+        support_by = np.bincount(pair[pair >= 0], weights=counts[pair >= 0], minlength=self.n_states * n_primitives)
+        data_by = np.bincount(pair[pair >= 0], minlength=self.n_states * n_primitives)
+        split_states: set[int] = set()
+        for flat in np.flatnonzero(data_by >= 2 * self.min_outcome_support):
+            state, m = divmod(int(flat), n_primitives)
+            if state in split_states:
+                continue
+            key, support = (state, m), int(support_by[flat])
+            if support < 1.5 * self._value_checked.get(key, 0):
+                continue  # examined before, and too few new returns since
+            self._value_checked[key] = support
+            rows = np.flatnonzero(pair == flat)
+            mean_return = store.return_sum[rows] / counts[rows]
+            high = mean_return > np.median(mean_return)
+            if high.all() or not high.any():
+                continue
+            scaled = store.scaled(store.s[rows])
+            seeds = np.stack([scaled[high].mean(axis=0), scaled[~high].mean(axis=0)])
+            halves = self._two_means(self.members(state), seeds=seeds)
+            if halves is None:
+                continue
+            in_second = np.isin(rows, halves[1])
+            if min(in_second.sum(), (~in_second).sum()) < self.min_outcome_support:
+                continue
+            if ks_2samp(mean_return[in_second], mean_return[~in_second]).pvalue > self.value_split_p:
+                continue
+            child = self._apply_split(state, halves[1])
+            splits.append(Split(state, child, "V"))
             split_states.add(state)
             self._dirty.update((state, child))
         return splits
