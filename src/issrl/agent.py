@@ -281,7 +281,7 @@ class ISSAgent(TrialLearner):
         macro = actions.choose(values, states, state, s, rng, explore=True)
         steps, env_return = 0, 0.0
         transitions: list[MacroTransition] = []
-        returns_wanted = "value" in cfg.split_by
+        returns_wanted = bool({"value", "action"} & set(cfg.split_by))
         trial_data: list[list[int]] = []
         while True:
             primitive = actions.primitive(macro, s, rng)

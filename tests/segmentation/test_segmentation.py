@@ -105,6 +105,31 @@ def test_the_value_split_leaves_equal_returns_alone():
     assert _returns_on_a_line(segmentation(split_by=("prediction", "reward")), right_return=0.5, noise=0.1) == []
 
 
+def _two_primitives_on_a_line(seg, left, right):
+    # 40 points on a line, each observed with both primitives (linear fields); every datum gets
+    # three returns near `left[m]` or `right[m]` for its primitive m.
+    rng = np.random.default_rng(0)
+    for x in np.linspace(0.0, 1.0, 40):
+        for m in (0, 1):
+            index, _ = seg.add(m, np.array([x]), np.array([1.0 - 2 * m]))
+            for _ in range(3):
+                seg.store.record_return(np.array([index]), (right if x > 0.5 else left)[m] + 0.05 * rng.standard_normal())
+    return seg.value_resegment()
+
+
+def test_the_action_split_needs_the_halves_to_prefer_different_primitives():
+    # Right of 0.5 primitive 1 is best, left of it primitive 0: the action split divides there.
+    seg = segmentation(n_primitives=2, split_by=("action",))
+    assert len(_two_primitives_on_a_line(seg, left=(0.5, -1.0), right=(-1.0, 0.5))) == 1
+    assert seg.classify(np.array([0.9])) != seg.classify(np.array([0.1]))
+    # Values that differ between the halves while primitive 0 stays best everywhere: the value
+    # split divides, the action split does not.
+    values = segmentation(n_primitives=2, split_by=("value",))
+    assert len(_two_primitives_on_a_line(values, left=(0.5, -1.0), right=(0.9, 0.2))) == 1
+    actions = segmentation(n_primitives=2, split_by=("action",))
+    assert _two_primitives_on_a_line(actions, left=(0.5, -1.0), right=(0.9, 0.2)) == []
+
+
 def test_without_the_reward_policy_outcomes_do_not_split():
     seg = segmentation(split_by=("prediction",))
     for x in np.linspace(0.0, 1.0, 40):

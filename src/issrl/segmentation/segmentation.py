@@ -37,9 +37,10 @@ from issrl.segmentation.nearest import IncrementalNearest
 
 __all__ = ["SPLIT_POLICIES", "Segmentation", "Split"]
 
-SPLIT_POLICIES = ("prediction", "reward", "value")
-"""The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, a value
-split (V: the returns that followed one primitive differ between the halves, after U-Tree)."""
+SPLIT_POLICIES = ("prediction", "reward", "value", "action")
+"""The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, two after
+U-Tree: "value" (V: the returns that followed one primitive differ between the halves) and
+"action" (the same candidate halves, kept only where they prefer different primitives)."""
 
 
 @dataclass(frozen=True)
@@ -345,7 +346,8 @@ class Segmentation:
         """
         store = self.store
         splits: list[Split] = []
-        if "value" not in self.split_by:
+        by_action = "action" in self.split_by
+        if "value" not in self.split_by and not by_action:
             return splits
         n, n_primitives = store.n, store.n_primitives
         labels, primitives, counts = self.labels[:n], store.primitive[:n], store.return_count[:n]
@@ -371,16 +373,45 @@ class Segmentation:
             halves = self._two_means(self.members(state), seeds=seeds)
             if halves is None:
                 continue
-            in_second = np.isin(rows, halves[1])
-            if min(in_second.sum(), (~in_second).sum()) < self.min_outcome_support:
-                continue
-            if ks_2samp(mean_return[in_second], mean_return[~in_second]).pvalue > self.value_split_p:
-                continue
+            if by_action:
+                if not self._halves_prefer_different_primitives(halves):
+                    continue
+            else:
+                in_second = np.isin(rows, halves[1])
+                if min(in_second.sum(), (~in_second).sum()) < self.min_outcome_support:
+                    continue
+                if ks_2samp(mean_return[in_second], mean_return[~in_second]).pvalue > self.value_split_p:
+                    continue
             child = self._apply_split(state, halves[1])
             splits.append(Split(state, child, "V"))
             split_states.add(state)
             self._dirty.update((state, child))
         return splits
+
+    def _halves_prefer_different_primitives(self, halves: tuple[np.ndarray, np.ndarray]) -> bool:
+        """The "action" rule: each half's best primitive (highest mean return per datum, among
+        primitives with returns at `min_outcome_support` data or more there) differs from the
+        other's, and in each half its best beats the other half's best by a Kolmogorov-Smirnov
+        test at `value_split_p`."""
+        store = self.store
+        per_half = []
+        for half in halves:
+            rows = half[store.return_count[half] > 0]
+            means = store.return_sum[rows] / store.return_count[rows]
+            by_primitive = {
+                m: means[store.primitive[rows] == m] for m in range(store.n_primitives)
+                if np.count_nonzero(store.primitive[rows] == m) >= self.min_outcome_support
+            }
+            if len(by_primitive) < 2:
+                return False
+            per_half.append(by_primitive)
+        best = [max(returns, key=lambda m: returns[m].mean()) for returns in per_half]
+        if best[0] == best[1]:
+            return False
+        for returns, mine, theirs in ((per_half[0], best[0], best[1]), (per_half[1], best[1], best[0])):
+            if theirs not in returns or ks_2samp(returns[mine], returns[theirs]).pvalue > self.value_split_p:
+                return False
+        return True
 
     def _reward_split_holds(self, table: list[list[int]]) -> bool:
         """Whether halves with (goal, other) outcomes `table` differ enough to split (policy B)."""
