@@ -2,7 +2,8 @@
 
 `tests/data/behaviour.json` holds the per-trial success, steps, return and states of short runs
 of each agent of `issrl compare` (as it builds them) and of `issrl shoot` with a curriculum and
-Fig. 6's ball change, recorded before the learner was restructured (issue 12). The test
+Fig. 6's ball change, recorded before the learner was restructured (issue 12), and of the
+learner issue's configurations (`iss`, `iss-planned`, `iss-action`) when they were added. The test
 `test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a change that
 is meant to alter behaviour: `python -m tests.behaviour` (and say so in the commit).
 """
@@ -24,6 +25,10 @@ COMPARE_RUNS = (
     ("soccer-paper", "grid319", 0, 20),
     ("soccer-paper", "tilecoding", 0, 20),
     ("MountainCar-v0", "iss", 0, 15),
+    ("soccer-easy", "iss", 1, 40),
+    ("soccer-paper", "iss", 0, 20),
+    ("soccer-easy", "iss-planned", 1, 30),
+    ("soccer-easy", "iss-action", 1, 30),
 )
 """(task, agent, seed, trials) of the replayed comparison runs."""
 
@@ -45,7 +50,8 @@ def shoot_fingerprint(out_dir: Path) -> dict[str, list[Any]]:
     from issrl.experiments.config import ShootConfig
     from issrl.experiments.runner import run_shoot
 
-    config = ShootConfig(trials=16, curriculum_trials=8, ball_change_trial=10, checkpoint_every=5, snapshot_trials=())
+    config = ShootConfig(learner="iss-paper", trials=16, curriculum_trials=8, ball_change_trial=10, checkpoint_every=5,
+                         snapshot_trials=())
     rows = run_shoot(config, 3, out_dir).metrics
     return {name: [row[name] for row in rows] for name in ("success", "steps", "return", "states", "data")}
 

@@ -61,6 +61,10 @@ def test_summary_ratio_and_ceiling_by_hand():
     # The reactive controller learns nothing: it is a ceiling, not the best baseline.
     assert top["best_baseline"] == "grid319" and top["ratio_to_80"] == pytest.approx(16 / 36)
     assert top["of_scripted"] == pytest.approx(1.0) and top["of_reactive"] == pytest.approx(2.0)
+    # With the default learner among the rows, the headline is the default's, not the best row's.
+    results += [_result("iss", s, slow) for s in (0, 1)]
+    top = headline(summarise(task, results))
+    assert top["learner"] == "iss" and top["ratio_to_80"] == pytest.approx(1.0)
 
 
 def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):

@@ -160,13 +160,16 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     """The issue's two targets on one task: the learner's median trials to 80 % over the best
     baseline's (goal at most 0.5), and the learner's end success over each ceiling (goal at least 0.9).
 
-    The learner is the best of its rows (agents named iss*); a baseline is any other learning agent.
+    The learner is the default configuration `iss` where it ran (not the best of the ablation's
+    rows, which would pick a winner after the fact), else the best of the iss* rows; a baseline
+    is any other learning agent.
     """
     learners = [r for r in rows if r.agent.startswith("iss")]
     baselines = [r for r in rows if not r.agent.startswith("iss") and r.agent not in NOT_LEARNERS]
     if not learners:
         return {"learner": None, "best_baseline": None, "ratio_to_80": None, "of_scripted": None, "of_reactive": None}
-    learner = min(learners, key=lambda r: (r.to_80.median, -r.end_success))
+    default = [r for r in learners if r.agent == "iss"]
+    learner = default[0] if default else min(learners, key=lambda r: (r.to_80.median, -r.end_success))
     best = min(baselines, key=lambda r: (r.to_80.median, -r.end_success)) if baselines else None
     ratio = None
     if best is not None and math.isfinite(learner.to_80.median):

@@ -42,23 +42,32 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
 """The learner's settings for the soccer task: what the task's features and time step call for."""
 
 LEARNERS: dict[str, dict[str, Any]] = {
+    # The default (the learner issue's ablation, README): primitive actions, states split only by
+    # rewards (policy B; policy A's local models are still fitted), and greedy actions, the
+    # never-tried ones valued at initial_q = 0 above anything the -0.1 per action leaves (optimism
+    # explores, and no random action spoils a shot).
+    "iss": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0},
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
-    # -0.1 for every other action (a kick out of play included), gamma once per action.
+    # -0.1 for every other action (a kick out of play included), gamma once per action, 10 % random.
     "iss-faithful": {"action_mode": "paper", "failure_reward": -0.1, "gamma": 0.9},
     # The paper's actions and splits with the task's failure reward and a longer horizon (DESIGN 9).
     "iss-paper": {"action_mode": "paper"},
-    # Primitive actions (each repeated until the state changes), policies A and B.
+    # Primitive actions (each repeated until the state changes), policies A and B: the base of the
+    # one-option rows below.
     "iss-primitive": {"action_mode": "primitive"},
-    # Beyond the paper (the learner issue): only rewards split states; policy A's models are kept for eq. 2.
+    # One option each over iss-primitive: only rewards split states; greedy actions; planning from
+    # the last 20,000 control steps after each trial.
     "iss-reward": {"action_mode": "primitive", "split_by": ("reward",)},
-    # Beyond the paper: values planned after each trial from the last 20,000 control steps.
+    "iss-greedy": {"action_mode": "primitive", "epsilon": 0.0},
     "iss-plan": {"action_mode": "primitive", "plan_memory": 20_000},
-    "iss-reward-plan": {"action_mode": "primitive", "split_by": ("reward",), "plan_memory": 20_000},
+    # One option each over the default: the action split (after U-Tree), planning.
+    "iss-action": {"action_mode": "primitive", "split_by": ("reward", "action"), "epsilon": 0.0},
+    "iss-planned": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "plan_memory": 20_000},
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
-rows of the comparison's ablation (`issrl compare --agents iss-faithful iss-paper ...`)."""
+rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
 
-DEFAULT_LEARNER = "iss-paper"
+DEFAULT_LEARNER = "iss"
 """The learner `issrl shoot` runs when none is named."""
 
 _GOLDEN_RATIO_FRACTION = (math.sqrt(5.0) - 1.0) / 2.0
