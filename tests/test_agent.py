@@ -10,7 +10,7 @@ from gymnasium import spaces
 from issrl.agent import ISSAgent, ISSConfig, eq2_primitive, q_learning_update
 from issrl.learner import MacroTransition
 from issrl.segmentation.transfer import count_matrix
-from tests.tasks import Flicker, PointRobot2D
+from tests.tasks import Corridor, Flicker, PointRobot2D
 
 POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04}
 
@@ -358,3 +358,29 @@ def test_the_value_split_learns_and_resumes_exactly(tmp_path):
     straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 10).rows()]
     resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 10).rows()]
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
+
+
+def test_unset_thresholds_follow_the_first_trial_and_are_saved(tmp_path):
+    # No eps, no variance threshold: nothing merges and nothing splits by prediction in the first
+    # trial; after it both come from its steps (`issrl.learner.scales`), and a saved model keeps them.
+    corridor = Corridor()
+    agent = ISSAgent(corridor.observation_space, corridor.action_space, config=ISSConfig())
+    agent.train(corridor, 1)
+    # Six steps of +0.5 on [0, 4] (weight 1/4): each 0.125 long, all six stored apart (eps 0 in the
+    # first trial); eps = 2 x 0.125, variance threshold (0.1 x 0.125)^2.
+    assert agent.n_data == 6
+    assert agent.scales_.eps == pytest.approx(0.25) and agent.scales_.variance_threshold == pytest.approx(1.5625e-4)
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(), seed=1)
+    agent.train(env, 5)
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert loaded.scales_ == agent.scales_ and loaded.store_.eps == agent.store_.eps
+    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 5).rows()]
+    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 5).rows()]
+    assert resumed == straight
+
+
+def test_set_thresholds_are_used_as_given():
+    agent, _ = trained(trials=2)
+    assert agent.scales_ is None and agent.store_.eps == POINT_SETTINGS["eps"]

@@ -23,6 +23,7 @@ Q-learning on a learned partition that no longer changes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,7 @@ from issrl.learner.action_generation import ActionGenerator, Macro, eq2_primitiv
 from issrl.learner.config import ISSConfig
 from issrl.learner.planning import Rewards, TrajectoryMemory, plan_values
 from issrl.learner.replay import MacroMemory, MacroTransition, replay
+from issrl.learner.scales import Scales, scales_from_steps
 from issrl.learner.state_space import LostObjects, SegmentedStates, StateSpace
 from issrl.learner.values import QValues, q_learning_update
 from issrl.persistence import read_json, read_npz, write_json, write_npz
@@ -96,6 +98,7 @@ class ISSAgent(TrialLearner):
             if not 0 <= k < dim:
                 raise ValueError(f"lost_position_features entry {k} is outside the observation's {dim} features")
         self.trials_done_ = 0
+        self.scales_: Scales | None = None
 
     # ------------------------------------------------------------------ set-up
     @property
@@ -116,12 +119,35 @@ class ISSAgent(TrialLearner):
     def _lost(self) -> LostObjects:
         return LostObjects(self.config.lost_position_features, self.config.lost_position_threshold)
 
+    def _known_scales(self) -> Scales | None:
+        """The merge radius and variance threshold in use: the settings', or the data-scaled ones
+        once the first trial has given them (`issrl.learner.scales`); None until then."""
+        cfg = self.config
+        if cfg.eps is not None and cfg.variance_threshold is not None:
+            return Scales(cfg.eps, cfg.variance_threshold)
+        return self.scales_
+
+    def _resolve_scales(self, steps: list[np.ndarray]) -> None:
+        """After a trial, the data-scaled thresholds from its steps (unset settings only)."""
+        cfg = self.config
+        found = scales_from_steps(np.array(steps).reshape(-1, self.observation_space.shape[0]), self._weights(), cfg.dt_s)
+        if found is None:
+            return
+        self.scales_ = Scales(
+            cfg.eps if cfg.eps is not None else found.eps,
+            cfg.variance_threshold if cfg.variance_threshold is not None else found.variance_threshold,
+        )
+        self.states_.rescale(self.scales_.eps, self.scales_.variance_threshold,
+                             cfg.prediction_factor * self.scales_.variance_threshold)
+
     def _segmented_states(self, store: DataStore, rng: np.random.Generator) -> SegmentedStates:
         cfg = self.config
+        scales = self._known_scales()
+        variance_threshold = math.inf if scales is None else scales.variance_threshold
         segmentation = Segmentation(
             store,
-            variance_threshold=cfg.variance_threshold,
-            prediction_threshold=cfg.prediction_factor * cfg.variance_threshold,
+            variance_threshold=variance_threshold,
+            prediction_threshold=cfg.prediction_factor * variance_threshold,
             min_model_data=cfg.model_data(store.dim),
             min_region_data=cfg.min_region_data,
             min_outcome_support=cfg.min_outcome_support,
@@ -138,7 +164,9 @@ class ISSAgent(TrialLearner):
         cfg = self.config
         self.rng_ = np.random.default_rng(self.seed)
         if self.states is None:
-            store = DataStore(self._weights(), self.n_primitives, cfg.eps, cfg.beta, cfg.max_data)
+            scales = self._known_scales()
+            eps = 0.0 if scales is None else scales.eps  # nothing merges until the scales are known
+            store = DataStore(self._weights(), self.n_primitives, eps, cfg.beta, cfg.max_data)
             self.states_: StateSpace = self._segmented_states(store, self.rng_)
         else:
             self.states_ = self.states
@@ -282,6 +310,8 @@ class ISSAgent(TrialLearner):
         steps, env_return = 0, 0.0
         transitions: list[MacroTransition] = []
         returns_wanted = bool({"value", "action"} & set(cfg.split_by))
+        unscaled = self._known_scales() is None and isinstance(states, SegmentedStates)
+        moves: list[np.ndarray] = []
         trial_data: list[list[int]] = []
         while True:
             primitive = actions.primitive(macro, s, rng)
@@ -296,6 +326,8 @@ class ISSAgent(TrialLearner):
             next_state = states.classify(s_next)
             success = is_success(terminated, float(reward), cfg.success_when)
             done = terminated or truncated
+            if unscaled:
+                moves.append(s_next - s)
             if self.trajectories_ is not None:
                 self.trajectories_.record(
                     s, primitive, s_next, state, next_state, first=steps == 1, terminated=terminated, success=success, done=done
@@ -313,6 +345,8 @@ class ISSAgent(TrialLearner):
                     trial_data.append(macro.data)
                     if done:
                         self._record_returns(trial_data, transitions)
+                if done and unscaled:
+                    self._resolve_scales(moves)
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)
@@ -373,6 +407,7 @@ class ISSAgent(TrialLearner):
             "trials_done": self.trials_done_,
             "rng_state": self.rng_.bit_generator.state,
             "segmentation": segmentation_values,
+            "scales": None if self.scales_ is None else asdict(self.scales_),
         }
         write_npz(folder / "agent.npz", arrays)
         write_json(folder / "agent.json", document)
@@ -405,7 +440,11 @@ class ISSAgent(TrialLearner):
         n_states = int(document["segmentation"]["n_states"])
         self._initialise()
         self.rng_.bit_generator.state = document["rng_state"]
-        store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, cfg.eps, cfg.beta, cfg.max_data)
+        if document.get("scales") is not None:
+            self.scales_ = Scales(**document["scales"])
+        scales = self._known_scales()
+        eps = 0.0 if scales is None else scales.eps
+        store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, eps, cfg.beta, cfg.max_data)
         states = self._segmented_states(store, self.rng_)
         states.segmentation.restore(arrays, document["segmentation"])
         self.states_ = states

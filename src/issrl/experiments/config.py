@@ -25,6 +25,8 @@ from issrl.presets import CONDITIONS, REAL_ROBOT_ENV_KWARGS
 __all__ = ["DEFAULT_LEARNER", "LEARNERS", "ShootConfig", "SOCCER_AGENT_DEFAULTS", "load_config", "save_config"]
 
 SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
+    # A goal pays +1; kicking the ball out of play terminates the trial too.
+    "success_when": "positive_reward",
     "dt_s": 1.0 / 30.0,
     "lost_position_features": (0, 2),
     "lost_position_threshold": 1.5,

@@ -47,13 +47,15 @@ class ISSConfig:
     """Reward of an action that ends the trial without the goal (the soccer task: ball out of
     play). None: `action_reward`, the paper's "otherwise" (which makes failing cheaper than
     going on); a value well below the return of going on makes failure unattractive."""
-    success_when: str = "positive_reward"
-    """What counts as reaching the goal (`issrl.trials.is_success`): "positive_reward" (a
-    terminating step paid > 0, the soccer task's goal) or "terminated" (e.g. MountainCar)."""
+    success_when: str = "terminated"
+    """What counts as reaching the goal (`issrl.trials.is_success`): "terminated" (the episode
+    reached a terminal state, not a time limit: MountainCar, Acrobot, the point task) or
+    "positive_reward" (a terminating step paid > 0: the soccer task, whose failures terminate too)."""
     initial_q: float = 0.0
     """Q of actions never tried, and of states that hold no data after a split."""
-    eps: float = 0.15
-    """Similarity threshold of the merge rule (4.1)."""
+    eps: float | None = None
+    """Similarity threshold of the merge rule (4.1). None (scale-free): `EPS_STEPS` times the
+    median length of one control step in the first trial (`issrl.learner.scales`)."""
     beta: float = 0.7
     """Share of the stored gradient kept on a merge (4.1): sdot_i <- (1 - beta) sdot_j + beta sdot_i."""
     max_data: int = 100_000
@@ -62,8 +64,10 @@ class ISSConfig:
     """Weights of the norm; None: 1 / (high - low) of the observation space's bounds."""
     dt_s: float = 1.0
     """Time step of the gradient, sdot = (s' - s) / dt_s (1: per control step)."""
-    variance_threshold: float = 1e-3
-    """Policy A: a region splits while some primitive's unbiased residual variance exceeds this."""
+    variance_threshold: float | None = None
+    """Policy A: a region splits while some primitive's unbiased residual variance exceeds this.
+    None (scale-free): the square of `GRADIENT_SHARE` times the median gradient length of the
+    first trial (`issrl.learner.scales`)."""
     prediction_factor: float = 9.0
     """A datum whose squared prediction error exceeds prediction_factor x variance_threshold
     triggers a refit of its region."""
@@ -118,6 +122,8 @@ class ISSConfig:
             _check_range(name, getattr(self, name), 0.0, 1.0)
         _check_range("beta", self.beta, 0.0, 1.0, open_ends=True)
         for name in ("eps", "dt_s", "variance_threshold", "prediction_factor"):
+            if name in ("eps", "variance_threshold") and getattr(self, name) is None:
+                continue
             if not (_is_number(getattr(self, name)) and math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a positive finite number")
         _check_range("value_split_p", self.value_split_p, 0.0, 1.0, open_ends=True)

@@ -151,6 +151,11 @@ class SegmentedStates:
             self.splits[split.policy] += 1
         return count_matrix(old_labels, segmentation.labels[: self.store.n], n_old, segmentation.n_states)
 
+    def rescale(self, eps: float, variance_threshold: float, prediction_threshold: float) -> None:
+        """Use data-scaled thresholds from now on (`issrl.learner.scales`)."""
+        self.store.eps = eps
+        self.segmentation.rescale(variance_threshold, prediction_threshold)
+
     def local_models(self, state: int) -> LocalModels | None:
         found = [(m, model) for m in range(self.store.n_primitives) if (model := self.segmentation.model(state, m)) is not None]
         if not found:

@@ -201,6 +201,13 @@ class Segmentation:
                 self._dirty.add(state)
         return index, state
 
+    def rescale(self, variance_threshold: float, prediction_threshold: float) -> None:
+        """Take new thresholds (data-scaled ones, `issrl.learner.scales`) and mark every state for
+        refitting, so the next `resegment` examines them all under the new thresholds."""
+        self.variance_threshold = variance_threshold
+        self.prediction_threshold = prediction_threshold
+        self._dirty.update(range(self.n_states))
+
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """What `restore` needs besides the data store: arrays, and plain JSON-ready values."""

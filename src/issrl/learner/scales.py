@@ -1,0 +1,51 @@
+"""Thresholds that follow the data: the merge radius and policy A's variance threshold (4.1, 4.2).
+
+The paper gives its thresholds in the units of its robot's image features. A task with other
+units (MountainCar's velocity moves by 0.001 a step) needs others: with the soccer task's values
+the merge rule swallows whole trajectories into one datum and policy A never splits. Left unset
+(`ISSConfig(eps=None, variance_threshold=None)`), both are read from the first trial, in the
+weighted norm of section 4.1:
+
+    eps                = EPS_STEPS x median |s' - s|_W over the trial's steps that moved,
+    variance_threshold = (GRADIENT_SHARE x median |sdot|_W)^2,  sdot = (s' - s) / dt_s,
+
+so that a datum stands for a couple of control steps and a local model splits when its residual
+is a tenth of a typical gradient. Until they are known (the first trial) nothing merges and
+nothing splits by prediction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["EPS_STEPS", "GRADIENT_SHARE", "Scales", "scales_from_steps"]
+
+EPS_STEPS = 2.0
+"""The merge radius in median step lengths (MountainCar's tuned 0.02 is about two of its steps)."""
+
+GRADIENT_SHARE = 0.1
+"""Policy A's residual standard deviation threshold as a share of the median gradient length."""
+
+
+@dataclass(frozen=True)
+class Scales:
+    """The merge radius and policy A's variance threshold in use (weighted units)."""
+
+    eps: float
+    variance_threshold: float
+
+
+def scales_from_steps(steps: np.ndarray, weights: np.ndarray, dt_s: float) -> Scales | None:
+    """The data-scaled thresholds from control steps s' - s (rows); None if none of them moved.
+
+    >>> scales_from_steps(np.array([[0.1, 0.0], [0.0, 0.3], [0.0, 0.0], [0.2, 0.0]]), np.ones(2), dt_s=0.5)
+    Scales(eps=0.4, variance_threshold=0.0016000000000000003)
+    """
+    lengths = np.linalg.norm(np.asarray(steps, dtype=np.float64) * weights, axis=1)
+    moved = lengths[lengths > 0]
+    if len(moved) == 0:
+        return None
+    step = float(np.median(moved))
+    return Scales(eps=EPS_STEPS * step, variance_threshold=(GRADIENT_SHARE * step / dt_s) ** 2)
