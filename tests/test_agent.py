@@ -12,7 +12,8 @@ from issrl.learner import MacroTransition
 from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
 
-POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04}
+POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04, "action_mode": "paper", "epsilon": 0.1}
+"""The paper's method (target states, 10 % random actions) at the point task's scale."""
 
 
 def trained(trials=20, seed=0, **settings) -> tuple[ISSAgent, PointRobot2D]:

@@ -158,4 +158,4 @@ def test_planning_learns_the_point_task_where_one_update_per_action_has_not_yet(
 
 def test_planning_needs_the_primitive_action_mode():
     with pytest.raises(ValueError, match="plan_memory=10 needs action_mode='primitive'"):
-        ISSConfig(plan_memory=10)
+        ISSConfig(plan_memory=10, action_mode="paper")

@@ -10,7 +10,7 @@ from issrl.experiments.contenders import TASKS, build_learner
 from issrl.learner import FixedStates, FrozenStates, ISSConfig
 from tests.tasks import Corridor, PointRobot2D
 
-PRIMITIVE = {"action_mode": "primitive", "gamma": 0.95, "failure_reward": -1.0}
+PRIMITIVE = {"action_mode": "primitive", "gamma": 0.95, "failure_reward": -1.0, "epsilon": 0.1}
 
 
 def on_grid(env, grid, seed=0, **settings):

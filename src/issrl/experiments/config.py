@@ -40,6 +40,7 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     # going on (about -0.5 over the following actions), so the learner learned to kick it out.
     "failure_reward": -1.0,
     "gamma": 0.95,
+    "epsilon": 0.1,  # section 6; the default learner `iss` sets 0
 }
 """The learner's settings for the soccer task: what the task's features and time step call for."""
 

@@ -83,13 +83,6 @@ TASKS: dict[str, CompareTask] = {
 AGENTS = tuple(dict.fromkeys(_SOCCER_AGENTS + _GYM_AGENTS))
 """Every agent name `issrl compare` knows."""
 
-_GYM_ISS: dict[str, dict[str, Any]] = {
-    # The learner's MountainCar settings of its tests: fine merge and variance thresholds for
-    # a 2-D state whose gradients are small numbers.
-    "MountainCar-v0": {"variance_threshold": 1e-6, "eps": 0.02},
-    "Acrobot-v1": {"variance_threshold": 1e-4, "eps": 0.05},
-}
-
 _GYM_TILES: dict[str, dict[str, Any]] = {
     # Sutton & Barto's MountainCar: 8 tilings of 8 x 8 tiles, alpha 0.5 / 8, lambda 0.9,
     # greedy actions (zero weights are optimistic for rewards of -1 a step).
@@ -131,8 +124,8 @@ def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any
         if task.is_soccer:
             config = _soccer_learner(agent)
             return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
-        config = ISSConfig(action_mode="primitive", success_when="terminated", **_GYM_ISS[task.env_id])
-        return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
+        # The learner's defaults, with no setting for the task: the thresholds follow its data.
+        return ISSAgent(env.observation_space, env.action_space, seed=seed)
     if agent in ("grid319", "uniform"):
         # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
         partition = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)

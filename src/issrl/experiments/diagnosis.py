@@ -78,8 +78,8 @@ def swap_run(
     if trials < 1 or freeze_after < 1 or window < 1:
         raise ValueError(f"trials={trials}, freeze_after={freeze_after} and window={window} must be positive")
     env = gym.make(issrl.SOCCER_ENV_ID, start="easy")
-    overrides = {"action_mode": "primitive", **({"variance_threshold": 1e9} if swap == "policy B only" else {})}
-    config = ShootConfig(start="easy", agent=overrides).agent_config()
+    overrides = {"variance_threshold": 1e9} if swap == "policy B only" else {}
+    config = ShootConfig(learner="iss-primitive", start="easy", agent=overrides).agent_config()
     states = None
     if swap == "grid319":
         states = FixedStates(Grid319())

@@ -26,9 +26,10 @@ DISCOUNTS = ("per_action", "per_step")
 class ISSConfig:
     """Hyperparameters of `ISSAgent`: Q-learning (eq. 1), data (4.1), segmentation (4.2), actions (4.3)."""
 
-    action_mode: str = "paper"
+    action_mode: str = "primitive"
     """"paper": target states where all objects are visible, primitives where one is lost (4.3);
-    "primitive": every action is a primitive repeated until the state changes."""
+    "primitive" (the default; measured better on every task here, README): every action is a
+    primitive repeated until the state changes."""
     alpha: float = 0.25
     """Learning rate of eq. 1."""
     gamma: float = 0.9
@@ -37,8 +38,10 @@ class ISSConfig:
     """"per_action": gamma once per macro action, eq. 1 as written; "per_step" (beyond the paper,
     semi-Markov Q-learning): gamma to the power of the action's duration in control steps, so a
     long wait costs time (an action that only idles is no longer as good as one that scores soon)."""
-    epsilon: float = 0.1
-    """Share of random actions (section 6: 90 % greedy, 10 % random)."""
+    epsilon: float = 0.0
+    """Share of random actions (section 6: 10 %). The default 0 explores by optimism instead:
+    never-tried actions keep `initial_q` = 0, above what the negative action reward leaves for
+    tried ones, and no random action spoils a trial of many decisions (README, the ablation)."""
     goal_reward: float = 1.0
     """Reward of an action that reaches the goal (section 6)."""
     action_reward: float = -0.1
