@@ -385,3 +385,14 @@ def test_unset_thresholds_follow_the_first_trial_and_are_saved(tmp_path):
 def test_set_thresholds_are_used_as_given():
     agent, _ = trained(trials=2)
     assert agent.scales_ is None and agent.store_.eps == POINT_SETTINGS["eps"]
+
+
+@pytest.mark.slow
+def test_mountain_car_is_learned_with_no_settings():
+    # Before the thresholds followed the data, the defaults kept MountainCar in one state and
+    # learned nothing. Seed 0 first reaches 80 % over 20 episodes at episode 66 (measured).
+    env = gym.make("MountainCar-v0")
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0)
+    success = np.array(agent.train(env, 150).success, dtype=float)
+    assert success[:20].mean() <= 0.2
+    assert success[-50:].mean() >= 0.7 and agent.n_states > 1
