@@ -157,6 +157,7 @@ class ISSAgent(TrialLearner):
             split_by=cfg.split_by,
             reward_split_p=cfg.reward_split_p,
             value_split_p=cfg.value_split_p,
+            fit_models="prediction" in cfg.split_by or cfg.action_mode == "paper",
         )
         return SegmentedStates(store, segmentation, self._lost(), cfg.dt_s)
 
@@ -234,7 +235,7 @@ class ISSAgent(TrialLearner):
         s = np.asarray(observation, dtype=np.float64)
         if s.shape != self.observation_space.shape:
             raise ValueError(f"observation has shape {s.shape}, expected {self.observation_space.shape}: {observation!r}")
-        if not np.all(np.isfinite(s)):
+        if not np.isfinite(s).all():
             raise ValueError(f"observation contains NaN or infinity: {observation!r}")
         return s
 

@@ -36,7 +36,7 @@ class LostObjects:
     threshold: float = 1.5
 
     def __call__(self, s: np.ndarray) -> tuple[bool, ...]:
-        return tuple(bool(abs(s[k]) >= self.threshold) for k in self.features)
+        return tuple(abs(float(s[k])) >= self.threshold for k in self.features)
 
 
 class StateSpace(Protocol):

@@ -76,6 +76,9 @@ class Segmentation:
         value_split_p: the value split (policy "value") keeps a split when a two-sample
             Kolmogorov-Smirnov test on the halves' mean returns per datum (one primitive) gives a
             p-value at most this (McCallum's U-Tree test, on the halves of 2-means).
+        fit_models: whether local models are fitted at all. Without policy A and without eq. 2
+            (the primitive action mode) nothing reads them, and fitting them was the largest
+            part of the learner's time per step.
     """
 
     def __init__(
@@ -92,6 +95,7 @@ class Segmentation:
         split_by: tuple[str, ...] = SPLIT_POLICIES,
         reward_split_p: float | None = None,
         value_split_p: float = 0.001,
+        fit_models: bool = True,
     ) -> None:
         self.store = store
         self.variance_threshold = variance_threshold
@@ -108,6 +112,9 @@ class Segmentation:
         if unknown:
             raise ValueError(f"split_by has unknown policies {unknown}; known: {list(SPLIT_POLICIES)}")
         self.split_by = tuple(split_by)
+        if "prediction" in self.split_by and not fit_models:
+            raise ValueError("policy A (prediction) splits by the local models: it needs fit_models=True")
+        self.fit_models = fit_models
         self.reward_split_p = reward_split_p
         self.value_split_p = value_split_p
         self._value_checked: dict[tuple[int, int], int] = {}
@@ -187,6 +194,8 @@ class Segmentation:
             self._model_data[state, primitive] += 1
             self._centroids.pop(state, None)
         state = int(self.labels[index])
+        if not self.fit_models:
+            return index, state
         key = (state, primitive)
         model = self._models.get(key)
         count = self._model_data[state, primitive]
