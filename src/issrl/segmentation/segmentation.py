@@ -29,9 +29,9 @@ from typing import Any
 import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
-from scipy.stats import fisher_exact, ks_2samp
 
 from issrl.segmentation.datastore import DataStore
+from issrl.segmentation.halves import best_primitives_differ, goal_counts_differ, goal_shares_differ, returns_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
 from issrl.segmentation.nearest import IncrementalNearest
 
@@ -390,13 +390,14 @@ class Segmentation:
             if halves is None:
                 continue
             if by_action:
-                if not self._halves_prefer_different_primitives(halves):
+                by_half = (self._returns_by_primitive(halves[0]), self._returns_by_primitive(halves[1]))
+                if not best_primitives_differ(by_half, self.value_split_p):
                     continue
             else:
                 in_second = np.isin(rows, halves[1])
                 if min(in_second.sum(), (~in_second).sum()) < self.min_outcome_support:
                     continue
-                if ks_2samp(mean_return[in_second], mean_return[~in_second]).pvalue > self.value_split_p:
+                if not returns_differ(mean_return[in_second], mean_return[~in_second], self.value_split_p):
                     continue
             child = self._apply_split(state, halves[1])
             splits.append(Split(state, child, "V"))
@@ -404,37 +405,21 @@ class Segmentation:
             self._dirty.update((state, child))
         return splits
 
-    def _halves_prefer_different_primitives(self, halves: tuple[np.ndarray, np.ndarray]) -> bool:
-        """The "action" rule: each half's best primitive (highest mean return per datum, among
-        primitives with returns at `min_outcome_support` data or more there) differs from the
-        other's, and in each half its best beats the other half's best by a Kolmogorov-Smirnov
-        test at `value_split_p`."""
+    def _returns_by_primitive(self, half: np.ndarray) -> dict[int, np.ndarray]:
+        """Mean return per datum of each primitive with returns at `min_outcome_support` data or
+        more in `half`."""
         store = self.store
-        per_half = []
-        for half in halves:
-            rows = half[store.return_count[half] > 0]
-            means = store.return_sum[rows] / store.return_count[rows]
-            by_primitive = {
-                m: means[store.primitive[rows] == m] for m in range(store.n_primitives)
-                if np.count_nonzero(store.primitive[rows] == m) >= self.min_outcome_support
-            }
-            if len(by_primitive) < 2:
-                return False
-            per_half.append(by_primitive)
-        best = [max(returns, key=lambda m: returns[m].mean()) for returns in per_half]
-        if best[0] == best[1]:
-            return False
-        for returns, mine, theirs in ((per_half[0], best[0], best[1]), (per_half[1], best[1], best[0])):
-            if theirs not in returns or ks_2samp(returns[mine], returns[theirs]).pvalue > self.value_split_p:
-                return False
-        return True
+        rows = half[store.return_count[half] > 0]
+        means = store.return_sum[rows] / store.return_count[rows]
+        primitives = store.primitive[rows]
+        return {m: means[primitives == m] for m in range(store.n_primitives)
+                if np.count_nonzero(primitives == m) >= self.min_outcome_support}
 
     def _reward_split_holds(self, table: list[list[int]]) -> bool:
         """Whether halves with (goal, other) outcomes `table` differ enough to split (policy B)."""
         if self.reward_split_p is not None:
-            return bool(fisher_exact(table)[1] <= self.reward_split_p)
-        share = [g / max(1, g + o) for g, o in table]
-        return abs(share[0] - share[1]) >= self.min_goal_share_gap
+            return goal_counts_differ(table, self.reward_split_p)
+        return goal_shares_differ(table, self.min_goal_share_gap)
 
     def _two_means(self, members: np.ndarray, seeds: np.ndarray | None) -> tuple[np.ndarray, np.ndarray] | None:
         """2-means of the members' sensor outputs in the weighted norm; None if a half is too small."""
