@@ -121,11 +121,21 @@ class ISSAgent(TrialLearner):
 
     def _known_scales(self) -> Scales | None:
         """The merge radius and variance threshold in use: the settings', or the data-scaled ones
-        once the first trial has given them (`issrl.learner.scales`); None until then."""
+        once the first trial has given them (`issrl.learner.scales`); None until both are known."""
         cfg = self.config
         if cfg.eps is not None and cfg.variance_threshold is not None:
             return Scales(cfg.eps, cfg.variance_threshold)
         return self.scales_
+
+    def _thresholds(self) -> Scales:
+        """The thresholds to build with: the known ones, else the settings given and, for an unset
+        one, 0 (nothing merges) or infinity (nothing splits by prediction) until the first trial."""
+        cfg = self.config
+        known = self._known_scales()
+        if known is not None:
+            return known
+        return Scales(cfg.eps if cfg.eps is not None else 0.0,
+                      cfg.variance_threshold if cfg.variance_threshold is not None else math.inf)
 
     def _resolve_scales(self, steps: list[np.ndarray]) -> None:
         """After a trial, the data-scaled thresholds from its steps (unset settings only)."""
@@ -142,8 +152,7 @@ class ISSAgent(TrialLearner):
 
     def _segmented_states(self, store: DataStore, rng: np.random.Generator) -> SegmentedStates:
         cfg = self.config
-        scales = self._known_scales()
-        variance_threshold = math.inf if scales is None else scales.variance_threshold
+        variance_threshold = self._thresholds().variance_threshold
         segmentation = Segmentation(
             store,
             variance_threshold=variance_threshold,
@@ -165,9 +174,7 @@ class ISSAgent(TrialLearner):
         cfg = self.config
         self.rng_ = np.random.default_rng(self.seed)
         if self.states is None:
-            scales = self._known_scales()
-            eps = 0.0 if scales is None else scales.eps  # nothing merges until the scales are known
-            store = DataStore(self._weights(), self.n_primitives, eps, cfg.beta, cfg.max_data)
+            store = DataStore(self._weights(), self.n_primitives, self._thresholds().eps, cfg.beta, cfg.max_data)
             self.states_: StateSpace = self._segmented_states(store, self.rng_)
         else:
             self.states_ = self.states
@@ -443,9 +450,8 @@ class ISSAgent(TrialLearner):
         self.rng_.bit_generator.state = document["rng_state"]
         if document.get("scales") is not None:
             self.scales_ = Scales(**document["scales"])
-        scales = self._known_scales()
-        eps = 0.0 if scales is None else scales.eps
-        store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, eps, cfg.beta, cfg.max_data)
+        store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, self._thresholds().eps, cfg.beta,
+                                      cfg.max_data)
         states = self._segmented_states(store, self.rng_)
         states.segmentation.restore(arrays, document["segmentation"])
         self.states_ = states
