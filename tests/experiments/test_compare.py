@@ -15,6 +15,7 @@ from issrl.experiments.compare_report import (
     report,
     summarise,
     trials_to_success,
+    write_tables,
 )
 from issrl.experiments.contenders import TASKS
 from issrl.persistence import write_json
@@ -143,3 +144,12 @@ def test_cli_compare_prints_and_writes_the_table(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "iss-primitive" in printed and "scripted" in printed
     assert (out / "soccer-easy" / "table.md").exists() and (out / "soccer-easy" / "curves.png").exists()
+
+
+def test_a_table_of_learners_only_says_it_has_no_baseline(tmp_path):
+    # The ablation's tables hold the learner's configurations and a ceiling, no baseline.
+    task = TASKS["soccer-easy"]
+    results = [_result("iss", s, [1] * 40) for s in (0, 1)] + [_result("reactive", s, [1] * 40) for s in (0, 1)]
+    markdown, _ = write_tables(task, summarise(task, results), tmp_path)
+    text = markdown.read_text(encoding="utf-8")
+    assert "Learner (iss): no baseline in this table" in text and "best baseline's (None)" not in text

@@ -233,9 +233,12 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
     top = headline(rows)
     if top["learner"] is not None:
         ratio = top["ratio_to_80"]
-        ratio_text = "learner does not reach 80 %" if ratio is None else f"{ratio:.2f}"
-        lines += ["", f"Learner ({top['learner']}) trials to 80 % / best baseline's ({top['best_baseline']}): {ratio_text}"
-                  " (goal <= 0.5; 0 when no baseline reaches 80 %)."]
+        if top["best_baseline"] is None:
+            lines += ["", f"Learner ({top['learner']}): no baseline in this table to compare its trials to 80 % with."]
+        else:
+            ratio_text = "learner does not reach 80 %" if ratio is None else f"{ratio:.2f}"
+            lines += ["", f"Learner ({top['learner']}) trials to 80 % / best baseline's ({top['best_baseline']}): "
+                      f"{ratio_text} (goal <= 0.5; 0 when no baseline reaches 80 %)."]
         for name in ceilings:
             if top[f"of_{name}"] is not None:
                 lines.append(f"Learner's end success / {name} ceiling: {top[f'of_{name}']:.2f} (goal >= 0.9).")
