@@ -35,7 +35,7 @@ def test_success_last_counts_a_sliding_window_of_20():
 
 def test_a_run_writes_everything_its_folder_promises(tmp_path):
     result = run_shoot(TINY, seed=0, out_dir=tmp_path)
-    run = tmp_path / "SoccerShoot-easy__iss-paper__seed0"
+    run = tmp_path / "SoccerShoot-easy__iss__seed0"
     assert result.run_dir == run
     for name in ("config.toml", "metrics.csv", "curves.png", "model/agent.json", "model/agent.npz",
                  "model-trial4/agent.json", "checkpoints/latest.json"):
@@ -173,7 +173,7 @@ def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
     assert config.env_id == "issrl/SoccerShootReal-v0" and config.env_kwargs()["observation_mode"] == "image"
     assert config.agent_config().dt_s == 0.03, "the learner's time step follows the 30 ms sampling"
     result = run_shoot(config, seed=0, out_dir=tmp_path)
-    assert result.run_dir.name == "SoccerShootReal-easy__iss-paper__seed0"
+    assert result.run_dir.name == "SoccerShootReal-easy__iss__seed0"
     assert len(result.metrics) == 3 and result.agent.n_data > 0
     assert load_config(result.run_dir / "config.toml").condition == "real-robot"
     with pytest.raises(ValueError, match="'lab'"):
