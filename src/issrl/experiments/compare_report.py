@@ -227,7 +227,8 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
             cells.append("" if share is None else f"{share:.2f}")
         if task.reward_threshold is not None:
             cells += [row.to_threshold.text() if row.to_threshold else "", f"{row.end_return:.1f}"]
-        size = "nothing learned" if row.agent in NOT_LEARNERS else f"{row.size:,.0f} {row.size_unit}"
+        unit = row.size_unit.removesuffix("s") if f"{row.size:,.0f}" == "1" else row.size_unit
+        size = "nothing learned" if row.agent in NOT_LEARNERS else f"{row.size:,.0f} {unit}"
         cells += [size, f"{row.env_steps:,.0f}", f"{row.wall_time_s:.0f} s"]
         lines.append("| " + " | ".join(cells) + " |")
     top = headline(rows)
