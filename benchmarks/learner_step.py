@@ -33,7 +33,7 @@ def filled_agent(n_data: int, seed: int = 0) -> ISSAgent:
     2-means until the 32-state cap; every region's models are fitted on the way.
     """
     box = spaces.Box(low=np.array([-2, 0, -2, 0, -1.6]), high=np.array([2, 1, 2, 1, 1.6]), dtype=np.float64)
-    config = ISSConfig(eps=0.05, variance_threshold=1e-12, min_region_data=8, max_states=32)
+    config = ISSConfig(eps=0.05, variance_threshold=1e-12, min_region_data=8, max_states=32, action_mode="paper")
     agent = ISSAgent(box, spaces.Discrete(7), config=config, seed=seed)
     agent.train(_NoTask(box), 0)  # builds the empty state space and values
     rng = np.random.default_rng(seed)

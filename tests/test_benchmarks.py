@@ -28,3 +28,9 @@ def test_env_speed_benchmark_runs_every_observation_mode():
     for mode in ("geometric", "image", "pixels"):
         env = gym.make(issrl.SOCCER_ENV_ID, observation_mode=mode).unwrapped
         assert bench.steps_per_second(env, steps=20, seed=0) > 0.0
+
+
+def test_run_split_benchmark_runs():
+    bench = load("run_split")
+    env_s, learner_s, steps = bench.split("iss", "easy", trials=2, seed=0)
+    assert env_s > 0.0 and learner_s > 0.0 and steps > 0
