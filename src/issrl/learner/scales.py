@@ -40,8 +40,9 @@ class Scales:
 def scales_from_steps(steps: np.ndarray, weights: np.ndarray, dt_s: float) -> Scales | None:
     """The data-scaled thresholds from control steps s' - s (rows); None if none of them moved.
 
-    >>> scales_from_steps(np.array([[0.1, 0.0], [0.0, 0.3], [0.0, 0.0], [0.2, 0.0]]), np.ones(2), dt_s=0.5)
-    Scales(eps=0.4, variance_threshold=0.0016000000000000003)
+    >>> found = scales_from_steps(np.array([[0.1, 0.0], [0.0, 0.3], [0.0, 0.0], [0.2, 0.0]]), np.ones(2), dt_s=0.5)
+    >>> round(found.eps, 12), round(found.variance_threshold, 12)  # median moved step 0.2: 2 x 0.2, (0.1 x 0.4)^2
+    (0.4, 0.0016)
     """
     lengths = np.linalg.norm(np.asarray(steps, dtype=np.float64) * weights, axis=1)
     moved = lengths[lengths > 0]
