@@ -41,7 +41,7 @@ from issrl.learner.state_space import LostObjects, SegmentedStates, StateSpace
 from issrl.learner.values import QValues, q_learning_update
 from issrl.persistence import read_json, read_npz, write_json, write_npz
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.segmentation import Segmentation
+from issrl.segmentation.segmentation import RETURN_POLICIES, Segmentation
 from issrl.trials import TrainingLog, TrialLearner, TrialOutcome, is_success
 
 __all__ = ["ISSAgent", "ISSConfig", "TrainingLog", "eq2_primitive", "q_learning_update"]
@@ -317,7 +317,7 @@ class ISSAgent(TrialLearner):
         macro = actions.choose(values, states, state, s, rng, explore=True)
         steps, env_return = 0, 0.0
         transitions: list[MacroTransition] = []
-        returns_wanted = bool({"value", "action"} & set(cfg.split_by))
+        returns_wanted = bool(set(RETURN_POLICIES) & set(cfg.split_by))
         unscaled = self._known_scales() is None and isinstance(states, SegmentedStates)
         moves: list[np.ndarray] = []
         trial_data: list[list[int]] = []

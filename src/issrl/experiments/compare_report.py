@@ -29,6 +29,7 @@ import numpy as np  # noqa: E402
 
 from issrl.experiments.compare import SeedResult  # noqa: E402
 from issrl.experiments.contenders import TASKS, CompareTask  # noqa: E402
+from issrl.experiments.config import DEFAULT_LEARNER  # noqa: E402
 from issrl.experiments.curves import bootstrap_band, success_last, trailing_sum  # noqa: E402
 from issrl.persistence import atomic_write_bytes  # noqa: E402
 
@@ -160,7 +161,7 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     """The issue's two targets on one task: the learner's median trials to 80 % over the best
     baseline's (goal at most 0.5), and the learner's end success over each ceiling (goal at least 0.9).
 
-    The learner is the default configuration `iss` where it ran (not the best of the ablation's
+    The learner is the default configuration (`DEFAULT_LEARNER`, `iss`) where it ran (not the best of the ablation's
     rows, which would pick a winner after the fact), else the best of the iss* rows; a baseline
     is any other learning agent.
     """
@@ -168,7 +169,7 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     baselines = [r for r in rows if not r.agent.startswith("iss") and r.agent not in NOT_LEARNERS]
     if not learners:
         return {"learner": None, "best_baseline": None, "ratio_to_80": None, "of_scripted": None, "of_reactive": None}
-    default = [r for r in learners if r.agent == "iss"]
+    default = [r for r in learners if r.agent == DEFAULT_LEARNER]
     learner = default[0] if default else min(learners, key=lambda r: (r.to_80.median, -r.end_success))
     best = min(baselines, key=lambda r: (r.to_80.median, -r.end_success)) if baselines else None
     ratio = None

@@ -46,7 +46,7 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
 
 LEARNERS: dict[str, dict[str, Any]] = {
     # The default (the learner issue's ablation, README): primitive actions, states split only by
-    # rewards (policy B; policy A's local models are still fitted), and greedy actions, the
+    # rewards (policy B; no local models are fitted, nothing reads them), and greedy actions, the
     # never-tried ones valued at initial_q = 0 above anything the -0.1 per action leaves (optimism
     # explores, and no random action spoils a shot).
     "iss": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0},

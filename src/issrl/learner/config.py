@@ -83,9 +83,10 @@ class ISSConfig:
     """Policy B needs this many goal and this many non-goal outcomes of one primitive in a region."""
     split_by: tuple[str, ...] = ("prediction", "reward")
     """The policies that split states (4.2): "prediction" (A: a primitive's local model misfits)
-    and "reward" (B: a primitive led both to the goal and elsewhere); beyond the paper, "value"
-    (the returns that followed a primitive differ between the halves, after U-Tree). Without
-    "prediction" the local models are still fitted for eq. 2, but they no longer split states."""
+    and "reward" (B: a primitive led both to the goal and elsewhere); beyond the paper, after
+    U-Tree, "value" (the returns that followed a primitive differ between the halves) and "action"
+    (the halves prefer different primitives). Without "prediction" misfits no longer split
+    states; the local models are then fitted only where eq. 2 reads them (the "paper" mode)."""
     value_split_p: float = 0.001
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
     per datum gives p <= this."""

@@ -35,12 +35,15 @@ from issrl.segmentation.halves import best_primitives_differ, goal_counts_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
 from issrl.segmentation.nearest import IncrementalNearest
 
-__all__ = ["SPLIT_POLICIES", "Segmentation", "Split"]
+__all__ = ["RETURN_POLICIES", "SPLIT_POLICIES", "Segmentation", "Split"]
 
 SPLIT_POLICIES = ("prediction", "reward", "value", "action")
 """The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, two after
 U-Tree: "value" (V: the returns that followed one primitive differ between the halves) and
 "action" (the same candidate halves, kept only where they prefer different primitives)."""
+
+RETURN_POLICIES = ("value", "action")
+"""The split policies that need the returns recorded per datum (`DataStore.record_return`)."""
 
 
 @dataclass(frozen=True)
@@ -49,7 +52,7 @@ class Split:
 
     parent: int
     child: int
-    policy: str  # "A" (prediction), "B" (reward) or "V" (value)
+    policy: str  # "A" (prediction), "B" (reward) or "V" (the value or the action split)
 
 
 class Segmentation:
@@ -66,9 +69,9 @@ class Segmentation:
         min_goal_share_gap: policy B keeps a split only if the halves' goal shares differ this much.
         max_states: the partition never grows past this many states.
         rng: the owner's random generator (2-means initialisation).
-        split_by: the policies that split states: "prediction" (A) and "reward" (B), the paper's
-            two. Without "prediction" the local models are still fitted and refitted (eq. 2 uses
-            them) but a misfit no longer splits the state.
+        split_by: the policies that split states (`SPLIT_POLICIES`): "prediction" (A) and
+            "reward" (B), the paper's two, and "value" and "action" beyond it. Without "prediction"
+            a misfit no longer splits a state; the local models are still fitted if `fit_models`.
         reward_split_p: None keeps a policy B split when the halves' goal shares differ by
             `min_goal_share_gap`; a level instead keeps it when Fisher's exact test on the halves'
             goal and other outcomes gives a p-value at most this (beyond the paper: a rare goal
@@ -327,28 +330,17 @@ class Segmentation:
             state, m = divmod(int(flat), n_primitives)
             if state in split_states:
                 continue
-            support = int(goals_by[flat] + others_by[flat])
-            key = (state, m)
-            if support < 1.5 * self._reward_checked.get(key, 0):
-                continue  # examined before, and too few new outcomes since
-            self._reward_checked[key] = support
-            rows = np.flatnonzero(pair == flat)
-            leads_to_goal = goal[rows] > other[rows]
-            if leads_to_goal.all() or not leads_to_goal.any():
+            if not self._due((state, m), int(goals_by[flat] + others_by[flat]), self._reward_checked):
                 continue
-            scaled = store.scaled(store.s[rows])
-            seeds = np.stack([scaled[leads_to_goal].mean(axis=0), scaled[~leads_to_goal].mean(axis=0)])
-            halves = self._two_means(self.members(state), seeds=seeds)
+            rows = np.flatnonzero(pair == flat)
+            halves = self._halves_seeded_by(state, rows, goal[rows] > other[rows])
             if halves is None:
                 continue
             in_second = np.isin(rows, halves[1])
             table = [[int(goal[rows[side]].sum()), int(other[rows[side]].sum())] for side in (~in_second, in_second)]
             if not self._reward_split_holds(table):
                 continue
-            child = self._apply_split(state, halves[1])
-            splits.append(Split(state, child, "B"))
-            split_states.add(state)
-            self._dirty.update((state, child))
+            splits.append(self._keep_split(state, halves, "B", split_states))
         return splits
 
     def value_resegment(self) -> list[Split]:
@@ -363,7 +355,7 @@ class Segmentation:
         store = self.store
         splits: list[Split] = []
         by_action = "action" in self.split_by
-        if "value" not in self.split_by and not by_action:
+        if not set(RETURN_POLICIES) & set(self.split_by):
             return splits
         n, n_primitives = store.n, store.n_primitives
         labels, primitives, counts = self.labels[:n], store.primitive[:n], store.return_count[:n]
@@ -375,18 +367,11 @@ class Segmentation:
             state, m = divmod(int(flat), n_primitives)
             if state in split_states:
                 continue
-            key, support = (state, m), int(support_by[flat])
-            if support < 1.5 * self._value_checked.get(key, 0):
-                continue  # examined before, and too few new returns since
-            self._value_checked[key] = support
+            if not self._due((state, m), int(support_by[flat]), self._value_checked):
+                continue
             rows = np.flatnonzero(pair == flat)
             mean_return = store.return_sum[rows] / counts[rows]
-            high = mean_return > np.median(mean_return)
-            if high.all() or not high.any():
-                continue
-            scaled = store.scaled(store.s[rows])
-            seeds = np.stack([scaled[high].mean(axis=0), scaled[~high].mean(axis=0)])
-            halves = self._two_means(self.members(state), seeds=seeds)
+            halves = self._halves_seeded_by(state, rows, mean_return > np.median(mean_return))
             if halves is None:
                 continue
             if by_action:
@@ -399,11 +384,34 @@ class Segmentation:
                     continue
                 if not returns_differ(mean_return[in_second], mean_return[~in_second], self.value_split_p):
                     continue
-            child = self._apply_split(state, halves[1])
-            splits.append(Split(state, child, "V"))
-            split_states.add(state)
-            self._dirty.update((state, child))
+            splits.append(self._keep_split(state, halves, "V", split_states))
         return splits
+
+    @staticmethod
+    def _due(key: tuple[int, int], support: int, checked: dict[tuple[int, int], int]) -> bool:
+        """Whether a (state, primitive) is to be examined: never before, or with at least 1.5 times
+        the support it had then (it is then recorded as examined at this support)."""
+        if support < 1.5 * checked.get(key, 0):
+            return False
+        checked[key] = support
+        return True
+
+    def _halves_seeded_by(self, state: int, rows: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """2-means of a state's data seeded at the centroids of `rows[first]` and `rows[~first]`
+        (policy B: goal-leading data; the value split: high returns); None if either is empty or a
+        half would be too small."""
+        if first.all() or not first.any():
+            return None
+        scaled = self.store.scaled(self.store.s[rows])
+        seeds = np.stack([scaled[first].mean(axis=0), scaled[~first].mean(axis=0)])
+        return self._two_means(self.members(state), seeds=seeds)
+
+    def _keep_split(self, state: int, halves: tuple[np.ndarray, np.ndarray], policy: str, split_states: set[int]) -> Split:
+        """Give the second half to a new state; both are refitted at the next `resegment`."""
+        child = self._apply_split(state, halves[1])
+        split_states.add(state)
+        self._dirty.update((state, child))
+        return Split(state, child, policy)
 
     def _returns_by_primitive(self, half: np.ndarray) -> dict[int, np.ndarray]:
         """Mean return per datum of each primitive with returns at `min_outcome_support` data or
