@@ -278,8 +278,11 @@ def test_bad_hyperparameter_values_are_named(settings, message):
 
 def test_nan_and_wrongly_shaped_observations_are_refused():
     agent, _ = trained(trials=2)
-    with pytest.raises(ValueError, match="NaN"):
-        agent.classify(np.array([np.nan, 0.5]))
+    for bad in ([np.nan, 0.5], [np.inf, -np.inf], [0.5, -np.inf]):
+        with pytest.raises(ValueError, match="NaN"):
+            agent.classify(np.array(bad))
+    # Huge but finite entries whose sum overflows are still observations.
+    agent.classify(np.array([1e308, 1e308]))
     with pytest.raises(ValueError, match=r"shape \(3,\)"):
         agent.classify(np.zeros(3))
 

@@ -3,11 +3,13 @@ frozen learned one (swap experiments as constructor arguments)."""
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from issrl.agent import ISSAgent
 from issrl.baselines import UniformGrid
 from issrl.experiments.contenders import TASKS, build_learner
-from issrl.learner import FixedStates, FrozenStates, ISSConfig
+from issrl.learner import FixedStates, FrozenStates, ISSConfig, LostObjects
 from tests.tasks import Corridor, PointRobot2D
 
 PRIMITIVE = {"action_mode": "primitive", "gamma": 0.95, "failure_reward": -1.0, "epsilon": 0.1}
@@ -101,3 +103,16 @@ def test_grid319_learns_the_easy_shots():
     success = np.array(agent.train(env, 600).success, dtype=float)
     assert success[:100].mean() <= 0.3
     assert success[-100:].mean() >= 0.7
+
+
+@given(
+    st.lists(st.floats(-3.0, 3.0), min_size=5, max_size=5),
+    st.lists(st.floats(-3.0, 3.0), min_size=5, max_size=5),
+    st.sampled_from([(), (0,), (0, 2), (4, 1, 3)]),
+    st.sampled_from([0.5, 1.5, 2.0]),
+)
+def test_lost_objects_changed_is_comparing_the_flags(before, after, features, threshold):
+    lost = LostObjects(features, threshold)
+    s, s_next = np.array(before), np.array(after)
+    assert lost.changed(s, s_next) == (lost(s) != lost(s_next))
+    assert not lost.changed(s, s)

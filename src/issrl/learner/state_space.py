@@ -38,6 +38,15 @@ class LostObjects:
     def __call__(self, s: np.ndarray) -> tuple[bool, ...]:
         return tuple(abs(float(s[k])) >= self.threshold for k in self.features)
 
+    def changed(self, s: np.ndarray, s_next: np.ndarray) -> bool:
+        """Whether an object was lost or found between two observations (`self(s) != self(s_next)`,
+        on Python floats: this runs at every control step)."""
+        before, after, threshold = s.tolist(), s_next.tolist(), self.threshold
+        for k in self.features:
+            if (abs(before[k]) >= threshold) != (abs(after[k]) >= threshold):
+                return True
+        return False
+
 
 class StateSpace(Protocol):
     """What the macro-action loop needs of a state space."""
@@ -124,7 +133,7 @@ class SegmentedStates:
         return self.segmentation.classify_many(points)
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
-        if self.lost(s) != self.lost(s_next):
+        if self.lost.changed(s, s_next):
             return None
         index, _ = self.segmentation.add(primitive, s, (s_next - s) / self.dt_s, state)
         return index

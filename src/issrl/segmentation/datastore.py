@@ -96,7 +96,7 @@ class DataStore:
     ) -> tuple[float, int]:
         if candidates is not None:
             distances, indices = candidates
-            same = np.flatnonzero(self.primitive[indices] == primitive)
+            same = (self.primitive[indices] == primitive).nonzero()[0]
             if len(same):
                 j = same[distances[same].argmin()]
                 return float(distances[j]), int(indices[j])

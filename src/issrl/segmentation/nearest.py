@@ -71,8 +71,8 @@ class IncrementalNearest:
         """
         distances, payloads = np.empty(0), np.empty(0, dtype=np.int64)
         if self._tree is not None:
-            hits = self._tree.query_ball_point(point, radius)
-            if hits:
+            hits = np.asarray(self._tree.query_ball_point(point, radius), dtype=np.intp)
+            if len(hits):
                 diff = self._tree_points[hits] - point
                 distances = np.sqrt(np.einsum("ij,ij->i", diff, diff))
                 payloads = self._tree_ids[hits]
