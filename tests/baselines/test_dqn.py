@@ -1,6 +1,7 @@
 """The DQN baseline (Stable-Baselines3): trial budget, seeded starts, determinism, learning."""
 
 import sys
+import tempfile
 
 import numpy as np
 import pytest
@@ -30,6 +31,13 @@ def test_runs_exactly_the_trial_budget_and_logs_each_trial():
     assert all(steps <= 40 for steps in log.steps)
     assert agent.trials_done_ == 5
     assert agent.train(env, 2).trial == [5, 6]
+
+
+def test_training_leaves_no_logger_folder_behind(tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    env = _corridor()
+    DQNAgent(env, seed=0, **SMALL).train(env, 2)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_each_trial_resets_with_the_shared_trial_seed(monkeypatch):

@@ -163,6 +163,9 @@ class DQNAgent:
         )
         # Epsilon by steps taken, not by the share of a step budget (DQN here runs for trials).
         self.model_.exploration_schedule = self._epsilon
+        # A logger with no outputs: SB3's default makes an empty SB3-<time> folder in the system
+        # temporary directory at every `learn` call, one per trial budget, never removed.
+        self.model_.set_logger(sb3.common.logger.Logger(folder=None, output_formats=[]))
 
     def _epsilon(self, progress_remaining: float) -> float:
         fraction = min(1.0, self.model_.num_timesteps / self.exploration_steps)
