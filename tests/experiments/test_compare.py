@@ -106,6 +106,13 @@ def test_tiny_sweep_through_joblib_writes_results_table_and_figure(tmp_path):
     assert [r.success.tolist() for r in again["soccer-easy"]] == [r.success.tolist() for r in results["soccer-easy"]]
 
 
+def test_fitted_q_runs_through_joblib_with_its_refits_counted(tmp_path):
+    # Ten MountainCar episodes: one refit (every 10 trials), so the trees exist and are counted.
+    results = run_comparison(["MountainCar-v0"], ["fqi"], [0, 1], tmp_path, trials=10, n_jobs=2)
+    runs = results["MountainCar-v0"]
+    assert [r.seed for r in runs] == [0, 1] and all(r.size > 0 and r.size_unit == "parameters" for r in runs)
+
+
 def test_another_budget_in_the_same_folder_is_refused(tmp_path):
     run_comparison(["MountainCar-v0"], ["tilecoding"], [0], tmp_path, trials=2, n_jobs=1)
     with pytest.raises(ValueError, match="holds 2 trials, not 3"):
@@ -126,13 +133,13 @@ def test_bad_requests_are_refused_by_name(tmp_path, kwargs, message):
 @pytest.mark.slow
 def test_tiny_sweep_on_a_local_ray_instance(tmp_path):
     results = run_comparison(
-        ["MountainCar-v0"], ["iss", "tilecoding"], [0, 1], tmp_path, trials=2, n_jobs=2, backend="ray"
+        ["MountainCar-v0"], ["iss", "tilecoding", "fqi"], [0, 1], tmp_path, trials=2, n_jobs=2, backend="ray"
     )
-    assert len(results["MountainCar-v0"]) == 4
+    assert len(results["MountainCar-v0"]) == 6
     report(results, tmp_path)
     assert (tmp_path / "MountainCar-v0" / "table.md").exists()
     # The same seeds through joblib give the same runs: the backend changes where, not what.
-    local = run_comparison(["MountainCar-v0"], ["iss", "tilecoding"], [0, 1], tmp_path / "joblib", trials=2, n_jobs=2)
+    local = run_comparison(["MountainCar-v0"], ["iss", "tilecoding", "fqi"], [0, 1], tmp_path / "joblib", trials=2, n_jobs=2)
     assert [r.steps.tolist() for r in local["MountainCar-v0"]] == [r.steps.tolist() for r in results["MountainCar-v0"]]
 
 

@@ -4,6 +4,8 @@
   fixed partitions; the tabular baselines are the learner's own macro-action Q-learning over them
   (`ISSAgent(..., states=issrl.learner.FixedStates(Grid319()))`), so that only the states differ;
 - `SarsaLambdaAgent` over a `TileCoder`: linear Sarsa(lambda) on tile-coded features (CMAC);
+- `FittedQAgent`: fitted Q iteration with extremely randomised trees (Ernst et al. 2005), the
+  batch-mode peer that reuses every stored transition at every refit;
 - `DQNAgent`: Stable-Baselines3's DQN (`pip install "issrl[dqn]"`, `issrl.baselines.dqn`);
 - `ScriptedAgent`: the ground-truth scripted shooter, the ceiling;
 - `ReactiveAgent`: the hand-written shooter on the five features, the reactive ceiling.
@@ -12,8 +14,9 @@
 """
 
 from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, Grid319, UniformGrid
+from issrl.baselines.fitted_q import FittedQAgent
 from issrl.baselines.sarsa_lambda import SarsaLambdaAgent
 from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
 
-__all__ = ["Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]
+__all__ = ["FittedQAgent", "Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]

@@ -7,7 +7,8 @@ also by the registry's reward threshold), to show that the method is not tuned t
 Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
 the paper as written, and the options beyond it; on the gymnasium tasks `iss`, in primitive mode
 since they have no objects to lose), and the baselines of
-`issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `dqn`, and the two references that learn
+`issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `fqi` (fitted Q iteration with extremely
+randomised trees), `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
 ceiling: the hand-written shooter on the five features). Every agent of a task meets the same
 starts on the same seed (`issrl.seeding`).
@@ -24,7 +25,7 @@ import numpy as np
 import issrl
 from issrl.agent import ISSAgent
 from issrl.baselines import (
-    SOCCER_UNIFORM_BOUNDS, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
+    SOCCER_UNIFORM_BOUNDS, FittedQAgent, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
 )
 from issrl.experiments.config import LEARNERS, ShootConfig
 from issrl.learner import FixedStates, ISSConfig
@@ -59,8 +60,8 @@ class CompareTask:
         return gym.make(self.env_id, **self.env_kwargs)
 
 
-_SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "dqn", "reactive", "scripted")
-_GYM_AGENTS = ("iss", "tilecoding", "dqn")
+_SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "reactive", "scripted")
+_GYM_AGENTS = ("iss", "tilecoding", "fqi", "dqn")
 
 
 def _gym_task(env_id: str) -> CompareTask:
@@ -137,6 +138,10 @@ def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any
         return SarsaLambdaAgent(
             _gym_tile_coder(task, env), env.action_space, seed=seed, gamma=1.0, epsilon=0.0, success_when="terminated"
         )
+    if agent == "fqi":
+        if task.is_soccer:
+            return FittedQAgent(env.observation_space, env.action_space, seed=seed, failure_reward=-1.0)
+        return FittedQAgent(env.observation_space, env.action_space, seed=seed, success_when="terminated")
     if agent == "dqn":
         from issrl.baselines.dqn import DQN_HYPERPARAMETERS, SOCCER_DQN, DQNAgent
 

@@ -1,0 +1,230 @@
+"""Fitted Q iteration with extremely randomised trees: the batch-mode peer of the comparison.
+
+Ernst, Geurts & Wehenkel, "Tree-based batch mode reinforcement learning", JMLR 6 (2005), section
+3: from a set of transitions (s, a, r, s', terminal), Q_0 = 0 and, for k = 1, 2, ..., Q_k is the
+regression of r + gamma max_a' Q_{k-1}(s', a') (r alone after a termination) on (s, a). The
+regressor is theirs, extremely randomised trees (scikit-learn's `ExtraTreesRegressor`, every input
+tried at each split, their K = n), one model over the features and the primitive's one-hot code.
+Regression trees partition the sensor space where the values differ, and every stored transition
+is reused at every refit: the well-known relative of a self-segmenting learner.
+
+Online here, trial by trial like every other agent: each control step's transition goes into a
+ring buffer of `capacity` (the oldest is overwritten); after every `refit_every` trials,
+`iterations` more iterations run over the buffer, continuing from the last refit's model, so the
+sweeps add up over refits (a 30 Hz task needs hundreds for a goal's value to reach the start);
+between refits the primitives are epsilon-greedy in the current model (uniformly random before
+the first).
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from sklearn.ensemble import ExtraTreesRegressor
+
+from issrl.trials import TrialLearner, TrialOutcome, check_success_rule, epsilon_greedy, is_success
+
+__all__ = ["FittedQAgent", "Transitions", "fitted_q_iteration"]
+
+
+class Transitions(NamedTuple):
+    """A batch of transitions: states (n, d), primitives (n,), rewards (n,), next states (n, d),
+    and whether each ended the trial by termination (no bootstrap after it)."""
+
+    s: np.ndarray
+    a: np.ndarray
+    r: np.ndarray
+    s_next: np.ndarray
+    terminal: np.ndarray
+
+
+def _inputs(s: np.ndarray, a: np.ndarray, n_actions: int) -> np.ndarray:
+    """Regression inputs: the features beside the primitive's one-hot code."""
+    return np.hstack([s, np.eye(n_actions)[a]]).astype(np.float32)
+
+
+def _q_table(model: ExtraTreesRegressor, s: np.ndarray, n_actions: int) -> np.ndarray:
+    """Q(s, a) of every row of s (n, d) and every primitive a, as an (n, n_actions) array."""
+    n = len(s)
+    rows = _inputs(np.repeat(s, n_actions, axis=0), np.tile(np.arange(n_actions), n), n_actions)
+    return model.predict(rows).reshape(n, n_actions)
+
+
+def fitted_q_iteration(
+    batch: Transitions,
+    n_actions: int,
+    gamma: float,
+    iterations: int,
+    new_regressor: Any,
+    model: ExtraTreesRegressor | None = None,
+) -> ExtraTreesRegressor | None:
+    """`iterations` steps of fitted Q iteration over `batch` (Ernst et al. 2005, section 3).
+
+    Args:
+        batch: the transitions.
+        n_actions: number of primitives.
+        gamma: discount per transition.
+        iterations: regressions to run.
+        new_regressor: called with no argument, an unfitted regressor for each iteration.
+        model: Q_{k-1} to continue from (None: Q_0 = 0).
+
+    Returns:
+        The last regression, Q_{k-1+iterations} (`model` itself when `iterations` is 0).
+    """
+    inputs = _inputs(batch.s, batch.a, n_actions)
+    continuing = ~batch.terminal
+    for _ in range(iterations):
+        targets = batch.r.astype(np.float64)
+        if model is not None:
+            targets = targets + gamma * continuing * _q_table(model, batch.s_next, n_actions).max(axis=1)
+        model = new_regressor().fit(inputs, targets)
+    return model
+
+
+class FittedQAgent(TrialLearner):
+    """Fitted Q iteration over extremely randomised trees, refitted between trials.
+
+    Args:
+        observation_space: a `Box`; its features are the regression's inputs as they are.
+        action_space: the primitives, a `Discrete` space.
+        seed: seed of exploration, of the trees and of each trial's reset.
+        refit_every: trials between refits.
+        iterations: fitted-Q iterations per refit, continuing from the last model.
+        n_estimators, min_samples_leaf: the trees' settings (`ExtraTreesRegressor`).
+        capacity: transitions kept (a ring buffer: the newest `capacity` control steps).
+        gamma: discount per control step.
+        epsilon: share of random primitives between refits.
+        failure_reward: added to the reward of a step that ends the trial without the goal.
+        success_when: "positive_reward" or "terminated" (`issrl.trials.is_success`).
+    """
+
+    size_unit = "parameters"
+
+    def __init__(
+        self,
+        observation_space: gym.Space,
+        action_space: gym.Space,
+        seed: int = 0,
+        refit_every: int = 10,
+        iterations: int = 10,
+        n_estimators: int = 10,
+        min_samples_leaf: int = 5,
+        capacity: int = 50_000,
+        gamma: float = 0.99,
+        epsilon: float = 0.1,
+        failure_reward: float = 0.0,
+        success_when: str = "positive_reward",
+    ) -> None:
+        if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
+            raise TypeError(f"observation_space must be a one-dimensional gymnasium.spaces.Box, got {observation_space!r}")
+        if not isinstance(action_space, spaces.Discrete):
+            raise TypeError(f"action_space must be gymnasium.spaces.Discrete, got {action_space!r}")
+        for name, value in (("refit_every", refit_every), ("iterations", iterations), ("n_estimators", n_estimators),
+                            ("min_samples_leaf", min_samples_leaf), ("capacity", capacity)):
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name}={value!r} must be a positive integer")
+        for name, value in (("gamma", gamma), ("epsilon", epsilon)):
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"{name}={value!r} must lie in [0, 1]")
+        self.observation_space = observation_space
+        self.action_space = action_space
+        self.seed = seed
+        self.refit_every = refit_every
+        self.iterations = iterations
+        self.n_estimators = n_estimators
+        self.min_samples_leaf = min_samples_leaf
+        self.capacity = capacity
+        self.gamma = gamma
+        self.epsilon = epsilon
+        self.failure_reward = failure_reward
+        self.success_when = check_success_rule(success_when)
+        self.n_actions = int(action_space.n)
+        dim = observation_space.shape[0]
+        self.rng_ = np.random.default_rng(seed)
+        self.model_: ExtraTreesRegressor | None = None
+        self.trials_done_ = 0
+        self.refits_ = 0
+        self._s = np.zeros((capacity, dim))
+        self._a = np.zeros(capacity, dtype=np.int64)
+        self._r = np.zeros(capacity)
+        self._s_next = np.zeros((capacity, dim))
+        self._terminal = np.zeros(capacity, dtype=bool)
+        self._stored = 0
+        # One query row per primitive: the features are written in at each step.
+        self._query = _inputs(np.zeros((self.n_actions, dim)), np.arange(self.n_actions), self.n_actions)
+
+    @property
+    def size(self) -> int:
+        """Learned parameters: the nodes of every tree (a threshold or a leaf value each)."""
+        if self.model_ is None:
+            return 0
+        return int(sum(tree.tree_.node_count for tree in self.model_.estimators_))
+
+    @property
+    def n_data(self) -> int:
+        """Transitions held in the ring buffer."""
+        return min(self._stored, self.capacity)
+
+    def transitions(self) -> Transitions:
+        """The stored transitions, oldest first."""
+        n = self.n_data
+        order = (np.arange(n) + self._stored) % self.capacity if self._stored > self.capacity else np.arange(n)
+        return Transitions(self._s[order], self._a[order], self._r[order], self._s_next[order], self._terminal[order])
+
+    def q_values(self, observation: Any) -> np.ndarray:
+        """Q(s, a) of every primitive in the current model (zeros before the first refit)."""
+        if self.model_ is None:
+            return np.zeros(self.n_actions)
+        self._query[:, : self._s.shape[1]] = np.asarray(observation, dtype=np.float32)
+        # The trees one by one (`tree_` is each tree's documented structure): the forest's own
+        # predict costs about 2 ms a call in job dispatch, run at every control step.
+        return sum(tree.tree_.predict(self._query)[:, 0] for tree in self.model_.estimators_) / len(self.model_.estimators_)
+
+    def act(self, observation: Any) -> int:
+        """The greedy primitive of the current model (ties broken at random)."""
+        return epsilon_greedy(self.q_values(observation), 0.0, self.rng_)
+
+    def _new_regressor(self) -> ExtraTreesRegressor:
+        return ExtraTreesRegressor(
+            n_estimators=self.n_estimators, min_samples_leaf=self.min_samples_leaf, max_features=1.0,
+            random_state=int(self.rng_.integers(2**31)),
+        )
+
+    def refit(self) -> None:
+        """`iterations` more fitted-Q iterations over the stored transitions."""
+        if self.n_data:
+            self.model_ = fitted_q_iteration(
+                self.transitions(), self.n_actions, self.gamma, self.iterations, self._new_regressor, self.model_
+            )
+            self.refits_ += 1
+
+    def _store(self, s: np.ndarray, a: int, r: float, s_next: np.ndarray, terminal: bool) -> None:
+        i = self._stored % self.capacity
+        self._s[i], self._a[i], self._r[i], self._s_next[i], self._terminal[i] = s, a, r, s_next, terminal
+        self._stored += 1
+
+    def _run_trial(self, env: gym.Env, reset_seed: int, options: dict[str, Any] | None) -> TrialOutcome:
+        observation, _ = env.reset(seed=reset_seed, options=options)
+        s = np.asarray(observation, dtype=np.float64)
+        steps, env_return = 0, 0.0
+        while True:
+            if self.model_ is None:
+                action = int(self.rng_.integers(self.n_actions))
+            else:
+                action = epsilon_greedy(self.q_values(s), self.epsilon, self.rng_)
+            observation, reward, terminated, truncated, _ = env.step(action)
+            s_next = np.asarray(observation, dtype=np.float64)
+            steps += 1
+            env_return += float(reward)
+            success = is_success(terminated, float(reward), self.success_when)
+            r = float(reward) + (self.failure_reward if terminated and not success else 0.0)
+            self._store(s, action, r, s_next, terminated)
+            if terminated or truncated:
+                break
+            s = s_next
+        if (self.trials_done_ + 1) % self.refit_every == 0:
+            self.refit()
+        return TrialOutcome(success, steps, env_return)
