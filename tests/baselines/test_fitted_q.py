@@ -7,7 +7,7 @@ from gymnasium import spaces
 from sklearn.ensemble import ExtraTreesRegressor
 
 from issrl.baselines import FittedQAgent
-from issrl.baselines.fitted_q import Transitions, _q_table, fitted_q_iteration
+from issrl.baselines.fitted_q import Transitions, fitted_q_iteration, q_table
 from tests.tasks import Corridor, PointRobot2D
 
 
@@ -33,10 +33,10 @@ def test_fitted_q_iteration_reaches_the_chain_values_by_hand():
     states = np.array([[0.0], [1.0], [2.0]])
     exact = np.array([[0.729, 0.81], [0.81, 0.9], [0.9, 1.0]])
     after_3 = fitted_q_iteration(batch, 2, 0.9, 3, _trees)
-    np.testing.assert_allclose(_q_table(after_3, states, 2), [[0.0, 0.81], [0.81, 0.9], [0.9, 1.0]], atol=1e-6)
-    np.testing.assert_allclose(_q_table(fitted_q_iteration(batch, 2, 0.9, 10, _trees), states, 2), exact, atol=1e-6)
+    np.testing.assert_allclose(q_table(after_3, states, 2), [[0.0, 0.81], [0.81, 0.9], [0.9, 1.0]], atol=1e-6)
+    np.testing.assert_allclose(q_table(fitted_q_iteration(batch, 2, 0.9, 10, _trees), states, 2), exact, atol=1e-6)
     # Continuing from a model adds its iterations: 3 + 1 = 4 reach the fixed point.
-    np.testing.assert_allclose(_q_table(fitted_q_iteration(batch, 2, 0.9, 1, _trees, after_3), states, 2), exact, atol=1e-6)
+    np.testing.assert_allclose(q_table(fitted_q_iteration(batch, 2, 0.9, 1, _trees, after_3), states, 2), exact, atol=1e-6)
     assert fitted_q_iteration(batch, 2, 0.9, 0, _trees, after_3) is after_3
 
 
@@ -58,7 +58,7 @@ def test_q_values_tree_by_tree_equal_the_forests_prediction():
     agent.train(env, 2)
     assert agent.refits_ == 1 and agent.size > 0
     for point in ([0.1, 0.2], [0.9, 0.85], [0.5, 0.5]):
-        np.testing.assert_allclose(agent.q_values(np.array(point)), _q_table(agent.model_, np.array([point]), 5)[0], rtol=1e-6)
+        np.testing.assert_allclose(agent.q_values(np.array(point)), q_table(agent.model_, np.array([point]), 5)[0], rtol=1e-6)
 
 
 def test_the_failure_reward_is_added_where_a_trial_ends_without_the_goal():

@@ -14,6 +14,11 @@ ring buffer of `capacity` (the oldest is overwritten); after every `refit_every`
 sweeps add up over refits (a 30 Hz task needs hundreds for a goal's value to reach the start);
 between refits the primitives are epsilon-greedy in the current model (uniformly random before
 the first).
+
+The defaults (a refit every 10 trials of 10 iterations, 10 trees with leaves of 5 or more, 50,000
+transitions) were the best of six settings tried on the soccer task's `easy` starts (seed 0, 300
+trials; README, "Fitted Q iteration"): what counts is the number of iterations in all and the
+data kept; each halving of either cost success. A refit costs about 6 s on a full buffer.
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ from sklearn.ensemble import ExtraTreesRegressor
 
 from issrl.trials import TrialLearner, TrialOutcome, check_success_rule, epsilon_greedy, is_success
 
-__all__ = ["FittedQAgent", "Transitions", "fitted_q_iteration"]
+__all__ = ["FittedQAgent", "Transitions", "fitted_q_iteration", "q_table"]
 
 
 class Transitions(NamedTuple):
@@ -46,7 +51,7 @@ def _inputs(s: np.ndarray, a: np.ndarray, n_actions: int) -> np.ndarray:
     return np.hstack([s, np.eye(n_actions)[a]]).astype(np.float32)
 
 
-def _q_table(model: ExtraTreesRegressor, s: np.ndarray, n_actions: int) -> np.ndarray:
+def q_table(model: ExtraTreesRegressor, s: np.ndarray, n_actions: int) -> np.ndarray:
     """Q(s, a) of every row of s (n, d) and every primitive a, as an (n, n_actions) array."""
     n = len(s)
     rows = _inputs(np.repeat(s, n_actions, axis=0), np.tile(np.arange(n_actions), n), n_actions)
@@ -79,7 +84,7 @@ def fitted_q_iteration(
     for _ in range(iterations):
         targets = batch.r.astype(np.float64)
         if model is not None:
-            targets = targets + gamma * continuing * _q_table(model, batch.s_next, n_actions).max(axis=1)
+            targets = targets + gamma * continuing * q_table(model, batch.s_next, n_actions).max(axis=1)
         model = new_regressor().fit(inputs, targets)
     return model
 
