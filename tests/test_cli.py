@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import pytest
 from PIL import Image
 
 from issrl.cli import main
@@ -59,4 +60,23 @@ def test_diagnose_prints_one_row_per_state_space(capsys):
     out = capsys.readouterr().out
     for swap in ("learned", "grid319", "frozen", "policy"):
         assert swap in out
-    assert main(["diagnose", "--seeds", "-1", "--trials", "2"]) == 2
+    with pytest.raises(SystemExit) as exit_info:
+        main(["diagnose", "--seeds", "-1", "--trials", "2"])
+    assert exit_info.value.code == 2
+
+
+def test_a_negative_seed_is_refused_before_anything_runs(tmp_path, capsys):
+    out = tmp_path / "runs"
+    with pytest.raises(SystemExit) as exit_info:
+        main(["shoot", "--trials", "2", "--seeds", "0", "-1", "--out", str(out)])
+    assert exit_info.value.code == 2
+    assert "--seeds: -1 is not a non-negative integer" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_a_bad_env_setting_is_one_line_and_leaves_no_folder(tmp_path, capsys):
+    out = tmp_path / "runs"
+    assert main(["shoot", "--trials", "2", "--set", "env.nonexistent=1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("issrl: error: unknown environment setting(s) ['env.nonexistent']") and err.count("\n") == 1
+    assert not out.exists()

@@ -138,6 +138,17 @@ def _agreement(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _seed(text: str) -> int:
+    """An argparse type: a seed is a non-negative integer (checked before any run starts)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} is not a non-negative integer")
+    return value
+
+
 def _parse_settings(pairs: Sequence[str]) -> dict[str, Any]:
     """`--set name=value` pairs, each value read as TOML (0.2, "easy", [1, 2], true)."""
     settings: dict[str, Any] = {}
@@ -341,7 +352,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
 
 
 def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Sequence[int]) -> None:
-    parser.add_argument("--seeds", nargs="+", type=int, default=list(seeds_default), help="learner seeds")
+    parser.add_argument("--seeds", nargs="+", type=_seed, default=list(seeds_default), help="learner seeds")
     parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
     parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
     parser.add_argument("--learner", choices=list(LEARNERS),
@@ -360,7 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the scripted shooter and save top-down pictures and animations")
     demo.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
     demo.add_argument("--start", nargs="+", choices=START_PRESETS, default=["paper"], help="start preset(s)")
-    demo.add_argument("--seed", type=int, default=0, help="trial seed (default: 0)")
+    demo.add_argument("--seed", type=_seed, default=0, help="trial seed (default: 0)")
     demo.add_argument("--no-animation", action="store_true", help="skip the GIF")
     demo.set_defaults(handler=_demo)
 
@@ -380,18 +391,18 @@ def build_parser() -> argparse.ArgumentParser:
                      help="that range's largest heading error from the direction to the ball (default: paper's)")
     cal.add_argument("--clone-trials", dest="clone_trials", type=int, default=CLONE_TRIALS,
                      help=f"expert trials the clone learns from (default: {CLONE_TRIALS})")
-    cal.add_argument("--seed", type=int, default=0, help="first trial seed (default: 0)")
+    cal.add_argument("--seed", type=_seed, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 
     agree = sub.add_parser("agreement", help="image features (rendered camera, colour detection) against geometric ones")
     agree.add_argument("--placements", type=int, default=1000, help="random placements to compare (default: 1000)")
-    agree.add_argument("--seed", type=int, default=0, help="first placement seed (default: 0)")
+    agree.add_argument("--seed", type=_seed, default=0, help="first placement seed (default: 0)")
     agree.set_defaults(handler=_agreement)
 
     diagnose = sub.add_parser(
         "diagnose", help="swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states"
     )
-    diagnose.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4], help="seeds (default: 0-4)")
+    diagnose.add_argument("--seeds", nargs="+", type=_seed, default=[0, 1, 2, 3, 4], help="seeds (default: 0-4)")
     diagnose.add_argument("--trials", type=int, default=600, help="easy trials per run (default: 600)")
     diagnose.add_argument("--freeze-after", dest="freeze_after", type=int, default=100,
                           help="trials the frozen partition is learned for (default: 100)")
@@ -426,7 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare = sub.add_parser("compare", help="the learner against the baselines on the same seeds: table and figure")
     compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
     compare.add_argument("--agents", nargs="+", choices=AGENTS, help="agents (default: every agent of each task)")
-    compare.add_argument("--seeds", nargs="+", type=int, default=list(range(10)), help="run seeds (default: 0..9)")
+    compare.add_argument("--seeds", nargs="+", type=_seed, default=list(range(10)), help="run seeds (default: 0..9)")
     compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 500 gymnasium)")
     compare.add_argument("--jobs", type=int, default=-1, help="parallel runs (default: -1, every core)")
     compare.add_argument("--backend", choices=BACKENDS, default="joblib",
@@ -438,7 +449,7 @@ def build_parser() -> argparse.ArgumentParser:
     play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video")
     play.add_argument("model", help="a saved model folder (e.g. runs/<run>/model)")
     play.add_argument("--episodes", type=int, default=3)
-    play.add_argument("--seed", type=int, default=0, help="seed of the first episode's start")
+    play.add_argument("--seed", type=_seed, default=0, help="seed of the first episode's start")
     play.add_argument("--start", choices=START_PRESETS, default="paper")
     play.add_argument("--video", help="write a .gif or .mp4 instead of opening a window")
     play.set_defaults(handler=_play)

@@ -68,10 +68,26 @@ def test_a_finished_run_is_reused_not_rerun(tmp_path):
 
 def test_another_configuration_in_the_same_folder_is_refused(tmp_path):
     run_shoot(TINY, seed=0, out_dir=tmp_path)
-    with pytest.raises(ValueError, match="another configuration"):
+    with pytest.raises(ValueError, match=r"another configuration \(env.sensor_noise_std: None -> 0.01\)"):
         run_shoot(TINY.with_overrides({"env.sensor_noise_std": 0.01}), seed=0, out_dir=tmp_path)
     # A changed learner setting is another run folder (its name says what changed), not a clash.
     assert TINY.with_overrides({"agent.alpha": 0.5}).run_name(0) != TINY.run_name(0)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "seed", "message"),
+    [({"env.nonexistent": 1}, 0, r"unknown environment setting\(s\) \['env.nonexistent'\]"),
+     ({"env.sensor_noise_std": -1}, 0, "env.sensor_noise_std=-1"),
+     ({"env.ball_radius_m": -1}, 0, "env.ball_radius_m=-1"),
+     ({"agent.gamma": "abc"}, 0, "agent.gamma='abc'"),
+     ({}, -1, "seed=-1")],
+)
+def test_a_bad_setting_is_named_and_leaves_no_folder_behind(tmp_path, overrides, seed, message):
+    with pytest.raises(ValueError, match=message):
+        run_shoot(TINY.with_overrides(overrides), seed=seed, out_dir=tmp_path)
+    assert list(tmp_path.iterdir()) == []
+    # The next correct run in that folder is not tripped by anything left behind.
+    assert len(run_shoot(TINY, seed=0, out_dir=tmp_path).metrics) == TINY.trials
 
 
 def snapshot(folder):

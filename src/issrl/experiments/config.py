@@ -7,6 +7,7 @@ as `config.toml` (everything needed to rerun it), and quoted in plot titles.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import math
 import re
 import tomllib
@@ -14,11 +15,12 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import tomli_w
 
 import issrl
 from issrl.agent import ISSConfig
-from issrl.envs.soccer import START_PRESETS
+from issrl.envs.soccer import START_PRESETS, SoccerShootEnv
 from issrl.persistence import atomic_write_bytes
 from issrl.presets import CONDITIONS, REAL_ROBOT_ENV_KWARGS
 
@@ -163,14 +165,29 @@ class ShootConfig:
 
     def agent_config(self) -> ISSConfig:
         """The learner's settings: the soccer defaults (with the condition's time step), then the
-        named learner's, then `agent`."""
+        named learner's, then `agent`; a bad one raises a ValueError naming it (`agent.gamma=...`)."""
         dt_s = self.env_kwargs().get("control_dt_s", SOCCER_AGENT_DEFAULTS["dt_s"])
-        return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **LEARNERS[self.learner], **self.agent})
+        try:
+            return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **LEARNERS[self.learner], **self.agent})
+        except (TypeError, ValueError) as exc:
+            raise ValueError(_named("agent", exc, {f.name for f in fields(ISSConfig)})) from None
 
     def env_kwargs(self) -> dict[str, Any]:
         """Arguments of the environment: the condition's preset, the start, then `env`."""
         preset = REAL_ROBOT_ENV_KWARGS if self.condition == "real-robot" else {}
         return {**preset, "start": self.start, **self.env}
+
+    def make_env(self) -> gym.Env:
+        """The experiment's environment; an unknown or bad `env` setting raises a ValueError naming
+        it (`env.NAME`), before anything is run or written."""
+        known = set(inspect.signature(SoccerShootEnv).parameters)
+        unknown = sorted(f"env.{name}" for name in set(self.env) - known)
+        if unknown:
+            raise ValueError(f"unknown environment setting(s) {unknown}; known: {sorted(known)}")
+        try:
+            return gym.make(self.env_id, **self.env_kwargs())
+        except (TypeError, ValueError) as exc:
+            raise ValueError(_named("env", exc, known)) from None
 
     def start_for(self, trial: int) -> str:
         """The start preset of a trial: `start`, or `easy` with a share falling from 1 to 0 over
@@ -224,6 +241,32 @@ class ShootConfig:
         document["issrl_version"] = issrl.__version__
         document["env_id"] = self.env_id
         return document
+
+
+def _named(group: str, exc: Exception, names: set[str]) -> str:
+    """An error message of a settings group, with the group's prefix on the setting it names
+    (ISSConfig's and the environment's messages start with `name=value`)."""
+    message = str(exc)
+    if any(message.startswith(f"{name}=") for name in names):
+        return f"{group}.{message}"
+    return f"{group} settings: {message}"
+
+
+def differences(old: dict[str, Any], new: dict[str, Any], prefix: str = "") -> list[str]:
+    """The settings whose values differ between two configuration documents, as `name: old -> new`
+    (nested tables by dotted names).
+
+    >>> differences({"trials": 10, "agent": {"gamma": 0.9}}, {"trials": 10, "agent": {"gamma": 0.95}})
+    ['agent.gamma: 0.9 -> 0.95']
+    """
+    lines = []
+    for key in sorted(set(old) | set(new)):
+        before, after = old.get(key), new.get(key)
+        if isinstance(before, dict) and isinstance(after, dict):
+            lines += differences(before, after, f"{prefix}{key}.")
+        elif before != after:
+            lines.append(f"{prefix}{key}: {before!r} -> {after!r}")
+    return lines
 
 
 def _name_part(value: Any) -> str:

@@ -21,7 +21,7 @@ from typing import Any
 import gymnasium as gym
 
 from issrl.agent import ISSAgent
-from issrl.experiments.config import ShootConfig, load_config, save_config
+from issrl.experiments.config import ShootConfig, differences, load_config, save_config
 from issrl.experiments.curves import plot_run_curves
 from issrl.persistence import atomic_write_bytes, read_json, write_json
 
@@ -119,14 +119,28 @@ def run_shoot(
             finished run is reused as it is, and an unfinished one is an error.
         on_trial: called with each new metrics row (for progress bars).
     """
-    run_dir = Path(out_dir) / config.run_name(seed)
+    # Everything is checked (the environment's and the learner's settings, the seed) before the
+    # run folder is touched, so a bad setting leaves nothing behind to trip the next run.
+    env = config.make_env()
+    try:
+        return _run_in(env, config, seed, Path(out_dir), resume, on_trial)
+    finally:
+        env.close()
+
+
+def _run_in(
+    env: gym.Env, config: ShootConfig, seed: int, out_dir: Path, resume: bool,
+    on_trial: Callable[[dict[str, Any]], None] | None,
+) -> RunResult:
+    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
+    run_dir = out_dir / config.run_name(seed)
     saved_config = run_dir / "config.toml"
-    agent: ISSAgent | None = None
     rows: list[dict[str, Any]] = []
     if saved_config.exists():
-        previous = load_config(saved_config)
-        if previous.to_document() != config.to_document():
-            raise ValueError(f"{run_dir} holds a run with another configuration; choose another --out or remove it")
+        previous = load_config(saved_config).to_document()
+        if previous != config.to_document():
+            changed = "; ".join(differences(previous, config.to_document()))
+            raise ValueError(f"{run_dir} holds a run with another configuration ({changed}); choose another --out or remove it")
         checkpoint = _load_checkpoint(run_dir)
         finished = (run_dir / "model" / "agent.json").exists() and (run_dir / "metrics.csv").exists()
         if finished and not resume:
@@ -139,9 +153,6 @@ def run_shoot(
         run_dir.mkdir(parents=True, exist_ok=True)
         save_config(config, saved_config)
 
-    env = gym.make(config.env_id, **config.env_kwargs())
-    if agent is None:
-        agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
     while len(rows) < config.trials:
         trial = len(rows)
         log = agent.train(env, 1, reset_options=config.reset_options).rows()[0]
@@ -162,7 +173,6 @@ def run_shoot(
             agent.save(run_dir / f"model-trial{done}")
         if done % config.checkpoint_every == 0 or done == config.trials:
             _save_checkpoint(run_dir, agent, rows)
-    env.close()
     agent.save(run_dir / "model")
     atomic_write_bytes(run_dir / "metrics.csv", metrics_csv(rows))
     plot_run_curves(rows, run_dir / "curves.png", title=f"{config.run_name(seed)}")
