@@ -19,11 +19,15 @@ SOCCER_MAX_EPISODE_STEPS = 450
 
 SOCCER_REAL_ENV_ID = "issrl/SoccerShootReal-v0"
 
+# gymnasium's passive checker is left out: the full `check_env` runs in the test suite, and the
+# passive one breaks an env whose first reset was refused (its data-reuse check then fails at the
+# next step with "cannot unpack non-iterable NoneType", gymnasium 1.x).
 if SOCCER_ENV_ID not in registry:
     register(
         id=SOCCER_ENV_ID,
         entry_point="issrl.envs.soccer:SoccerShootEnv",
         max_episode_steps=SOCCER_MAX_EPISODE_STEPS,
+        disable_env_checker=True,
     )
 if SOCCER_REAL_ENV_ID not in registry:
     register(
@@ -31,6 +35,7 @@ if SOCCER_REAL_ENV_ID not in registry:
         entry_point="issrl.envs.soccer:SoccerShootEnv",
         max_episode_steps=REAL_ROBOT_MAX_EPISODE_STEPS,
         kwargs=REAL_ROBOT_ENV_KWARGS,
+        disable_env_checker=True,
     )
 
 from issrl.agent import ISSAgent  # noqa: E402  (after the registration, which it does not need)

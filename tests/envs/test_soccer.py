@@ -36,6 +36,24 @@ def test_check_env_passes_with_warnings_as_errors():
             check_env(env.unwrapped, skip_render_check=False)
 
 
+@pytest.mark.parametrize("options", [{"ball_radius": -1}, {"start": "moon"}, {"ballradius": 0.1}])
+def test_a_refused_reset_changes_nothing(options):
+    # Even as the first call of a freshly made env (gymnasium's passive checker broke on this).
+    env = gym.make(issrl.SOCCER_ENV_ID)
+    with pytest.raises(ValueError):
+        env.reset(seed=5, options=options)
+    obs, _ = env.reset(seed=0)
+    after = [obs, *(env.step(3)[0] for _ in range(20))]
+    fresh = gym.make(issrl.SOCCER_ENV_ID)
+    obs, _ = fresh.reset(seed=0)
+    np.testing.assert_array_equal(after, [obs, *(fresh.step(3)[0] for _ in range(20))])
+    assert env.unwrapped.ball_radius_m == fresh.unwrapped.ball_radius_m
+    # Nor is the start generator reseeded: the next unseeded reset draws what it would have.
+    with pytest.raises(ValueError):
+        env.reset(seed=5, options=options)
+    np.testing.assert_array_equal(env.reset()[0], fresh.reset()[0])
+
+
 def test_registered_on_import_with_a_time_limit(made_env):
     assert made_env.spec.id == issrl.SOCCER_ENV_ID
     assert made_env.spec.max_episode_steps == issrl.SOCCER_MAX_EPISODE_STEPS

@@ -272,14 +272,15 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start a trial. Options: "start" (a preset name) and "ball_radius" (metres, kept afterwards)."""
-        super().reset(seed=seed)
+        # The options are checked before anything changes, so a refused reset leaves the env as it was.
         options = dict(options or {})
         unknown = set(options) - {"start", "ball_radius"}
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: ['ball_radius', 'start']")
         start = check_start(options.get("start", self.start))
-        if "ball_radius" in options:
-            self.ball_radius_m = check_positive("ball_radius", options["ball_radius"])
+        ball_radius_m = check_positive("ball_radius", options["ball_radius"]) if "ball_radius" in options else self.ball_radius_m
+        super().reset(seed=seed)
+        self.ball_radius_m = ball_radius_m
         self._build_world(self.ball_radius_m)
         robot_pose, ball_position = self._sample_start(start)
         self._pending_action = int(Primitive.STOP)
