@@ -80,3 +80,11 @@ def test_a_bad_env_setting_is_one_line_and_leaves_no_folder(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("issrl: error: unknown environment setting(s) ['env.nonexistent']") and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_version_is_printed(capsys):
+    import issrl
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0 and capsys.readouterr().out.strip() == f"issrl {issrl.__version__}"

@@ -24,6 +24,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
+from issrl import __version__ as issrl_version
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
@@ -326,9 +327,18 @@ def _play(args: argparse.Namespace, console: Console) -> int:
 
     import issrl
     from issrl.agent import ISSAgent
-    from issrl.envs.rendering import save_animation
+    from issrl.envs.rendering import ANIMATION_SUFFIXES, save_animation
 
-    agent = ISSAgent.load(args.model)
+    if args.episodes < 1:
+        raise ValueError(f"--episodes={args.episodes} must be at least 1")
+    if args.video and Path(args.video).suffix.lower() not in ANIMATION_SUFFIXES:
+        raise ValueError(f"--video {args.video}: use a {' or '.join(ANIMATION_SUFFIXES)} file")
+    model = Path(args.model)
+    if not (model / "agent.json").exists() and (model / "model" / "agent.json").exists():
+        model = model / "model"  # a run folder: its final model
+    if not (model / "agent.json").exists():
+        raise FileNotFoundError(f"{args.model} holds no saved model (agent.json), nor does {Path(args.model) / 'model'}")
+    agent = ISSAgent.load(model)
     mode = "rgb_array" if args.video else "human"
     env = gym.make(issrl.SOCCER_ENV_ID, render_mode=mode, start=args.start)
     frames, goals = [], 0
@@ -366,6 +376,7 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="issrl", description="Incremental state space segmentation RL (IROS 1996).")
+    parser.add_argument("--version", action="version", version=f"issrl {issrl_version}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     demo = sub.add_parser("demo", help="run the scripted shooter and save top-down pictures and animations")
@@ -447,10 +458,10 @@ def build_parser() -> argparse.ArgumentParser:
     compare.set_defaults(handler=_compare)
 
     play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video")
-    play.add_argument("model", help="a saved model folder (e.g. runs/<run>/model)")
-    play.add_argument("--episodes", type=int, default=3)
+    play.add_argument("model", help="a saved model folder, or a run folder (its model/), e.g. runs/<run>/model")
+    play.add_argument("--episodes", type=int, default=3, help="episodes to play (default: 3)")
     play.add_argument("--seed", type=_seed, default=0, help="seed of the first episode's start")
-    play.add_argument("--start", choices=START_PRESETS, default="paper")
+    play.add_argument("--start", choices=START_PRESETS, default="paper", help="start preset (default: paper)")
     play.add_argument("--video", help="write a .gif or .mp4 instead of opening a window")
     play.set_defaults(handler=_play)
     return parser

@@ -64,6 +64,16 @@ def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
     assert main(["play", str(model), "--episodes", "1", "--video", str(video)]) == 0
     assert video.exists()
     assert "goal(s) in 1 episode(s)" in capsys.readouterr().out
+    # The run folder itself finds its model; bad requests are refused before anything plays.
+    assert main(["play", str(model.parent), "--episodes", "1", "--video", str(tmp_path / "run.gif")]) == 0
+    assert (tmp_path / "run.gif").exists()
+    for argv, message in (
+        (["play", str(model), "--episodes", "0"], "--episodes=0 must be at least 1"),
+        (["play", str(model), "--video", str(tmp_path / "x.txt")], "use a .gif or .mp4 file"),
+        (["play", str(tmp_path)], "holds no saved model"),
+    ):
+        assert main(argv) == 2
+        assert message in capsys.readouterr().err
 
 
 def test_shoot_runs_the_real_robot_condition_from_its_flag(tmp_path):

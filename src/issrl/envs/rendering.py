@@ -18,7 +18,7 @@ from issrl.envs.camera import Camera
 from issrl.envs.camera_image import BALL_RGB, GOAL_RGB
 from issrl.envs.detection import ColourDetector
 
-__all__ = ["Scene", "Window", "draw_camera_view", "draw_detection", "draw_scene", "plot_trajectory", "save_animation"]
+__all__ = ["ANIMATION_SUFFIXES", "Scene", "Window", "draw_camera_view", "draw_detection", "draw_scene", "plot_trajectory", "save_animation"]
 
 PIXELS_PER_M = 150
 MARGIN_PX = 12
@@ -178,6 +178,10 @@ def plot_trajectory(
     return out
 
 
+ANIMATION_SUFFIXES = (".gif", ".mp4")
+"""The file types `save_animation` writes."""
+
+
 def save_animation(frames: Sequence[np.ndarray], path: str | Path, fps: int = 30) -> Path:
     """Write RGB frames as an animated GIF or an MP4 (by the file's suffix)."""
     import imageio.v3 as iio
@@ -193,7 +197,7 @@ def save_animation(frames: Sequence[np.ndarray], path: str | Path, fps: int = 30
         except (ImportError, ValueError, RuntimeError) as exc:
             raise RuntimeError(f'writing {out} needs imageio-ffmpeg: pip install "issrl[video]" ({exc})') from exc
     else:
-        raise ValueError(f"unsupported animation format {suffix!r} for {out}; use .gif or .mp4")
+        raise ValueError(f"unsupported animation format {suffix!r} for {out}; use {' or '.join(ANIMATION_SUFFIXES)}")
     return out
 
 
