@@ -1,5 +1,6 @@
 """The DQN baseline (Stable-Baselines3): trial budget, seeded starts, determinism, learning."""
 
+import importlib.util
 import sys
 import tempfile
 
@@ -9,6 +10,11 @@ import pytest
 from issrl.baselines.dqn import DQNAgent
 from issrl.seeding import trial_seed
 from tests.tasks import Corridor
+
+needs_dqn = pytest.mark.skipif(
+    importlib.util.find_spec("stable_baselines3") is None or importlib.util.find_spec("torch") is None,
+    reason='the DQN extra is not installed: pip install "issrl[dqn]" (the CPU build of torch: README, Development)',
+)
 
 # gamma 0.9: at 0.99 the values of neighbouring positions differ by 1 % and this small network,
 # after learning the corridor, lost it again (seed 0: 100 % then 0 % success).
@@ -23,6 +29,7 @@ def _corridor() -> Corridor:
     return Corridor(length=2.0, step=0.1, start=0.0, n_actions=2, max_steps=40)
 
 
+@needs_dqn
 def test_runs_exactly_the_trial_budget_and_logs_each_trial():
     env = _corridor()
     agent = DQNAgent(env, seed=0, **SMALL)
@@ -33,6 +40,7 @@ def test_runs_exactly_the_trial_budget_and_logs_each_trial():
     assert agent.train(env, 2).trial == [5, 6]
 
 
+@needs_dqn
 def test_training_leaves_no_logger_folder_behind(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     env = _corridor()
@@ -40,6 +48,7 @@ def test_training_leaves_no_logger_folder_behind(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+@needs_dqn
 def test_each_trial_resets_with_the_shared_trial_seed(monkeypatch):
     env = _corridor()
     seen = []
@@ -54,11 +63,13 @@ def test_each_trial_resets_with_the_shared_trial_seed(monkeypatch):
     assert seen[:3] == [trial_seed(4, t) for t in range(3)]
 
 
+@needs_dqn
 def test_same_seed_same_run():
     logs = [DQNAgent(_corridor(), seed=1, **SMALL).train(None, 8) for _ in range(2)]
     assert logs[0].steps == logs[1].steps and logs[0].success == logs[1].success
 
 
+@needs_dqn
 @pytest.mark.slow
 def test_learns_to_walk_the_corridor():
     env = _corridor()

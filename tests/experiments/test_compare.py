@@ -1,5 +1,6 @@
 """`issrl compare`: per-seed results on disk, reruns that skip them, the report, joblib and Ray."""
 
+import importlib.util
 import math
 
 import numpy as np
@@ -131,6 +132,7 @@ def test_bad_requests_are_refused_by_name(tmp_path, kwargs, message):
 
 
 @pytest.mark.slow
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason='the Ray extra is not installed: pip install "issrl[ray]"')
 def test_tiny_sweep_on_a_local_ray_instance(tmp_path):
     results = run_comparison(
         ["MountainCar-v0"], ["iss", "tilecoding", "fqi"], [0, 1], tmp_path, trials=2, n_jobs=2, backend="ray"
