@@ -10,6 +10,7 @@ import argparse
 import sys
 import tomllib
 from collections.abc import Sequence
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,7 @@ from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
+from issrl.interrupts import Interrupted, deferred_interrupts
 from issrl.presets import CONDITIONS
 
 __all__ = ["main"]
@@ -219,7 +221,8 @@ def _shoot(args: argparse.Namespace, console: Console) -> int:
     with _TrialProgress(console) as progress:
         on_trial = progress.callback(config.trials)
         for seed in args.seeds:
-            run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row))
+            run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
+                      on_resume=lambda run_dir, done: console.print(f"resuming {run_dir} from trial {done}"))
         result = figure_4(args.out, args.seeds, config, runs_dir=args.out)
     _summarise(config, args.seeds, Path(args.out), console)
     console.print(f"wrote {result['png']} and the run folders under {args.out}/")
@@ -474,11 +477,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     if trials is not None and trials < 1:
         print(f"issrl: error: --trials={trials} must be at least 1", file=sys.stderr)
         return 2
+    # The commands that run trials stop between two of them, with a checkpoint (issrl.interrupts).
+    stops_safely = args.command in ("shoot", "figure", "reproduce")
     try:
-        return args.handler(args, Console())
+        with deferred_interrupts() if stops_safely else nullcontext():
+            return args.handler(args, Console())
     except (ValueError, FileNotFoundError, FileExistsError, ImportError) as exc:
         print(f"issrl: error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as stop:
+        again = "the same command with --resume" if args.command == "shoot" else "the same command"
+        print(f"issrl: interrupted: {stop}; run {again} to continue from trial {stop.trials}", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        kept = f"; finished seeds are kept in {args.out}, the same command runs the rest" if args.command == "compare" else ""
+        print(f"issrl: interrupted{kept}", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from issrl import interrupts
 from issrl.agent import ISSAgent
 from issrl.experiments.config import ShootConfig, differences, load_config, save_config
 from issrl.experiments.curves import plot_run_curves
@@ -108,6 +109,7 @@ def run_shoot(
     out_dir: str | Path = "runs",
     resume: bool = False,
     on_trial: Callable[[dict[str, Any]], None] | None = None,
+    on_resume: Callable[[Path, int], None] | None = None,
 ) -> RunResult:
     """Run (or resume, or reuse) one seed of the shooting experiment.
 
@@ -118,19 +120,23 @@ def run_shoot(
         resume: continue an interrupted run from its latest checkpoint. Without it an existing
             finished run is reused as it is, and an unfinished one is an error.
         on_trial: called with each new metrics row (for progress bars).
+        on_resume: called with the run folder and its trials done when a checkpoint is resumed.
+
+    Within `issrl.interrupts.deferred_interrupts()`, a SIGINT or SIGTERM stops the run after the
+    trial in progress: a checkpoint is written and `issrl.interrupts.Interrupted` raised.
     """
     # Everything is checked (the environment's and the learner's settings, the seed) before the
     # run folder is touched, so a bad setting leaves nothing behind to trip the next run.
     env = config.make_env()
     try:
-        return _run_in(env, config, seed, Path(out_dir), resume, on_trial)
+        return _run_in(env, config, seed, Path(out_dir), resume, on_trial, on_resume)
     finally:
         env.close()
 
 
 def _run_in(
     env: gym.Env, config: ShootConfig, seed: int, out_dir: Path, resume: bool,
-    on_trial: Callable[[dict[str, Any]], None] | None,
+    on_trial: Callable[[dict[str, Any]], None] | None, on_resume: Callable[[Path, int], None] | None,
 ) -> RunResult:
     agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
     run_dir = out_dir / config.run_name(seed)
@@ -149,6 +155,8 @@ def _run_in(
             raise FileExistsError(f"{run_dir} holds an unfinished run: pass resume=True (--resume) to continue it")
         if checkpoint is not None:
             agent, rows = checkpoint
+            if on_resume is not None:
+                on_resume(run_dir, len(rows))
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         save_config(config, saved_config)
@@ -171,8 +179,11 @@ def _run_in(
         done = len(rows)
         if done in config.snapshot_trials:
             agent.save(run_dir / f"model-trial{done}")
-        if done % config.checkpoint_every == 0 or done == config.trials:
+        stop = interrupts.requested()
+        if done % config.checkpoint_every == 0 or done == config.trials or stop is not None:
             _save_checkpoint(run_dir, agent, rows)
+        if stop is not None and done < config.trials:
+            raise interrupts.Interrupted(run_dir, done, stop)
     agent.save(run_dir / "model")
     atomic_write_bytes(run_dir / "metrics.csv", metrics_csv(rows))
     plot_run_curves(rows, run_dir / "curves.png", title=f"{config.run_name(seed)}")
