@@ -62,8 +62,12 @@ def test_resumed_run_equals_a_straight_run(tmp_path):
 
 def test_a_finished_run_is_reused_not_rerun(tmp_path):
     first = run_shoot(TINY, seed=1, out_dir=tmp_path)
+    stamps = {p: p.stat().st_mtime_ns for p in first.run_dir.rglob("*") if p.is_file()}
     again = run_shoot(TINY, seed=1, out_dir=tmp_path, on_trial=stop_after(1))
     assert again.metrics == first.metrics
+    # Nor written again, with resume either (the figures resume their runs).
+    run_shoot(TINY, seed=1, out_dir=tmp_path, resume=True)
+    assert {p: p.stat().st_mtime_ns for p in first.run_dir.rglob("*") if p.is_file()} == stamps
 
 
 def test_another_configuration_in_the_same_folder_is_refused(tmp_path):

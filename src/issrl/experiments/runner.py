@@ -147,12 +147,12 @@ def _run_in(
         if previous != config.to_document():
             changed = "; ".join(differences(previous, config.to_document()))
             raise ValueError(f"{run_dir} holds a run with another configuration ({changed}); choose another --out or remove it")
-        checkpoint = _load_checkpoint(run_dir)
-        finished = (run_dir / "model" / "agent.json").exists() and (run_dir / "metrics.csv").exists()
-        if finished and not resume:
+        if (run_dir / "model" / "agent.json").exists() and (run_dir / "metrics.csv").exists():
+            # Finished: reused as it is, with or without resume, and not written again.
             return RunResult(run_dir, read_metrics(run_dir / "metrics.csv"), ISSAgent.load(run_dir / "model"))
-        if not resume and not finished:
+        if not resume:
             raise FileExistsError(f"{run_dir} holds an unfinished run: pass resume=True (--resume) to continue it")
+        checkpoint = _load_checkpoint(run_dir)
         if checkpoint is not None:
             agent, rows = checkpoint
             if on_resume is not None:
