@@ -258,7 +258,7 @@ class ISSAgent(TrialLearner):
         self.values_.update(state, action, reward, next_value, cfg.alpha, gamma, terminal)
 
     def _replay_after_trial(self, trial_transitions: list[MacroTransition]) -> None:
-        """Beyond the paper (DESIGN 9): backward replay of the trial just ended, then remember its
+        """Beyond the paper (docs/design.md): backward replay of the trial just ended, then remember its
         transitions and replay `replay_samples` remembered ones (by position, oldest first)."""
         cfg = self.config
         if cfg.replay_backward:

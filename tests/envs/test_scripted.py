@@ -1,4 +1,4 @@
-"""The ground-truth scripted shooter: the task is solvable (DESIGN.md section 6)."""
+"""The ground-truth scripted shooter: the task is solvable (docs/design.md)."""
 
 import gymnasium as gym
 import pytest

@@ -1,4 +1,4 @@
-"""The macro-transition memory used for replay (DESIGN 9)."""
+"""The macro-transition memory used for replay (docs/design.md)."""
 
 import numpy as np
 import pytest

@@ -35,7 +35,7 @@ SOCCER_DQN: dict[str, Any] = {
     "failure_reward": -1.0,
 }
 """DQN on the soccer task, chosen by hand, not by a search: the settings that learned the easy
-starts of the project's prototype (DESIGN.md section 8: learning rate 1e-3, replay 100k, batch 64,
+starts of the project's first throwaway prototype (learning rate 1e-3, replay 100k, batch 64,
 gamma 0.99, epsilon 1.0 -> 0.05 over about 45k steps), a 64-64 network for 5 features, a target
 network updated every 1,000 steps, and the learner's failure penalty for kicking the ball out (-1)."""
 

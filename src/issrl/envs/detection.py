@@ -17,7 +17,7 @@ component analysis of its pixels (Fig. 8: input image, detected image). Here, pe
 These are the same definitions `Camera.view_ball` / `Camera.view_goal` apply to the objects'
 projected outlines, so image features and geometric features agree up to pixelisation, what the
 image cuts off at its borders, and the ball hiding part of the goal. An undetected object is an
-`ObjectView(visible=False)`; the environment applies the lost-object rule (DESIGN.md section 1).
+`ObjectView(visible=False)`; the environment applies the lost-object rule (docs/design.md).
 """
 
 from __future__ import annotations

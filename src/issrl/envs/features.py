@@ -2,7 +2,7 @@
 
 From the views of the ball and the goal (geometric, or detected in the camera image): ball x and
 size, goal x, size and orientation. A lost object reads position +-L by the side it was last seen
-on (memorised here), size 0 and orientation 0 (DESIGN 1). The "real robot" noise of section 7
+on (memorised here), size 0 and orientation 0 (docs/design.md). The "real robot" noise of section 7
 acts here too: missed detections (an object seen is reported lost) and feature noise on what is
 seen, clipped to the observation bounds.
 """
@@ -19,7 +19,7 @@ __all__ = ["FeatureReader", "LOST_POSITION"]
 
 LOST_POSITION = 2.0
 """The constant L of a lost object's position feature: +L if last seen on the right, -L on the left.
-Visible positions lie in [-1, 1], so L is well outside the visible range (DESIGN.md section 1)."""
+Visible positions lie in [-1, 1], so L is well outside the visible range (docs/design.md)."""
 
 
 class FeatureReader:

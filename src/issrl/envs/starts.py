@@ -1,7 +1,7 @@
 """Start distributions of the soccer task: where robot and ball are placed at the start of a trial.
 
 The paper gives no start distribution, yet it decides how hard the task is far more than any
-learner setting (DESIGN section 6). Two presets are fixed geometries (`easy`: behind the ball on
+learner setting (docs/design.md). Two presets are fixed geometries (`easy`: behind the ball on
 the ball-goal line; `anywhere`: uniform). The presets in between are `ManoeuvreStart` ranges: the
 ball and the goal both in view, the robot off the ball-goal line by an angle drawn from a range,
 so that it must manoeuvre before it can push (the paper's Fig. 10). `paper` and `wide` are two such

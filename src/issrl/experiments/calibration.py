@@ -1,4 +1,4 @@
-"""Calibration of the soccer task (DESIGN.md section 6): how hard is each start preset?
+"""Calibration of the soccer task (docs/design.md): how hard is each start preset?
 
 The task is calibrated, not guessed: the ground-truth scripted controller must score on `easy`
 and `paper`, and the uniform-random policy must score a little on `paper` (zero would give a

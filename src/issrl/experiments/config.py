@@ -55,7 +55,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
     # -0.1 for every other action (a kick out of play included), gamma once per action, 10 % random.
     "iss-faithful": {"action_mode": "paper", "failure_reward": -0.1, "gamma": 0.9},
-    # The paper's actions and splits with the task's failure reward and a longer horizon (DESIGN 9).
+    # The paper's actions and splits with the task's failure reward and a longer horizon (docs/design.md).
     "iss-paper": {"action_mode": "paper"},
     # Primitive actions (each repeated until the state changes), policies A and B: the base of the
     # one-option rows below.
@@ -96,7 +96,7 @@ class ShootConfig:
     ball_change_radius_m: float = 0.16
     """The changed ball radius (twice the default 0.08 m: the diameter doubles)."""
     curriculum_trials: int = 0
-    """Beyond the paper (DESIGN 9, the predecessor's learning from easy missions): over this many
+    """Beyond the paper (docs/design.md, the predecessor's learning from easy missions): over this many
     first trials the share of `easy` starts falls linearly from 1 to 0, the rest use `start`.
     0: every trial uses `start`."""
     checkpoint_every: int = 100

@@ -1,4 +1,4 @@
-"""Swap experiments: which part of the learner fails (DESIGN 10, the learner issue's first step).
+"""Swap experiments: which part of the learner fails (docs/design.md, the learner issue's first step).
 
 The learner's macro actions and values are run on `easy` soccer starts (primitive actions, the
 soccer settings) over four state spaces, each a constructor argument of `ISSAgent`:

@@ -1,4 +1,4 @@
-"""The paper's figures, one function each (DESIGN.md section 7), made from runs on disk.
+"""The paper's figures, one function each (docs/design.md), made from runs on disk.
 
 Each `figure_N` runs what is missing (through `run_shoot`, which reuses finished runs), averages
 over seeds, saves a PNG under `out_dir` and returns the numbers it plotted.

@@ -3,7 +3,7 @@
 - `state_space`: what a state is (the learned segmentation of 4.1-4.2, or a fixed or frozen one);
 - `values`: the Q table, eq. 1, and its reuse after re-segmentation (eq. 3-4);
 - `action_generation`: actions of section 4.3 (target states by eq. 2, primitives where lost);
-- `replay`: remembered macro transitions (beyond the paper, DESIGN 9);
+- `replay`: remembered macro transitions (beyond the paper, docs/design.md);
 - `config`: the settings, `ISSConfig`.
 """
 

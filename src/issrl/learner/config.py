@@ -105,11 +105,11 @@ class ISSConfig:
     lost_position_threshold: float = 1.5
     """A feature listed above with |value| >= this marks its object as lost."""
     replay_backward: bool = False
-    """Beyond the paper (DESIGN 9): after each trial, apply eq. 1 again to the trial's macro
+    """Beyond the paper (docs/design.md): after each trial, apply eq. 1 again to the trial's macro
     transitions from the last to the first, so a goal's value reaches the trial's start at once
     (Lin's backward experience replay). False: the paper's one update per action."""
     replay_memory: int = 0
-    """Beyond the paper (DESIGN 9): macro transitions remembered for Dyna-style replay (0: none)."""
+    """Beyond the paper (docs/design.md): macro transitions remembered for Dyna-style replay (0: none)."""
     replay_samples: int = 0
     """Remembered transitions replayed through eq. 1 after each trial, drawn at random."""
     plan_memory: int = 0

@@ -1,4 +1,4 @@
-"""Values planned from every recorded control step (beyond the paper; DESIGN 10, the learner issue).
+"""Values planned from every recorded control step (beyond the paper; docs/design.md, the learner issue).
 
 The paper updates Q once per finished action (eq. 1), so an action's experience is used once and
 is lost to the states that a later split creates. Here every control step is also recorded, as

@@ -1,4 +1,4 @@
-"""Remembered macro transitions for replay (DESIGN.md section 9: beyond the paper).
+"""Remembered macro transitions for replay (docs/design.md: beyond the paper).
 
 A macro transition is one finished action of section 4.1: the sensor output where it started, what
 it was (a primitive, or the representative of the target state it drove to), the reward it earned,
@@ -147,7 +147,7 @@ def replay(transitions: Sequence[MacroTransition], states: StateSpace, values: Q
     """Eq. 1 again (`update`) for remembered macro transitions, classified with the current states.
 
     A target-state action counts as the target its representative now falls in, and is skipped
-    where that state is not (or no longer) offered as a target (DESIGN 9).
+    where that state is not (or no longer) offered as a target (docs/design.md).
     """
     for t in transitions:
         state = states.classify(t.start)

@@ -102,7 +102,7 @@ class SegmentedStates:
     """The paper's state space: data (4.1) segmented by local models and rewards (4.2).
 
     A control step across a visibility change (an object appears or is lost: the +-L jump) is no
-    gradient and is not stored (DESIGN 2).
+    gradient and is not stored (docs/design.md).
     """
 
     def __init__(self, store: DataStore, segmentation: Segmentation, lost: LostObjects, dt_s: float) -> None:

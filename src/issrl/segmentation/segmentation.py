@@ -1,7 +1,7 @@
 """Incremental segmentation of the sensor space into states, section 4.2.
 
 One partition of sensor space is shared by every primitive (Q-learning needs states that do not
-depend on the action; DESIGN.md section 3). Each stored datum belongs to one state; a state is the
+depend on the action; docs/design.md). Each stored datum belongs to one state; a state is the
 set of sensor outputs whose nearest stored representative belongs to it (NN classification, as in
 the paper). States split, one region at a time, by:
 
