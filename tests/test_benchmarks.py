@@ -34,3 +34,8 @@ def test_run_split_benchmark_runs():
     bench = load("run_split")
     env_s, learner_s, steps = bench.split("iss", "easy", trials=2, seed=0)
     assert env_s > 0.0 and learner_s > 0.0 and steps > 0
+
+
+def test_play_memory_benchmark_measures_a_child_process():
+    code, peak = load("play_memory")._issrl("--version")
+    assert code == 0 and peak > 0

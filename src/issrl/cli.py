@@ -330,7 +330,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
 
     import issrl
     from issrl.agent import ISSAgent
-    from issrl.envs.rendering import ANIMATION_SUFFIXES, save_animation
+    from issrl.envs.rendering import ANIMATION_SUFFIXES, AnimationWriter
 
     if args.episodes < 1:
         raise ValueError(f"--episodes={args.episodes} must be at least 1")
@@ -344,23 +344,26 @@ def _play(args: argparse.Namespace, console: Console) -> int:
     agent = ISSAgent.load(model)
     mode = "rgb_array" if args.video else "human"
     env = gym.make(issrl.SOCCER_ENV_ID, render_mode=mode, start=args.start)
-    frames, goals = [], 0
-    for episode in range(args.episodes):
-        obs, _ = env.reset(seed=args.seed + episode)
-        agent.reset_policy()
-        if args.video:
-            frames.append(env.render())
-        while True:
-            obs, reward, terminated, truncated, _ = env.step(agent.act(obs))
-            if args.video:
-                frames.append(env.render())
-            if terminated or truncated:
-                break
-        goals += int(float(reward) > 0)
+    # Frames go to the file as they are drawn: memory stays flat however many episodes play.
+    writer = AnimationWriter(args.video, fps=30) if args.video else None
+    goals = 0
+    with writer if writer is not None else nullcontext():
+        for episode in range(args.episodes):
+            obs, _ = env.reset(seed=args.seed + episode)
+            agent.reset_policy()
+            if writer is not None:
+                writer.append(env.render())
+            while True:
+                obs, reward, terminated, truncated, _ = env.step(agent.act(obs))
+                if writer is not None:
+                    writer.append(env.render())
+                if terminated or truncated:
+                    break
+            goals += int(float(reward) > 0)
     env.close()
     console.print(f"{goals} goal(s) in {args.episodes} episode(s)")
-    if args.video:
-        console.print(f"wrote {save_animation(frames, args.video, fps=30)}")
+    if writer is not None:
+        console.print(f"wrote {writer.path}")
     return 0
 
 

@@ -5,7 +5,7 @@ import pytest
 from PIL import Image
 
 from issrl.envs.car import Primitive
-from issrl.envs.rendering import draw_camera_view, plot_trajectory, save_animation
+from issrl.envs.rendering import AnimationWriter, draw_camera_view, plot_trajectory, save_animation
 from issrl.envs.soccer import SoccerShootEnv
 
 
@@ -54,3 +54,46 @@ def test_episode_saved_as_gif_and_trajectory_png(tmp_path):
 def test_unknown_animation_format_is_named(tmp_path):
     with pytest.raises(ValueError, match="'.avi'"):
         save_animation([np.zeros((4, 4, 3), np.uint8)], tmp_path / "x.avi")
+
+
+def _stripes(count):
+    frames = []
+    for i in range(count):
+        frame = np.zeros((12, 20, 3), np.uint8)
+        frame[:, :, 1] = 120
+        frame[:, 2 * i: 2 * i + 2] = (230, 120, 20)
+        frames.append(frame)
+    return frames
+
+
+def test_gif_frames_are_written_one_at_a_time_and_read_back_exactly(tmp_path):
+    # Frames 2 and 3 are alike (an unchanged frame is stored as a one-pixel patch).
+    frames = _stripes(6)
+    frames.insert(3, frames[2].copy())
+    path = tmp_path / "clip.gif"
+    with AnimationWriter(path, fps=20) as writer:
+        for frame in frames:
+            writer.append(frame)
+            assert not path.exists()  # the file gets its name only when complete
+    assert writer.frames == 7 and [p.name for p in tmp_path.iterdir()] == ["clip.gif"]
+    with Image.open(path) as gif:
+        assert gif.n_frames == 7 and gif.info["loop"] == 0 and gif.info["duration"] == 50
+        for index, frame in enumerate(frames):
+            gif.seek(index)
+            np.testing.assert_array_equal(np.asarray(gif.convert("RGB")), frame)
+
+
+def test_an_interrupted_recording_leaves_no_file(tmp_path):
+    with pytest.raises(KeyboardInterrupt), AnimationWriter(tmp_path / "clip.gif") as writer:
+        writer.append(_stripes(1)[0])
+        raise KeyboardInterrupt
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_mp4_is_written_when_imageio_ffmpeg_is_there(tmp_path):
+    pytest.importorskip("imageio_ffmpeg", reason='MP4 needs the video extra: pip install "issrl[video]"')
+    import imageio.v3 as iio
+
+    path = save_animation(_stripes(5), tmp_path / "clip.mp4", fps=10)
+    frames = list(iio.imiter(path, plugin="FFMPEG"))
+    assert len(frames) == 5 and frames[0].shape == (12, 20, 3)

@@ -1,12 +1,14 @@
 """Pictures of the soccer task: the top-down scene with the camera's view, trajectories, animations.
 
 Drawing uses Pillow (fast, headless); trajectory plots use matplotlib with the Agg backend;
-animations are written by imageio (GIF always, MP4 with `pip install "issrl[video]"`).
+animations are written frame by frame (GIF by Pillow always, MP4 by imageio-ffmpeg with `pip
+install "issrl[video]"`).
 """
 
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -18,7 +20,7 @@ from issrl.envs.camera import Camera
 from issrl.envs.camera_image import BALL_RGB, GOAL_RGB
 from issrl.envs.detection import ColourDetector
 
-__all__ = ["ANIMATION_SUFFIXES", "Scene", "Window", "draw_camera_view", "draw_detection", "draw_scene", "plot_trajectory", "save_animation"]
+__all__ = ["ANIMATION_SUFFIXES", "AnimationWriter", "Scene", "Window", "draw_camera_view", "draw_detection", "draw_scene", "plot_trajectory", "save_animation"]
 
 PIXELS_PER_M = 150
 MARGIN_PX = 12
@@ -179,26 +181,111 @@ def plot_trajectory(
 
 
 ANIMATION_SUFFIXES = (".gif", ".mp4")
-"""The file types `save_animation` writes."""
+"""The file types `AnimationWriter` writes."""
+
+
+class AnimationWriter:
+    """RGB frames to an animated GIF or an MP4 (by the file's suffix), one frame at a time, so the
+    memory a long recording needs does not grow with its length.
+
+    GIF: Pillow's frame-by-frame GIF functions (`GifImagePlugin.getheader` / `getdata`), every
+    frame in the first frame's palette (256 colours: the scene's flat colours fit), each after the
+    first only the rectangle that changed, looping. MP4:
+    imageio's ffmpeg writer (`pip install "issrl[video]"`). The file appears under its name when
+    the writer is closed (written beside it first), so an interrupted recording leaves none.
+    """
+
+    def __init__(self, path: str | Path, fps: int = 30) -> None:
+        self.path = Path(path)
+        self.suffix = self.path.suffix.lower()
+        if self.suffix not in ANIMATION_SUFFIXES:
+            raise ValueError(f"unsupported animation format {self.suffix!r} for {self.path}; use {' or '.join(ANIMATION_SUFFIXES)}")
+        if not (isinstance(fps, int) and fps > 0):
+            raise ValueError(f"fps={fps!r} must be a positive integer")
+        self.fps = fps
+        self.frames = 0
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._partial = self.path.with_name(f".{self.path.name}.partial{self.suffix}")
+        self._palette: Image.Image | None = None
+        self._previous: np.ndarray | None = None
+        self._gif: Any = None
+        self._mp4: Any = None
+        if self.suffix == ".mp4":
+            import imageio.v2 as imageio
+
+            try:
+                self._mp4 = imageio.get_writer(self._partial, format="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
+            except (ImportError, ValueError, RuntimeError) as exc:
+                raise ImportError(f'writing {self.path} needs imageio-ffmpeg: pip install "issrl[video]" ({exc})') from exc
+        else:
+            self._gif = open(self._partial, "wb")
+
+    def append(self, frame: np.ndarray) -> None:
+        """Add one RGB frame (height x width x 3, uint8)."""
+        if self._mp4 is not None:
+            self._mp4.append_data(np.asarray(frame))
+        else:
+            from PIL import GifImagePlugin
+
+            duration_ms = round(1000 / self.fps)
+            pixels = np.ascontiguousarray(frame, dtype=np.uint8)
+            if self._palette is None:
+                self._palette = Image.fromarray(pixels).quantize(colors=256)
+                header, _ = GifImagePlugin.getheader(self._palette, info={"loop": 0, "duration": duration_ms})
+                for chunk in header:
+                    self._gif.write(chunk)
+                top, left, bottom, right = 0, 0, pixels.shape[0], pixels.shape[1]
+            else:
+                # Only the rectangle that changed is stored; GIF draws it over the frame before.
+                rows, columns = np.nonzero((pixels != self._previous).any(axis=2))
+                if len(rows):
+                    top, left, bottom, right = rows.min(), columns.min(), rows.max() + 1, columns.max() + 1
+                else:
+                    top, left, bottom, right = 0, 0, 1, 1
+            patch = Image.fromarray(pixels[top:bottom, left:right]).quantize(palette=self._palette)
+            for chunk in GifImagePlugin.getdata(patch, offset=(int(left), int(top)), duration=duration_ms):
+                self._gif.write(chunk)
+            self._previous = pixels
+        self.frames += 1
+
+    def close(self) -> Path:
+        """Finish the file and give it its name; the path written."""
+        if self._mp4 is not None:
+            self._mp4.close()
+        elif self._gif is not None:
+            self._gif.write(b";")  # the GIF trailer
+            self._gif.close()
+        self._mp4 = self._gif = None
+        if not self.frames:
+            self._partial.unlink(missing_ok=True)
+            raise ValueError(f"no frames to write to {self.path}")
+        os.replace(self._partial, self.path)
+        return self.path
+
+    def abandon(self) -> None:
+        """Stop without a file (after an error or an interrupt)."""
+        for handle in (self._mp4, self._gif):
+            if handle is not None:
+                handle.close()
+        self._mp4 = self._gif = None
+        self._partial.unlink(missing_ok=True)
+
+    def __enter__(self) -> AnimationWriter:
+        return self
+
+    def __exit__(self, kind: object, *rest: object) -> None:
+        if kind is None:
+            self.close()
+        else:
+            self.abandon()
 
 
 def save_animation(frames: Sequence[np.ndarray], path: str | Path, fps: int = 30) -> Path:
-    """Write RGB frames as an animated GIF or an MP4 (by the file's suffix)."""
-    import imageio.v3 as iio
-
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    suffix = out.suffix.lower()
-    if suffix == ".gif":
-        iio.imwrite(out, np.stack(frames), duration=1000.0 / fps, loop=0)
-    elif suffix == ".mp4":
-        try:
-            iio.imwrite(out, np.stack(frames), fps=fps, codec="libx264", plugin="FFMPEG")
-        except (ImportError, ValueError, RuntimeError) as exc:
-            raise RuntimeError(f'writing {out} needs imageio-ffmpeg: pip install "issrl[video]" ({exc})') from exc
-    else:
-        raise ValueError(f"unsupported animation format {suffix!r} for {out}; use {' or '.join(ANIMATION_SUFFIXES)}")
-    return out
+    """Write RGB frames as an animated GIF or an MP4 (by the file's suffix), through `AnimationWriter`."""
+    with AnimationWriter(path, fps) as writer:
+        for frame in frames:
+            writer.append(frame)
+    return writer.path
 
 
 class Window:
