@@ -368,7 +368,8 @@ def _play(args: argparse.Namespace, console: Console) -> int:
 
 
 def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Sequence[int]) -> None:
-    parser.add_argument("--seeds", nargs="+", type=_seed, default=list(seeds_default), help="learner seeds")
+    shown = ", ".join(map(str, seeds_default))
+    parser.add_argument("--seeds", nargs="+", type=_seed, default=list(seeds_default), help=f"learner seeds (default: {shown})")
     parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
     parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
     parser.add_argument("--learner", choices=list(LEARNERS),
@@ -385,19 +386,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"issrl {issrl_version}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="run the scripted shooter and save top-down pictures and animations")
+    demo = sub.add_parser("demo", help="run the scripted shooter and save top-down pictures and animations", description="run the scripted shooter and save top-down pictures and animations")
     demo.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
-    demo.add_argument("--start", nargs="+", choices=START_PRESETS, default=["paper"], help="start preset(s)")
+    demo.add_argument("--start", nargs="+", choices=START_PRESETS, default=["paper"], help="start preset(s) (default: paper)")
     demo.add_argument("--seed", type=_seed, default=0, help="trial seed (default: 0)")
     demo.add_argument("--no-animation", action="store_true", help="skip the GIF")
     demo.set_defaults(handler=_demo)
 
-    cal = sub.add_parser(
-        "calibrate",
-        help="success per start preset of the scripted shooter and of the feature-only policies (the reactive ceiling)",
-    )
+    calibrate_help = "success per start preset of the scripted shooter and of the feature-only policies (the reactive ceiling)"
+    cal = sub.add_parser("calibrate", help=calibrate_help, description=calibrate_help)
     cal.add_argument("--trials", type=int, default=500, help="seeded trials per preset and policy (default: 500)")
-    cal.add_argument("--start", nargs="+", choices=START_PRESETS, default=list(START_PRESETS), help="start presets")
+    cal.add_argument("--start", nargs="+", choices=START_PRESETS, default=list(START_PRESETS), help="start presets (default: all)")
     cal.add_argument("--policy", nargs="+", choices=list(POLICIES), default=list(POLICIES),
                      help="policies to measure (default: all)")
     cal.add_argument("--off-line", dest="off_line", nargs=2, type=float, metavar=("LOW", "HIGH"),
@@ -411,14 +410,12 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--seed", type=_seed, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 
-    agree = sub.add_parser("agreement", help="image features (rendered camera, colour detection) against geometric ones")
+    agree = sub.add_parser("agreement", help="image features (rendered camera, colour detection) against geometric ones", description="image features (rendered camera, colour detection) against geometric ones")
     agree.add_argument("--placements", type=int, default=1000, help="random placements to compare (default: 1000)")
     agree.add_argument("--seed", type=_seed, default=0, help="first placement seed (default: 0)")
     agree.set_defaults(handler=_agreement)
 
-    diagnose = sub.add_parser(
-        "diagnose", help="swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states"
-    )
+    diagnose = sub.add_parser("diagnose", help="swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states", description="swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states")
     diagnose.add_argument("--seeds", nargs="+", type=_seed, default=[0, 1, 2, 3, 4], help="seeds (default: 0-4)")
     diagnose.add_argument("--trials", type=int, default=600, help="easy trials per run (default: 600)")
     diagnose.add_argument("--freeze-after", dest="freeze_after", type=int, default=100,
@@ -429,20 +426,20 @@ def build_parser() -> argparse.ArgumentParser:
     diagnose.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
     diagnose.set_defaults(handler=_diagnose)
 
-    shoot = sub.add_parser("shoot", help="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
+    shoot = sub.add_parser("shoot", help="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4", description="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
     _add_experiment_arguments(shoot, [0])
     shoot.add_argument("--out", default="runs", help="folder of the run folders (default: runs)")
     shoot.add_argument("--resume", action="store_true", help="continue interrupted runs from their checkpoints")
     shoot.set_defaults(handler=_shoot)
 
-    figure = sub.add_parser("figure", help="make the paper's figures from runs on disk (running what is missing)")
+    figure = sub.add_parser("figure", help="make the paper's figures from runs on disk (running what is missing)", description="make the paper's figures from runs on disk (running what is missing)")
     figure.add_argument("numbers", nargs="+", choices=["4", "5", "6", "8", "9", "10"], help="figure number(s)")
     _add_experiment_arguments(figure, [0, 1, 2, 3, 4])
     figure.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     figure.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
     figure.set_defaults(handler=_figure)
 
-    reproduce = sub.add_parser("reproduce", help="all of the paper's figures: 4, 5, 6, 8, 9 and 10")
+    reproduce = sub.add_parser("reproduce", help="all of the paper's figures: 4, 5, 6, 8, 9 and 10", description="all of the paper's figures: 4, 5, 6, 8, 9 and 10")
     _add_experiment_arguments(reproduce, [0, 1, 2, 3, 4])
     reproduce.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     reproduce.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
@@ -451,9 +448,14 @@ def build_parser() -> argparse.ArgumentParser:
     from issrl.experiments.compare import BACKENDS
     from issrl.experiments.contenders import AGENTS, TASKS
 
-    compare = sub.add_parser("compare", help="the learner against the baselines on the same seeds: table and figure")
+    compare = sub.add_parser("compare", help="the learner against the baselines on the same seeds: table and figure", description="the learner against the baselines on the same seeds: table and figure")
     compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
-    compare.add_argument("--agents", nargs="+", choices=AGENTS, help="agents (default: every agent of each task)")
+    compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
+                         help="agents, each run on the tasks that offer it (default: every agent of each task): "
+                              "iss* the learner's named configurations (iss the default, iss-faithful the paper as "
+                              "written; on the gymnasium tasks iss is the learner with no settings), grid319, uniform, "
+                              "tilecoding, fqi, dqn the baselines, reactive and scripted the ceilings. Choices: "
+                              + ", ".join(AGENTS))
     compare.add_argument("--seeds", nargs="+", type=_seed, default=list(range(10)), help="run seeds (default: 0..9)")
     compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 500 gymnasium)")
     compare.add_argument("--jobs", type=int, default=-1, help="parallel runs (default: -1, every core)")
@@ -463,10 +465,10 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", default="runs/compare", help="folder of results and tables (default: runs/compare)")
     compare.set_defaults(handler=_compare)
 
-    play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video")
+    play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video", description="run a saved learner in the task, in a window or to a video")
     play.add_argument("model", help="a saved model folder, or a run folder (its model/), e.g. runs/<run>/model")
     play.add_argument("--episodes", type=int, default=3, help="episodes to play (default: 3)")
-    play.add_argument("--seed", type=_seed, default=0, help="seed of the first episode's start")
+    play.add_argument("--seed", type=_seed, default=0, help="seed of the first episode's start (default: 0)")
     play.add_argument("--start", choices=START_PRESETS, default="paper", help="start preset (default: paper)")
     play.add_argument("--video", help="write a .gif or .mp4 instead of opening a window")
     play.set_defaults(handler=_play)

@@ -7,7 +7,7 @@ import tempfile
 import numpy as np
 import pytest
 
-from issrl.baselines.dqn import DQNAgent
+from issrl.baselines import DQNAgent
 from issrl.seeding import trial_seed
 from tests.tasks import Corridor
 
