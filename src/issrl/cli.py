@@ -202,6 +202,8 @@ class _TrialProgress:
         def on_trial(seed: int, row: dict[str, Any]) -> None:
             key = (label, seed)
             if key not in self.tasks:
+                # One plain line as well: a piped or logged run shows no bar, yet says what it runs.
+                self.progress.console.print(f"{label}seed {seed}: running trials {row['trial'] + 1}-{total}")
                 self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="")
                 self.recent[key] = []
             recent = self.recent[key]
@@ -222,7 +224,7 @@ def _shoot(args: argparse.Namespace, console: Console) -> int:
         on_trial = progress.callback(config.trials)
         for seed in args.seeds:
             run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
-                      on_resume=lambda run_dir, done: console.print(f"resuming {run_dir} from trial {done}"))
+                      on_start=lambda run_dir, first: first and console.print(f"resuming {run_dir} from trial {first}"))
         result = figure_4(args.out, args.seeds, config, runs_dir=args.out)
     _summarise(config, args.seeds, Path(args.out), console)
     console.print(f"wrote {result['png']} and the run folders under {args.out}/")

@@ -55,7 +55,9 @@ def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
     common = ["--trials", "3", "--start", "easy", "--set", "checkpoint_every=1"]
     assert main(["shoot", "--seeds", "0", "--out", runs, *common]) == 0
     assert (tmp_path / "runs" / "fig4.png").exists()
+    assert "seed 0: running trials 1-3" in capsys.readouterr().out  # said in plain text, for pipes
     assert main(["figure", "4", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "f"), *common]) == 0
+    assert "running trials" not in capsys.readouterr().out  # the run was on disk: nothing ran
     assert main(["reproduce", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "all"), *common]) == 0
     for name in ("fig4.png", "fig5.png", "fig6.png", "fig8.png", "fig9.png", "fig10.png", "fig10.gif"):
         assert (tmp_path / "all" / name).exists(), name

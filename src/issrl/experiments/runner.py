@@ -109,7 +109,7 @@ def run_shoot(
     out_dir: str | Path = "runs",
     resume: bool = False,
     on_trial: Callable[[dict[str, Any]], None] | None = None,
-    on_resume: Callable[[Path, int], None] | None = None,
+    on_start: Callable[[Path, int], None] | None = None,
 ) -> RunResult:
     """Run (or resume, or reuse) one seed of the shooting experiment.
 
@@ -120,7 +120,8 @@ def run_shoot(
         resume: continue an interrupted run from its latest checkpoint. Without it an existing
             finished run is reused as it is, and an unfinished one is an error.
         on_trial: called with each new metrics row (for progress bars).
-        on_resume: called with the run folder and its trials done when a checkpoint is resumed.
+        on_start: called with the run folder and the first trial to run when trials are about to
+            run (0 for a new run, the checkpoint's trials for a resumed one; never for a finished run).
 
     Within `issrl.interrupts.deferred_interrupts()`, a SIGINT or SIGTERM stops the run after the
     trial in progress: a checkpoint is written and `issrl.interrupts.Interrupted` raised.
@@ -129,14 +130,14 @@ def run_shoot(
     # run folder is touched, so a bad setting leaves nothing behind to trip the next run.
     env = config.make_env()
     try:
-        return _run_in(env, config, seed, Path(out_dir), resume, on_trial, on_resume)
+        return _run_in(env, config, seed, Path(out_dir), resume, on_trial, on_start)
     finally:
         env.close()
 
 
 def _run_in(
     env: gym.Env, config: ShootConfig, seed: int, out_dir: Path, resume: bool,
-    on_trial: Callable[[dict[str, Any]], None] | None, on_resume: Callable[[Path, int], None] | None,
+    on_trial: Callable[[dict[str, Any]], None] | None, on_start: Callable[[Path, int], None] | None,
 ) -> RunResult:
     agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
     run_dir = out_dir / config.run_name(seed)
@@ -146,7 +147,7 @@ def _run_in(
         previous = load_config(saved_config).to_document()
         if previous != config.to_document():
             changed = "; ".join(differences(previous, config.to_document()))
-            raise ValueError(f"{run_dir} holds a run with another configuration ({changed}); choose another --out or remove it")
+            raise ValueError(f"{run_dir} holds a run with another configuration ({changed}); choose another folder or remove it")
         if (run_dir / "model" / "agent.json").exists() and (run_dir / "metrics.csv").exists():
             # Finished: reused as it is, with or without resume, and not written again.
             return RunResult(run_dir, read_metrics(run_dir / "metrics.csv"), ISSAgent.load(run_dir / "model"))
@@ -155,12 +156,12 @@ def _run_in(
         checkpoint = _load_checkpoint(run_dir)
         if checkpoint is not None:
             agent, rows = checkpoint
-            if on_resume is not None:
-                on_resume(run_dir, len(rows))
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         save_config(config, saved_config)
 
+    if on_start is not None:
+        on_start(run_dir, len(rows))
     while len(rows) < config.trials:
         trial = len(rows)
         log = agent.train(env, 1, reset_options=config.reset_options).rows()[0]
