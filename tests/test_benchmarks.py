@@ -39,3 +39,11 @@ def test_run_split_benchmark_runs():
 def test_play_memory_benchmark_measures_a_child_process():
     code, peak = load("play_memory")._issrl("--version")
     assert code == 0 and peak > 0
+
+
+def test_soak_benchmark_runs(tmp_path):
+    bench = load("soak")
+    rows = bench.soak("iss", "easy", trials=4, every=2)
+    assert [r["trials"] for r in rows] == [2, 4] and all(r["resident_mb"] > 0 for r in rows)
+    bench.plot(rows, tmp_path / "soak.png", "tiny")
+    assert (tmp_path / "soak.png").exists()
