@@ -21,4 +21,3 @@ from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
 
 __all__ = ["DQNAgent", "FittedQAgent", "Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]
-

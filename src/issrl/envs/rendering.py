@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-from PIL import Image, ImageDraw
+from PIL import GifImagePlugin, Image, ImageDraw
 
 from issrl.envs.camera import Camera
 from issrl.envs.camera_image import BALL_RGB, GOAL_RGB
@@ -225,8 +225,6 @@ class AnimationWriter:
         if self._mp4 is not None:
             self._mp4.append_data(np.asarray(frame))
         else:
-            from PIL import GifImagePlugin
-
             duration_ms = round(1000 / self.fps)
             pixels = np.ascontiguousarray(frame, dtype=np.uint8)
             if self._palette is None:
