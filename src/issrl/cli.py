@@ -383,20 +383,27 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
                         help="override a setting, e.g. --set agent.variance_threshold=0.3 --set env.sensor_noise_std=0.01")
 
 
+def _command(sub: Any, name: str, summary: str) -> argparse.ArgumentParser:
+    """A subcommand whose one-line summary is both its entry in `issrl --help` and its own help's
+    description."""
+    return sub.add_parser(name, help=summary, description=summary)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="issrl", description="Incremental state space segmentation RL (IROS 1996).")
     parser.add_argument("--version", action="version", version=f"issrl {issrl_version}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="run the scripted shooter and save top-down pictures and animations", description="run the scripted shooter and save top-down pictures and animations")
+    demo = _command(sub, "demo", "run the scripted shooter and save top-down pictures and animations")
     demo.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
     demo.add_argument("--start", nargs="+", choices=START_PRESETS, default=["paper"], help="start preset(s) (default: paper)")
     demo.add_argument("--seed", type=_seed, default=0, help="trial seed (default: 0)")
     demo.add_argument("--no-animation", action="store_true", help="skip the GIF")
     demo.set_defaults(handler=_demo)
 
-    calibrate_help = "success per start preset of the scripted shooter and of the feature-only policies (the reactive ceiling)"
-    cal = sub.add_parser("calibrate", help=calibrate_help, description=calibrate_help)
+    cal = _command(
+        sub, "calibrate", "success per start preset of the scripted shooter and of the feature-only policies (the reactive ceiling)"
+    )
     cal.add_argument("--trials", type=int, default=500, help="seeded trials per preset and policy (default: 500)")
     cal.add_argument("--start", nargs="+", choices=START_PRESETS, default=list(START_PRESETS), help="start presets (default: all)")
     cal.add_argument("--policy", nargs="+", choices=list(POLICIES), default=list(POLICIES),
@@ -412,12 +419,12 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--seed", type=_seed, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 
-    agree = sub.add_parser("agreement", help="image features (rendered camera, colour detection) against geometric ones", description="image features (rendered camera, colour detection) against geometric ones")
+    agree = _command(sub, "agreement", "image features (rendered camera, colour detection) against geometric ones")
     agree.add_argument("--placements", type=int, default=1000, help="random placements to compare (default: 1000)")
     agree.add_argument("--seed", type=_seed, default=0, help="first placement seed (default: 0)")
     agree.set_defaults(handler=_agreement)
 
-    diagnose = sub.add_parser("diagnose", help="swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states", description="swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states")
+    diagnose = _command(sub, "diagnose", "swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states")
     diagnose.add_argument("--seeds", nargs="+", type=_seed, default=[0, 1, 2, 3, 4], help="seeds (default: 0-4)")
     diagnose.add_argument("--trials", type=int, default=600, help="easy trials per run (default: 600)")
     diagnose.add_argument("--freeze-after", dest="freeze_after", type=int, default=100,
@@ -428,20 +435,20 @@ def build_parser() -> argparse.ArgumentParser:
     diagnose.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
     diagnose.set_defaults(handler=_diagnose)
 
-    shoot = sub.add_parser("shoot", help="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4", description="the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
+    shoot = _command(sub, "shoot", "the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
     _add_experiment_arguments(shoot, [0])
     shoot.add_argument("--out", default="runs", help="folder of the run folders (default: runs)")
     shoot.add_argument("--resume", action="store_true", help="continue interrupted runs from their checkpoints")
     shoot.set_defaults(handler=_shoot)
 
-    figure = sub.add_parser("figure", help="make the paper's figures from runs on disk (running what is missing)", description="make the paper's figures from runs on disk (running what is missing)")
+    figure = _command(sub, "figure", "make the paper's figures from runs on disk (running what is missing)")
     figure.add_argument("numbers", nargs="+", choices=["4", "5", "6", "8", "9", "10"], help="figure number(s)")
     _add_experiment_arguments(figure, [0, 1, 2, 3, 4])
     figure.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     figure.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
     figure.set_defaults(handler=_figure)
 
-    reproduce = sub.add_parser("reproduce", help="all of the paper's figures: 4, 5, 6, 8, 9 and 10", description="all of the paper's figures: 4, 5, 6, 8, 9 and 10")
+    reproduce = _command(sub, "reproduce", "all of the paper's figures: 4, 5, 6, 8, 9 and 10")
     _add_experiment_arguments(reproduce, [0, 1, 2, 3, 4])
     reproduce.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     reproduce.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
@@ -450,7 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
     from issrl.experiments.compare import BACKENDS
     from issrl.experiments.contenders import AGENTS, TASKS
 
-    compare = sub.add_parser("compare", help="the learner against the baselines on the same seeds: table and figure", description="the learner against the baselines on the same seeds: table and figure")
+    compare = _command(sub, "compare", "the learner against the baselines on the same seeds: table and figure")
     compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
     compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
@@ -467,7 +474,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", default="runs/compare", help="folder of results and tables (default: runs/compare)")
     compare.set_defaults(handler=_compare)
 
-    play = sub.add_parser("play", help="run a saved learner in the task, in a window or to a video", description="run a saved learner in the task, in a window or to a video")
+    play = _command(sub, "play", "run a saved learner in the task, in a window or to a video")
     play.add_argument("model", help="a saved model folder, or a run folder (its model/), e.g. runs/<run>/model")
     play.add_argument("--episodes", type=int, default=3, help="episodes to play (default: 3)")
     play.add_argument("--seed", type=_seed, default=0, help="seed of the first episode's start (default: 0)")
