@@ -30,7 +30,7 @@ import numpy as np
 from gymnasium import spaces
 from sklearn.ensemble import ExtraTreesRegressor
 
-from issrl.trials import TrialLearner, TrialOutcome, check_success_rule, epsilon_greedy, is_success
+from issrl.trials import TrialLearner, TrialOutcome, check_success_rule, epsilon_greedy, greedy, is_success
 
 __all__ = ["FittedQAgent", "Transitions", "fitted_q_iteration", "q_table"]
 
@@ -190,7 +190,7 @@ class FittedQAgent(TrialLearner):
 
     def act(self, observation: Any) -> int:
         """The greedy primitive of the current model (ties broken at random)."""
-        return epsilon_greedy(self.q_values(observation), 0.0, self.rng_)
+        return greedy(self.q_values(observation), self.rng_)
 
     def _new_regressor(self) -> ExtraTreesRegressor:
         return ExtraTreesRegressor(
