@@ -18,7 +18,6 @@ import time
 
 import gymnasium as gym
 
-import issrl
 from issrl.agent import ISSAgent
 from issrl.experiments.config import LEARNERS, ShootConfig
 
@@ -48,7 +47,7 @@ class TimedEnv(gym.Wrapper):
 def split(learner: str, start: str, trials: int, seed: int) -> tuple[float, float, int]:
     """(environment seconds, learner seconds, control steps) of one run."""
     config = ShootConfig(learner=learner, start=start, trials=trials)
-    env = TimedEnv(gym.make(issrl.SOCCER_ENV_ID, **config.env_kwargs()))
+    env = TimedEnv(config.make_env())
     agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
     begin = time.perf_counter()
     agent.train(env, trials, reset_options=config.reset_options)

@@ -16,10 +16,8 @@ import argparse
 import os
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 
-import issrl
 from issrl.agent import ISSAgent
 from issrl.experiments.config import LEARNERS, ShootConfig
 
@@ -34,7 +32,7 @@ def resident_mb() -> float:
 def soak(learner: str, start: str, trials: int, every: int, seed: int = 0) -> list[dict[str, float]]:
     """Rows (trials done, resident MB, data, states, success over the block) every `every` trials."""
     config = ShootConfig(learner=learner, start=start, trials=trials)
-    env = gym.make(issrl.SOCCER_ENV_ID, **config.env_kwargs())
+    env = config.make_env()
     agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
     rows = []
     for done in range(every, trials + 1, every):
