@@ -390,15 +390,27 @@ class ISSAgent(TrialLearner):
         self._policy_macro = None
 
     # ------------------------------------------------------------------ persistence
+    @property
+    def resumable(self) -> bool:  # type: ignore[override]
+        """Over the paper's segmentation (not a given `states`): what `save` and checkpoints hold."""
+        return self.states is None
+
     def save(self, path: str | Path) -> Path:
         """Save as plain data: `path/agent.json` (configuration, spaces, scalars) and `path/agent.npz`.
 
         Only an agent over the paper's (learning) segmentation is saved: a model file rebuilds that.
         """
+        arrays, document = self.learned_state()
+        folder = Path(path)
+        write_npz(folder / "agent.npz", arrays)
+        write_json(folder / "agent.json", document)
+        return folder
+
+    def learned_state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """What `save` writes: the arrays of `agent.npz` and the document of `agent.json`."""
         states = self._segmented()
         if type(states) is not SegmentedStates:
             raise TypeError(f"an ISSAgent over {type(states).__name__} is not saved: only the paper's segmentation is")
-        folder = Path(path)
         segmentation_arrays, segmentation_values = states.segmentation.state_arrays()
         arrays = {**states.store.arrays(), **segmentation_arrays, "q": self.values_.q, "targets": self.values_.targets}
         if self.memory_ is not None:
@@ -417,9 +429,13 @@ class ISSAgent(TrialLearner):
             "segmentation": segmentation_values,
             "scales": None if self.scales_ is None else asdict(self.scales_),
         }
-        write_npz(folder / "agent.npz", arrays)
-        write_json(folder / "agent.json", document)
-        return folder
+        return arrays, document
+
+    def restore_learned_state(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        """Take up a `learned_state` of an agent with this one's configuration and seed."""
+        if ISSConfig.from_dict(document["config"]) != self.config or int(document["seed"]) != self.seed:
+            raise ValueError("the saved state is of an ISSAgent with another configuration or seed")
+        self._restore(document, arrays)
 
     @classmethod
     def load(cls, path: str | Path) -> ISSAgent:

@@ -131,6 +131,19 @@ class TrialLearner(ABC):
     def _run_trial(self, env: gym.Env, reset_seed: int, options: dict[str, Any] | None) -> TrialOutcome:
         """One learning trial from `env.reset(seed=reset_seed, options=options)`."""
 
+    resumable: bool = False
+    """Whether `learned_state` and `restore_learned_state` make a checkpoint of this learner."""
+
+    def learned_state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Everything training changed, as plain data (numeric arrays and a JSON document): a
+        checkpoint that `restore_learned_state` replays exactly on a learner built afresh with
+        the same settings and seed (`issrl compare` resumes an interrupted seed from it)."""
+        raise NotImplementedError(f"{type(self).__name__} keeps no checkpoint")
+
+    def restore_learned_state(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        """Take up the state `learned_state` gave (on a learner built with the same settings)."""
+        raise NotImplementedError(f"{type(self).__name__} keeps no checkpoint")
+
     def _before_training(self, env: gym.Env) -> None:
         """Checks and set-up before the first trial of a `train` call (nothing by default)."""
 

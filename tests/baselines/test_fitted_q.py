@@ -1,5 +1,7 @@
 """Fitted Q iteration with extremely randomised trees: a chain by hand, the ring buffer, the
-tree-by-tree shortcut, determinism, and a short learning run."""
+tree-by-tree forest and its plain data, determinism, and a short learning run."""
+
+import json
 
 import numpy as np
 import pytest
@@ -7,7 +9,8 @@ from gymnasium import spaces
 from sklearn.ensemble import ExtraTreesRegressor
 
 from issrl.baselines import FittedQAgent
-from issrl.baselines.fitted_q import Transitions, fitted_q_iteration, q_table
+from issrl.baselines.fitted_q import Forest, Transitions, fitted_q_iteration, q_table
+from issrl.persistence import read_npz, write_npz
 from tests.tasks import Corridor, PointRobot2D
 
 
@@ -52,13 +55,27 @@ def test_the_ring_buffer_keeps_the_newest_steps_oldest_first():
     assert batch.terminal.tolist() == [False, False, False, True] and batch.r.tolist() == [0.0, 0.0, 0.0, 1.0]
 
 
-def test_q_values_tree_by_tree_equal_the_forests_prediction():
+def test_the_forest_tree_by_tree_predicts_the_regressors_floats_and_survives_plain_data(tmp_path):
+    rng = np.random.default_rng(0)
+    rows = rng.random((300, 4)).astype(np.float32)
+    regressor = ExtraTreesRegressor(n_estimators=5, min_samples_leaf=3, random_state=1).fit(rows, rows[:, 0] - rows[:, 2])
+    forest = Forest.of(regressor)
+    query = rng.random((50, 4)).astype(np.float32)
+    np.testing.assert_array_equal(forest.predict(query), regressor.predict(query))
+    arrays, document = forest.arrays()
+    write_npz(tmp_path / "forest.npz", arrays)  # no pickle, no object arrays
+    again = Forest.from_arrays(read_npz(tmp_path / "forest.npz"), json.loads(json.dumps(document)))
+    np.testing.assert_array_equal(again.predict(query), regressor.predict(query))
+    assert again.node_count == forest.node_count == sum(e.tree_.node_count for e in regressor.estimators_)
+
+
+def test_q_values_equal_the_q_table_of_the_model():
     env = PointRobot2D()
     agent = FittedQAgent(env.observation_space, env.action_space, refit_every=2, iterations=2, seed=3)
     agent.train(env, 2)
     assert agent.refits_ == 1 and agent.size > 0
     for point in ([0.1, 0.2], [0.9, 0.85], [0.5, 0.5]):
-        np.testing.assert_allclose(agent.q_values(np.array(point)), q_table(agent.model_, np.array([point]), 5)[0], rtol=1e-6)
+        np.testing.assert_array_equal(agent.q_values(np.array(point)), q_table(agent.model_, np.array([point]), 5)[0])
 
 
 def test_the_failure_reward_is_added_where_a_trial_ends_without_the_goal():

@@ -32,7 +32,7 @@ from sklearn.ensemble import ExtraTreesRegressor
 
 from issrl.trials import TrialLearner, TrialOutcome, check_success_rule, epsilon_greedy, greedy, is_success
 
-__all__ = ["FittedQAgent", "Transitions", "fitted_q_iteration", "q_table"]
+__all__ = ["FittedQAgent", "Forest", "Transitions", "fitted_q_iteration", "q_table"]
 
 
 class Transitions(NamedTuple):
@@ -46,12 +46,63 @@ class Transitions(NamedTuple):
     terminal: np.ndarray
 
 
+class Forest:
+    """The fitted trees of a regression forest, predicting as the forest does (the mean of its
+    trees, summed in order: the same floats as `ExtraTreesRegressor.predict`), kept as plain data.
+
+    Each tree is scikit-learn's own structure (`estimator.tree_`); `arrays` and `from_arrays`
+    carry it as the node table and leaf values that scikit-learn's own persistence
+    (`Tree.__getstate__`) consists of, so a checkpoint needs no pickle.
+    """
+
+    def __init__(self, trees: list[Any]) -> None:
+        if not trees:
+            raise ValueError("a forest needs at least one tree")
+        self.trees = trees
+
+    @classmethod
+    def of(cls, regressor: Any) -> Forest:
+        """The trees of a fitted forest regressor (`estimators_`)."""
+        return cls([estimator.tree_ for estimator in regressor.estimators_])
+
+    @property
+    def node_count(self) -> int:
+        return int(sum(tree.node_count for tree in self.trees))
+
+    def predict(self, rows: np.ndarray) -> np.ndarray:
+        """The mean prediction of the trees for float32 rows (n, inputs)."""
+        rows = np.ascontiguousarray(rows, dtype=np.float32)
+        return sum(tree.predict(rows)[:, 0] for tree in self.trees) / len(self.trees)
+
+    def arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Each tree's node table and values, and the scalars that rebuild it."""
+        arrays: dict[str, np.ndarray] = {}
+        depths = []
+        for i, tree in enumerate(self.trees):
+            state = tree.__getstate__()
+            arrays[f"tree{i}_nodes"], arrays[f"tree{i}_values"] = state["nodes"], state["values"]
+            depths.append(int(state["max_depth"]))
+        return arrays, {"n_inputs": int(self.trees[0].n_features), "max_depths": depths}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> Forest:
+        from sklearn.tree._tree import Tree  # the structure `estimator.tree_` is, as unpickling builds it
+
+        trees = []
+        for i, depth in enumerate(document["max_depths"]):
+            nodes, values = arrays[f"tree{i}_nodes"], arrays[f"tree{i}_values"]
+            tree = Tree(int(document["n_inputs"]), np.ones(1, dtype=np.intp), 1)
+            tree.__setstate__({"max_depth": int(depth), "node_count": len(nodes), "nodes": nodes, "values": values})
+            trees.append(tree)
+        return cls(trees)
+
+
 def _inputs(s: np.ndarray, a: np.ndarray, n_actions: int) -> np.ndarray:
     """Regression inputs: the features beside the primitive's one-hot code."""
     return np.hstack([s, np.eye(n_actions)[a]]).astype(np.float32)
 
 
-def q_table(model: ExtraTreesRegressor, s: np.ndarray, n_actions: int) -> np.ndarray:
+def q_table(model: ExtraTreesRegressor | Forest, s: np.ndarray, n_actions: int) -> np.ndarray:
     """Q(s, a) of every row of s (n, d) and every primitive a, as an (n, n_actions) array."""
     n = len(s)
     rows = _inputs(np.repeat(s, n_actions, axis=0), np.tile(np.arange(n_actions), n), n_actions)
@@ -64,8 +115,8 @@ def fitted_q_iteration(
     gamma: float,
     iterations: int,
     new_regressor: Any,
-    model: ExtraTreesRegressor | None = None,
-) -> ExtraTreesRegressor | None:
+    model: ExtraTreesRegressor | Forest | None = None,
+) -> ExtraTreesRegressor | Forest | None:
     """`iterations` steps of fitted Q iteration over `batch` (Ernst et al. 2005, section 3).
 
     Args:
@@ -107,6 +158,7 @@ class FittedQAgent(TrialLearner):
     """
 
     size_unit = "parameters"
+    resumable = True
 
     def __init__(
         self,
@@ -149,7 +201,7 @@ class FittedQAgent(TrialLearner):
         self.n_actions = int(action_space.n)
         dim = observation_space.shape[0]
         self.rng_ = np.random.default_rng(seed)
-        self.model_: ExtraTreesRegressor | None = None
+        self.model_: Forest | None = None
         self.trials_done_ = 0
         self.refits_ = 0
         self._s = np.zeros((capacity, dim))
@@ -166,7 +218,7 @@ class FittedQAgent(TrialLearner):
         """Learned parameters: the nodes of every tree (a threshold or a leaf value each)."""
         if self.model_ is None:
             return 0
-        return int(sum(tree.tree_.node_count for tree in self.model_.estimators_))
+        return self.model_.node_count
 
     @property
     def n_data(self) -> int:
@@ -184,9 +236,9 @@ class FittedQAgent(TrialLearner):
         if self.model_ is None:
             return np.zeros(self.n_actions)
         self._query[:, : self._s.shape[1]] = np.asarray(observation, dtype=np.float32)
-        # The trees one by one (`tree_` is each tree's documented structure): the forest's own
-        # predict costs about 2 ms a call in job dispatch, run at every control step.
-        return sum(tree.tree_.predict(self._query)[:, 0] for tree in self.model_.estimators_) / len(self.model_.estimators_)
+        # The trees one by one (`Forest`): the forest regressor's own predict costs about 2 ms a
+        # call in job dispatch, run at every control step.
+        return self.model_.predict(self._query)
 
     def act(self, observation: Any) -> int:
         """The greedy primitive of the current model (ties broken at random)."""
@@ -201,10 +253,32 @@ class FittedQAgent(TrialLearner):
     def refit(self) -> None:
         """`iterations` more fitted-Q iterations over the stored transitions."""
         if self.n_data:
-            self.model_ = fitted_q_iteration(
+            self.model_ = Forest.of(fitted_q_iteration(
                 self.transitions(), self.n_actions, self.gamma, self.iterations, self._new_regressor, self.model_
-            )
+            ))
             self.refits_ += 1
+
+    def learned_state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """The stored transitions, the trees, the random generator and the counters."""
+        arrays = {"s": self._s, "a": self._a, "r": self._r, "s_next": self._s_next, "terminal": self._terminal}
+        document: dict[str, Any] = {
+            "rng_state": self.rng_.bit_generator.state, "trials_done": self.trials_done_, "refits": self.refits_,
+            "stored": self._stored, "forest": None,
+        }
+        if self.model_ is not None:
+            forest_arrays, document["forest"] = self.model_.arrays()
+            arrays.update(forest_arrays)
+        return {name: np.array(array) for name, array in arrays.items()}, document
+
+    def restore_learned_state(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        if arrays["s"].shape != self._s.shape:
+            raise ValueError(f"saved transitions of shape {arrays['s'].shape} do not fit this learner's {self._s.shape}")
+        self._s, self._a, self._r = arrays["s"].copy(), arrays["a"].copy(), arrays["r"].copy()
+        self._s_next, self._terminal = arrays["s_next"].copy(), arrays["terminal"].copy()
+        self.model_ = None if document["forest"] is None else Forest.from_arrays(arrays, document["forest"])
+        self.rng_.bit_generator.state = document["rng_state"]
+        self.trials_done_, self.refits_ = int(document["trials_done"]), int(document["refits"])
+        self._stored = int(document["stored"])
 
     def _store(self, s: np.ndarray, a: int, r: float, s_next: np.ndarray, terminal: bool) -> None:
         i = self._stored % self.capacity

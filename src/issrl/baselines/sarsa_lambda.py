@@ -77,10 +77,24 @@ class SarsaLambdaAgent(TrialLearner):
         self.weights_ = np.full((int(action_space.n), coder.n_features), float(initial_value))
         self.trials_done_ = 0
 
+    resumable = True
+
     @property
     def size(self) -> int:
         """Learned parameters: one weight per feature and primitive."""
         return int(self.weights_.size)
+
+    def learned_state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """The weights, the random generator and the trials done (traces end with each trial)."""
+        return {"weights": self.weights_.copy()}, {"rng_state": self.rng_.bit_generator.state, "trials_done": self.trials_done_}
+
+    def restore_learned_state(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        weights = np.asarray(arrays["weights"], dtype=np.float64)
+        if weights.shape != self.weights_.shape:
+            raise ValueError(f"saved weights of shape {weights.shape} do not fit this learner's {self.weights_.shape}")
+        self.weights_ = weights.copy()
+        self.rng_.bit_generator.state = document["rng_state"]
+        self.trials_done_ = int(document["trials_done"])
 
     def values(self, features: np.ndarray) -> np.ndarray:
         """q(s, a) of every primitive for the active features of s."""

@@ -32,9 +32,18 @@ class _ControllerAgent(TrialLearner):
         self.seed = seed
         self.trials_done_ = 0
 
+    resumable = True
+
     @property
     def size(self) -> int:
         return 0
+
+    def learned_state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Only the trials done: the controller learns nothing and draws nothing at random."""
+        return {}, {"trials_done": self.trials_done_}
+
+    def restore_learned_state(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        self.trials_done_ = int(document["trials_done"])
 
     @abstractmethod
     def _controller(self, env: gym.Env) -> Callable[[np.ndarray], int]:
