@@ -20,17 +20,19 @@ from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
     Progress,
+    ProgressColumn,
     TextColumn,
     TimeRemainingColumn,
 )
 from rich.table import Table
+from rich.text import Text
 
 from issrl import __version__ as issrl_version
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
-from issrl.interrupts import Interrupted, deferred_interrupts
+from issrl.interrupts import ComparisonInterrupted, Interrupted, deferred_interrupts
 from issrl.presets import CONDITIONS
 
 __all__ = ["main"]
@@ -177,13 +179,31 @@ def _shoot_config(args: argparse.Namespace) -> ShootConfig:
     return config.with_overrides(overrides)
 
 
+class _TimeLeft(ProgressColumn):
+    """Time left at the mean pace of this session's trials, shown once a tenth of them has run.
+
+    The first trials of a run are not paced like the rest (a run's early trials took 1.2 to 7
+    times as long as its mean, or as little as half; README, "The command line"), so a guess from
+    them alone misleads; after a tenth, the median error of this estimate was 3 to 35 % over 12
+    runs of 1,500 trials.
+    """
+
+    def render(self, task: Any) -> Text:
+        first = task.fields.get("first", 0)
+        done, left = task.completed - first, (task.total or 0) - task.completed
+        if task.elapsed is None or done < max(1.0, 0.1 * (left + done)):
+            return Text("estimating", style="progress.remaining")
+        seconds = int(task.elapsed / done * left)
+        return Text(f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d} left", style="progress.remaining")
+
+
 class _TrialProgress:
     """A rich progress bar per run: trial, successes in the last 20, states, data, time left."""
 
     def __init__(self, console: Console) -> None:
         columns = (
             TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
-            TimeRemainingColumn(),
+            _TimeLeft(),
         )
         self.progress = Progress(*columns, console=console)
         self.tasks: dict[tuple[str, int], Any] = {}
@@ -204,7 +224,9 @@ class _TrialProgress:
             if key not in self.tasks:
                 # One plain line as well: a piped or logged run shows no bar, yet says what it runs.
                 self.progress.console.print(f"{label}seed {seed}: running trials {row['trial'] + 1}-{total}")
-                self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="")
+                # The bar starts at the first trial this session ran; the pace counts from there.
+                self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="",
+                                                         completed=row["trial"] + 1, first=row["trial"] + 1)
                 self.recent[key] = []
             recent = self.recent[key]
             recent.append(bool(row["success"]))
@@ -305,6 +327,10 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
     from issrl.experiments.compare import run_comparison
     from issrl.experiments.compare_report import report
 
+    resuming = sorted(str(path.relative_to(args.out)) for task in args.tasks
+                      for path in Path(args.out).glob(f"{task}/*/seed*.checkpoint"))
+    if resuming:
+        console.print(f"continuing interrupted seeds from their checkpoints: {', '.join(resuming)}")
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
     with Progress(*columns, console=console) as progress:
         bar = progress.add_task("agent x seed runs", total=None)
@@ -492,7 +518,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"issrl: error: --trials={trials} must be at least 1", file=sys.stderr)
         return 2
     # The commands that run trials stop between two of them, with a checkpoint (issrl.interrupts).
-    stops_safely = args.command in ("shoot", "figure", "reproduce")
+    stops_safely = args.command in ("shoot", "figure", "reproduce", "compare")
     try:
         with deferred_interrupts() if stops_safely else nullcontext():
             return args.handler(args, Console())
@@ -502,6 +528,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Interrupted as stop:
         again = "the same command with --resume" if args.command == "shoot" else "the same command"
         print(f"issrl: interrupted: {stop}; run {again} to continue from trial {stop.trials}", file=sys.stderr)
+        return 130
+    except ComparisonInterrupted as stop:
+        print(f"issrl: interrupted: {stop}; run the same command to continue", file=sys.stderr)
         return 130
     except KeyboardInterrupt:
         kept = f"; finished seeds are kept in {args.out}, the same command runs the rest" if args.command == "compare" else ""

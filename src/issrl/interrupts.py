@@ -5,21 +5,24 @@ updated for part of a trial), so a run stops between trials: `deferred_interrupt
 SIGINT and SIGTERM instead of raising, the experiment loop asks `requested()` after each trial,
 saves a checkpoint and raises `Interrupted`, and the command line turns that into one line and
 exit status 130. A second Ctrl-C while one is pending stops at once (KeyboardInterrupt), for a
-loop that never reaches a safe point.
+loop that never reaches a safe point. `on_request` lets a loop that waits on others (`issrl
+compare` waiting for its worker processes) pass the request on the moment it comes.
 """
 
 from __future__ import annotations
 
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
 
-__all__ = ["Interrupted", "deferred_interrupts", "requested"]
+__all__ = ["ComparisonInterrupted", "Interrupted", "deferred_interrupts", "on_request", "requested"]
 
 _pending: list[int] = []
+_listeners: list[Callable[[int], None]] = []
+_active = [False]
 
 
 class Interrupted(Exception):
@@ -32,27 +35,56 @@ class Interrupted(Exception):
         self.signal_number = signal_number
 
 
+class ComparisonInterrupted(Exception):
+    """A comparison (`issrl.experiments.compare`) stopped on request after `finished` of its
+    `jobs` seeds; `held` says where each running seed stopped and whether a checkpoint holds it."""
+
+    def __init__(self, out_dir: Path, finished: int, jobs: int, held: list[str], signal_number: int | None) -> None:
+        name = signal.Signals(signal_number).name if signal_number is not None else "a worker was signalled"
+        stops = f"; stopped: {', '.join(held)}" if held else ""
+        super().__init__(f"{finished} of {jobs} seeds finished in {out_dir} ({name}){stops}")
+        self.out_dir, self.finished, self.jobs, self.held = out_dir, finished, jobs, held
+
+
 def _record(signal_number: int, frame: FrameType | None) -> None:
     if _pending and signal_number == signal.SIGINT:
         raise KeyboardInterrupt
     _pending.append(signal_number)
+    for listener in tuple(_listeners):
+        listener(signal_number)
 
 
 @contextmanager
 def deferred_interrupts() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM are recorded for `requested()` (main thread only;
-    elsewhere, where handlers cannot be installed, signals act as usual)."""
-    if threading.current_thread() is not threading.main_thread():
+    elsewhere, where handlers cannot be installed, signals act as usual). A block within another
+    shares the outer one's handlers and record."""
+    if threading.current_thread() is not threading.main_thread() or _active[0]:
         yield
         return
     previous = {number: signal.signal(number, _record) for number in (signal.SIGINT, signal.SIGTERM)}
     _pending.clear()
+    _active[0] = True
     try:
         yield
     finally:
+        _active[0] = False
         for number, handler in previous.items():
             signal.signal(number, handler)
         _pending.clear()
+
+
+@contextmanager
+def on_request(listener: Callable[[int], None]) -> Iterator[None]:
+    """Within the block, `listener(signal_number)` is called as a stop is requested (from the
+    signal handler, so it must be quick), or at once if one already was."""
+    _listeners.append(listener)
+    try:
+        if _pending:
+            listener(_pending[0])
+        yield
+    finally:
+        _listeners.remove(listener)
 
 
 def requested() -> int | None:

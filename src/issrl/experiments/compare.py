@@ -7,10 +7,20 @@ running. Jobs run in parallel processes through joblib on this machine, or on a 
 `backend="ray"` (one Ray task a job, on a new local Ray instance or the cluster named by
 `ray_address` or `RAY_ADDRESS`), so a sweep that outgrows one machine runs unchanged on a cluster;
 results come back to this process, which writes any file a remote worker could not.
+
+Ctrl-C or SIGTERM stops a comparison between two trials (`issrl.interrupts`): no new job starts,
+each running seed stops after its trial in progress and, if its learner keeps a checkpoint
+(`resumable`: the paper's learner, tile coding, fitted Q iteration, the controllers), saves it
+beside its result as `seed{n}.checkpoint/`, from which the same command continues it exactly.
+DQN keeps none and starts its seed again. The request reaches the workers as a signal of their
+own (Ctrl-C in a terminal signals them all) or through a stop file in `out_dir` that this
+process writes the moment it is asked to stop.
 """
 
 from __future__ import annotations
 
+import os
+import shutil
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -20,13 +30,19 @@ from typing import Any
 import numpy as np
 
 import issrl
+from issrl import interrupts
 from issrl.experiments.contenders import TASKS, CompareTask, build_learner, check_agents
-from issrl.persistence import read_json, write_json
+from issrl.persistence import read_json, read_npz, write_json, write_npz
 
-__all__ = ["BACKENDS", "FORMAT", "SeedResult", "result_path", "run_comparison", "run_seed"]
+__all__ = [
+    "BACKENDS", "FORMAT", "SeedResult", "Stopped", "checkpoint_path", "result_path",
+    "run_comparison", "run_seed",
+]
 
 FORMAT = "issrl.compare.SeedResult/1"
 """Tag of a per-seed result file; a file without it is refused."""
+
+CHECKPOINT_FORMAT = "issrl.compare.Checkpoint/1"
 
 BACKENDS = ("joblib", "ray")
 
@@ -79,19 +95,79 @@ class SeedResult:
         return result
 
 
+@dataclass(frozen=True)
+class Stopped:
+    """A seed an interrupt stopped before its budget: after how many trials, and whether a
+    checkpoint holds them (False: its learner keeps none, and the seed starts again)."""
+
+    task: str
+    agent: str
+    seed: int
+    trials: int
+    checkpoint: bool
+
+
 def result_path(out_dir: str | Path, task: str, agent: str, seed: int) -> Path:
     """Where the result of one (task, agent, seed) lives."""
     return Path(out_dir) / task / agent / f"seed{seed}.json"
+
+
+def checkpoint_path(out_dir: str | Path, task: str, agent: str, seed: int) -> Path:
+    """The folder of an interrupted seed's checkpoint, beside where its result will be."""
+    return result_path(out_dir, task, agent, seed).with_suffix(".checkpoint")
 
 
 def read_result(path: str | Path) -> SeedResult:
     return SeedResult.from_document(read_json(path), str(path))
 
 
-def run_seed(task_name: str, agent: str, seed: int, trials: int, out_dir: str | Path) -> SeedResult:
+@dataclass
+class _Progress:
+    """The trials of one seed so far, across interrupted sessions."""
+
+    success: list[bool]
+    steps: list[int]
+    returns: list[float]
+    size: int = 0
+    wall_time_s: float = 0.0
+
+
+def _save_checkpoint(folder: Path, learner: Any, progress: _Progress) -> None:
+    """The learner's state, then the document naming it (trial counts in both must agree)."""
+    arrays, document = learner.learned_state()
+    trials = len(progress.success)
+    write_npz(folder / "learner.npz", {**arrays, "checkpoint_trials": np.array(trials)})
+    write_json(folder / "checkpoint.json", {
+        "format": CHECKPOINT_FORMAT, "issrl_version": issrl.__version__, "trials": trials, "learner": document,
+        "success": progress.success, "steps": progress.steps, "returns": progress.returns, "size": progress.size,
+        "wall_time_s": progress.wall_time_s,
+    })
+
+
+def _load_checkpoint(folder: Path, learner: Any) -> _Progress:
+    document = read_json(folder / "checkpoint.json")
+    arrays = read_npz(folder / "learner.npz")
+    if not isinstance(document, dict) or document.get("format") != CHECKPOINT_FORMAT:
+        raise ValueError(f"{folder} is not an issrl comparison checkpoint (format {CHECKPOINT_FORMAT!r})")
+    trials = int(document["trials"])
+    if int(arrays.pop("checkpoint_trials", -1)) != trials or len(document["success"]) != trials:
+        raise ValueError(f"{folder} is an inconsistent checkpoint (its files disagree on the trials); remove it")
+    learner.restore_learned_state(arrays, document["learner"])
+    if learner.trials_done_ != trials:
+        raise ValueError(f"{folder} is an inconsistent checkpoint: {learner.trials_done_} trials learned, {trials} logged")
+    return _Progress([bool(x) for x in document["success"]], [int(x) for x in document["steps"]],
+                     [float(x) for x in document["returns"]], int(document["size"]), float(document["wall_time_s"]))
+
+
+def run_seed(
+    task_name: str, agent: str, seed: int, trials: int, out_dir: str | Path, stop_file: str | None = None
+) -> SeedResult | Stopped:
     """Run one agent on one task for one seed, or read its finished result.
 
-    An existing result with another trial budget is an error (choose another `out_dir`).
+    An existing result with another trial budget is an error (choose another `out_dir`). A seed
+    interrupted before continues from its checkpoint. Asked to stop (a signal, within
+    `issrl.interrupts.deferred_interrupts()`, or the file `stop_file` existing), it stops after
+    the trial in progress, saves a checkpoint if its learner is `resumable`, and returns `Stopped`.
     """
     path = result_path(out_dir, task_name, agent, seed)
     if path.exists():
@@ -99,32 +175,69 @@ def run_seed(task_name: str, agent: str, seed: int, trials: int, out_dir: str | 
         if result.trials != trials:
             raise ValueError(f"{path} holds {result.trials} trials, not {trials}; choose another output folder")
         return result
+
+    def stopping() -> bool:
+        return interrupts.requested() is not None or (stop_file is not None and os.path.exists(stop_file))
+
     task = TASKS[task_name]
-    started = time.perf_counter()
+    checkpoint = checkpoint_path(out_dir, task_name, agent, seed)
     env = task.make_env()
-    learner = build_learner(agent, task, env, seed)
-    log = learner.train(env, trials)
-    env.close()
+    try:
+        learner = build_learner(agent, task, env, seed)
+        resumable = getattr(learner, "resumable", False)
+        progress = _Progress([], [], [])
+        if resumable and checkpoint.exists():
+            progress = _load_checkpoint(checkpoint, learner)
+        if len(progress.success) > trials:
+            raise ValueError(f"{checkpoint} holds {len(progress.success)} trials, more than {trials}; choose another output folder")
+        resumed_at = len(progress.success)
+        if resumed_at < trials and not stopping():
+            started = time.perf_counter()
+            log = learner.train(env, trials - resumed_at, callback=lambda trial, row: not stopping())
+            progress.wall_time_s += time.perf_counter() - started
+            progress.success += [bool(x) for x in log.success]
+            progress.steps += [int(x) for x in log.steps]
+            progress.returns += [float(x) for x in log.env_return]
+            if len(log):
+                progress.size = int(log.n_states[-1])
+    finally:
+        env.close()
+    done = len(progress.success)
+    if done < trials:
+        if resumable and done > resumed_at:
+            _save_checkpoint(checkpoint, learner, progress)
+        return Stopped(task_name, agent, seed, done, resumable and done > 0)
     result = SeedResult(
-        task=task_name, agent=agent, seed=seed, size=int(log.n_states[-1]) if len(log) else 0,
-        size_unit=getattr(learner, "size_unit", "states"), env_steps=int(sum(log.steps)),
-        wall_time_s=round(time.perf_counter() - started, 3), success=np.array(log.success, dtype=bool),
-        steps=np.array(log.steps, dtype=np.int64), returns=np.array(log.env_return, dtype=np.float64),
+        task=task_name, agent=agent, seed=seed, size=progress.size,
+        size_unit=getattr(learner, "size_unit", "states"), env_steps=int(sum(progress.steps)),
+        wall_time_s=round(progress.wall_time_s, 3), success=np.array(progress.success, dtype=bool),
+        steps=np.array(progress.steps, dtype=np.int64), returns=np.array(progress.returns, dtype=np.float64),
     )
     write_json(path, result.to_document())
+    shutil.rmtree(checkpoint, ignore_errors=True)
     return result
 
 
-def _on_joblib(jobs: list[tuple[str, str, int, int]], out_dir: str | Path, n_jobs: int) -> Iterator[SeedResult]:
+def _worker_seed(*job: Any) -> SeedResult | Stopped:
+    """`run_seed` in a worker process, which stops at a safe point on a signal of its own."""
+    with interrupts.deferred_interrupts():
+        return run_seed(*job)
+
+
+def _on_joblib(
+    jobs: list[tuple[str, str, int, int]], out_dir: str | Path, n_jobs: int, stop_file: Path
+) -> Iterator[SeedResult | Stopped]:
     import joblib
 
     parallel = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-    yield from parallel(joblib.delayed(run_seed)(*job, out_dir) for job in jobs)
+    # Jobs are handed out lazily: once the stop file exists, no more start.
+    yield from parallel(joblib.delayed(_worker_seed)(*job, str(out_dir), str(stop_file))
+                        for job in jobs if not stop_file.exists())
 
 
 def _on_ray(
-    jobs: list[tuple[str, str, int, int]], out_dir: str | Path, n_jobs: int, ray_address: str | None
-) -> Iterator[SeedResult]:
+    jobs: list[tuple[str, str, int, int]], out_dir: str | Path, n_jobs: int, ray_address: str | None, stop_file: Path
+) -> Iterator[SeedResult | Stopped]:
     """Ray tasks of one CPU each, at most `n_jobs` in flight (-1: as many as the cluster takes)."""
     try:
         import ray
@@ -138,11 +251,13 @@ def _on_ray(
         remote = ray.remote(num_cpus=1)(run_seed)
         limit = len(jobs) if n_jobs < 1 else n_jobs
         waiting, running = list(jobs), []
-        while waiting or running:
-            while waiting and len(running) < limit:
-                running.append(remote.remote(*waiting.pop(0), str(out_dir)))
-            finished, running = ray.wait(running, num_returns=1)
-            yield ray.get(finished[0])
+        while running or (waiting and not stop_file.exists()):
+            while waiting and len(running) < limit and not stop_file.exists():
+                running.append(remote.remote(*waiting.pop(0), str(out_dir), str(stop_file)))
+            # A timeout, so that a stop request is seen while every running seed is busy.
+            finished, running = ray.wait(running, num_returns=1, timeout=1.0)
+            if finished:
+                yield ray.get(finished[0])
     finally:
         if started_here:
             ray.shutdown()
@@ -193,14 +308,34 @@ def run_comparison(
         budget = task.trials if trials is None else trials
         jobs += [(name, agent, int(seed), budget) for agent in chosen for seed in seeds]
     results: dict[str, list[SeedResult]] = {name: [] for name in tasks}
-    arriving = _on_joblib(jobs, out_dir, n_jobs) if backend == "joblib" else _on_ray(jobs, out_dir, n_jobs, ray_address)
-    for result in arriving:
-        path = result_path(out_dir, result.task, result.agent, result.seed)
-        if not path.exists():  # a cluster worker wrote it on its own machine
-            write_json(path, result.to_document())
-        results[result.task].append(result)
-        if on_result is not None:
-            on_result(result)
+    stopped: list[Stopped] = []
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    stop_file = Path(out_dir) / f".stop-{os.getpid()}"
+    stop_file.unlink(missing_ok=True)
+    try:
+        with interrupts.on_request(lambda _: stop_file.touch()):
+            if backend == "joblib":
+                arriving = _on_joblib(jobs, out_dir, n_jobs, stop_file)
+            else:
+                arriving = _on_ray(jobs, out_dir, n_jobs, ray_address, stop_file)
+            for result in arriving:
+                if isinstance(result, Stopped):
+                    stopped.append(result)
+                    continue
+                path = result_path(out_dir, result.task, result.agent, result.seed)
+                if not path.exists():  # a cluster worker wrote it on its own machine
+                    write_json(path, result.to_document())
+                results[result.task].append(result)
+                if on_result is not None:
+                    on_result(result)
+    finally:
+        stop_file.unlink(missing_ok=True)
+    finished = sum(len(found) for found in results.values())
+    if finished < len(jobs):
+        held = [f"{s.task}/{s.agent} seed {s.seed} at trial {s.trials}"
+                + (" (checkpoint saved)" if s.checkpoint else f" ({s.agent} keeps no checkpoint: it starts again)")
+                for s in stopped if s.trials]
+        raise interrupts.ComparisonInterrupted(Path(out_dir), finished, len(jobs), held, interrupts.requested())
     order = {(task, agent, seed): i for i, (task, agent, seed, _) in enumerate(jobs)}
     for name in results:
         results[name].sort(key=lambda r: order[(r.task, r.agent, r.seed)])
