@@ -1,7 +1,8 @@
 """The tasks and agents of `issrl compare`, with the settings each agent uses on each task.
 
 Tasks: the soccer task from the `easy`, `paper` and `wide` starts (1,500 trials, success = a
-goal), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
+goal), the real-robot condition of section 7 from the `easy` and `paper` starts (the paper's 72
+trials), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
 also by the registry's reward threshold), to show that the method is not tuned to one task.
 
 Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
@@ -51,6 +52,8 @@ class CompareTask:
     threshold_window: int = 100
     end_window: int = 200
     """Trials at the end over which the end success rate is measured."""
+    condition: str = "simulation"
+    """The soccer task's condition (`issrl.presets.CONDITIONS`), whose time step the learner uses."""
 
     @property
     def is_soccer(self) -> bool:
@@ -76,6 +79,12 @@ TASKS: dict[str, CompareTask] = {
     "soccer-easy": CompareTask("soccer-easy", issrl.SOCCER_ENV_ID, {"start": "easy"}, agents=_SOCCER_AGENTS),
     "soccer-paper": CompareTask("soccer-paper", issrl.SOCCER_ENV_ID, {"start": "paper"}, agents=_SOCCER_AGENTS),
     "soccer-wide": CompareTask("soccer-wide", issrl.SOCCER_ENV_ID, {"start": "wide"}, agents=_SOCCER_AGENTS),
+    # Section 7's experiment: the real-robot condition for the paper's 72 trials, judged over the
+    # last 20 (`--trials 300` for the longer curve).
+    "soccer-real-easy": CompareTask("soccer-real-easy", issrl.SOCCER_REAL_ENV_ID, {"start": "easy"}, trials=72,
+                                    agents=_SOCCER_AGENTS, end_window=20, condition="real-robot"),
+    "soccer-real-paper": CompareTask("soccer-real-paper", issrl.SOCCER_REAL_ENV_ID, {"start": "paper"}, trials=72,
+                                     agents=_SOCCER_AGENTS, end_window=20, condition="real-robot"),
     "MountainCar-v0": _gym_task("MountainCar-v0"),
     "Acrobot-v1": _gym_task("Acrobot-v1"),
 }
@@ -107,8 +116,8 @@ def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
     return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
 
 
-def _soccer_learner(learner: str) -> ISSConfig:
-    return ShootConfig(learner=learner).agent_config()
+def _soccer_learner(learner: str, task: CompareTask) -> ISSConfig:
+    return ShootConfig(learner=learner, condition=task.condition).agent_config()
 
 
 def check_agents(task: CompareTask, agents: tuple[str, ...]) -> None:
@@ -123,14 +132,14 @@ def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any
     check_agents(task, (agent,))
     if agent.startswith("iss"):
         if task.is_soccer:
-            config = _soccer_learner(agent)
+            config = _soccer_learner(agent, task)
             return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
         # The learner's defaults, with no setting for the task: the thresholds follow its data.
         return ISSAgent(env.observation_space, env.action_space, seed=seed)
     if agent in ("grid319", "uniform"):
         # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
         partition = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
-        return ISSAgent(env.observation_space, env.action_space, config=_soccer_learner("iss-primitive"), seed=seed,
+        return ISSAgent(env.observation_space, env.action_space, config=_soccer_learner("iss-primitive", task), seed=seed,
                         states=FixedStates(partition))
     if agent == "tilecoding":
         if task.is_soccer:
