@@ -47,3 +47,11 @@ def test_soak_benchmark_runs(tmp_path):
     assert [r["trials"] for r in rows] == [2, 4] and all(r["resident_mb"] > 0 for r in rows)
     bench.plot(rows, tmp_path / "soak.png", "tiny")
     assert (tmp_path / "soak.png").exists()
+
+
+def test_time_left_benchmark_by_hand():
+    bench = load("time_left")
+    assert bench.errors_by_band([2.0] * 40, "pace")[1:] == [0.0] * 4  # a steady pace: exact
+    # Ten trials of 1 s, then ten of 3 s, by the mean pace: after 5 trials (the first band) 1 x 15
+    # = 15 s are guessed and 5 + 30 = 35 s are left.
+    assert abs(bench.errors_by_band([1.0] * 10 + [3.0] * 10, "mean")[0] - 20 / 35) < 1e-12

@@ -88,3 +88,28 @@ def test_version_is_printed(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["--version"])
     assert exit_info.value.code == 0 and capsys.readouterr().out.strip() == f"issrl {issrl.__version__}"
+
+
+def test_the_time_left_follows_the_recent_pace_from_the_fifth_trial():
+    from issrl.experiments.pace import Pace
+
+    pace = Pace()
+    for _ in range(4):
+        pace.update(1.0)
+    assert pace.time_left(10) is None  # four trials: too few to say
+    pace.update(1.0)
+    assert pace.time_left(10) == 10.0
+    pace.update(4.0)  # span max(5, 6 // 5) = 5 trials: weight 2 / 6 on the new trial
+    assert abs(pace.time_left(10) - 10 * (1.0 + 3.0 / 3)) < 1e-12
+
+
+def test_the_progress_bar_says_estimating_until_it_knows_the_pace():
+    from rich.progress import Progress
+
+    from issrl.cli import _TimeLeft
+
+    progress = Progress()
+    bar = progress.add_task("seed 0", total=100, left=None)
+    assert _TimeLeft().render(progress.tasks[0]).plain == "estimating"
+    progress.update(bar, left=79.4)
+    assert _TimeLeft().render(progress.tasks[0]).plain == "~0:01:19 left"

@@ -32,6 +32,7 @@ from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
+from issrl.experiments.pace import Pace
 from issrl.interrupts import ComparisonInterrupted, Interrupted, deferred_interrupts
 from issrl.presets import CONDITIONS
 
@@ -180,21 +181,14 @@ def _shoot_config(args: argparse.Namespace) -> ShootConfig:
 
 
 class _TimeLeft(ProgressColumn):
-    """Time left at the mean pace of this session's trials, shown once a tenth of them has run.
-
-    The first trials of a run are not paced like the rest (a run's early trials took 1.2 to 7
-    times as long as its mean, or as little as half; README, "The command line"), so a guess from
-    them alone misleads; after a tenth, the median error of this estimate was 3 to 35 % over 12
-    runs of 1,500 trials.
-    """
+    """The time left of a run at its recent pace (`issrl.experiments.pace`), once it is known."""
 
     def render(self, task: Any) -> Text:
-        first = task.fields.get("first", 0)
-        done, left = task.completed - first, (task.total or 0) - task.completed
-        if task.elapsed is None or done < max(1.0, 0.1 * (left + done)):
+        seconds = task.fields.get("left")
+        if seconds is None:
             return Text("estimating", style="progress.remaining")
-        seconds = int(task.elapsed / done * left)
-        return Text(f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d} left", style="progress.remaining")
+        seconds = int(seconds)
+        return Text(f"~{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d} left", style="progress.remaining")
 
 
 class _TrialProgress:
@@ -208,6 +202,7 @@ class _TrialProgress:
         self.progress = Progress(*columns, console=console)
         self.tasks: dict[tuple[str, int], Any] = {}
         self.recent: dict[tuple[str, int], list[bool]] = {}
+        self.paces: dict[tuple[str, int], Pace] = {}
 
     def __enter__(self) -> _TrialProgress:
         self.progress.__enter__()
@@ -224,15 +219,16 @@ class _TrialProgress:
             if key not in self.tasks:
                 # One plain line as well: a piped or logged run shows no bar, yet says what it runs.
                 self.progress.console.print(f"{label}seed {seed}: running trials {row['trial'] + 1}-{total}")
-                # The bar starts at the first trial this session ran; the pace counts from there.
-                self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="",
-                                                         completed=row["trial"] + 1, first=row["trial"] + 1)
+                self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="", left=None)
                 self.recent[key] = []
+                self.paces[key] = Pace()
             recent = self.recent[key]
             recent.append(bool(row["success"]))
             del recent[:-20]
+            self.paces[key].update(row["wall_time_s"])
             info = f"last 20: {sum(recent):2d} | states {row['states']} | data {row['data']}"
-            self.progress.update(self.tasks[key], completed=row["trial"] + 1, info=info)
+            left = self.paces[key].time_left(total - row["trial"] - 1)
+            self.progress.update(self.tasks[key], completed=row["trial"] + 1, info=info, left=left)
 
         return on_trial
 
