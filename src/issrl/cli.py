@@ -322,6 +322,7 @@ def _print_figure_9(result: dict[str, Any], console: Console) -> None:
 def _compare(args: argparse.Namespace, console: Console) -> int:
     from issrl.experiments.compare import run_comparison
     from issrl.experiments.compare_report import report
+    from issrl.experiments.contenders import TASKS
 
     resuming = sorted(str(path.relative_to(args.out)) for task in args.tasks
                       for path in Path(args.out).glob(f"{task}/*/seed*.checkpoint"))
@@ -333,9 +334,10 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
 
         def finished(result: Any) -> None:
             progress.advance(bar)
+            window = TASKS[result.task].end_window
             progress.console.print(
-                f"{result.task} {result.agent} seed {result.seed}: success over the last 200 trials "
-                f"{100 * result.success[-200:].mean():.1f} %, {result.wall_time_s:.0f} s"
+                f"{result.task} {result.agent} seed {result.seed}: success over the last {window} trials "
+                f"{100 * result.success[-window:].mean():.1f} %, {result.wall_time_s:.0f} s"
             )
 
         results = run_comparison(
