@@ -34,6 +34,8 @@ from gymnasium import spaces
 
 from issrl.learner.action_generation import ActionGenerator, Macro, eq2_primitive
 from issrl.learner.config import ISSConfig
+from issrl.learner.gradients import GradientWindow
+from issrl.learner.noise import noisy_thresholds, sensor_noise
 from issrl.learner.planning import Rewards, TrajectoryMemory, plan_values
 from issrl.learner.replay import MacroMemory, MacroTransition, replay
 from issrl.learner.scales import Scales, scales_from_steps
@@ -99,6 +101,8 @@ class ISSAgent(TrialLearner):
                 raise ValueError(f"lost_position_features entry {k} is outside the observation's {dim} features")
         self.trials_done_ = 0
         self.scales_: Scales | None = None
+        self.noise_: np.ndarray | None = None
+        """Per-feature sensor noise estimated from the first trial (`noise_aware` only)."""
 
     # ------------------------------------------------------------------ set-up
     @property
@@ -137,6 +141,29 @@ class ISSAgent(TrialLearner):
         return Scales(cfg.eps if cfg.eps is not None else 0.0,
                       cfg.variance_threshold if cfg.variance_threshold is not None else math.inf)
 
+    def _in_use(self) -> Scales:
+        """The thresholds applied: `_thresholds()`, widened by the sensor noise once it is known
+        (`noise_aware`, `issrl.learner.noise`)."""
+        base = self._thresholds()
+        if self.noise_ is None:
+            return base
+        cfg = self.config
+        eps, variance = noisy_thresholds(base.eps, base.variance_threshold, self.noise_, self._weights(), cfg.dt_s,
+                                         cfg.gradient_window)
+        return Scales(eps, variance)
+
+    def _apply_thresholds(self) -> None:
+        used = self._in_use()
+        self.states_.rescale(used.eps, used.variance_threshold, self.config.prediction_factor * used.variance_threshold)
+
+    def _resolve_noise(self, outputs: list[np.ndarray], changed: list[bool]) -> None:
+        """After the first trial, the sensor noise from its outputs (`noise_aware` only)."""
+        broken = np.array(changed, dtype=bool)
+        found = sensor_noise(np.array(outputs), ~(broken[:-1] | broken[1:]))
+        if found is not None:
+            self.noise_ = found
+            self._apply_thresholds()
+
     def _resolve_scales(self, steps: list[np.ndarray]) -> None:
         """After a trial, the data-scaled thresholds from its steps (unset settings only)."""
         cfg = self.config
@@ -147,12 +174,11 @@ class ISSAgent(TrialLearner):
             cfg.eps if cfg.eps is not None else found.eps,
             cfg.variance_threshold if cfg.variance_threshold is not None else found.variance_threshold,
         )
-        self.states_.rescale(self.scales_.eps, self.scales_.variance_threshold,
-                             cfg.prediction_factor * self.scales_.variance_threshold)
+        self._apply_thresholds()
 
     def _segmented_states(self, store: DataStore, rng: np.random.Generator) -> SegmentedStates:
         cfg = self.config
-        variance_threshold = self._thresholds().variance_threshold
+        variance_threshold = self._in_use().variance_threshold
         segmentation = Segmentation(
             store,
             variance_threshold=variance_threshold,
@@ -168,13 +194,13 @@ class ISSAgent(TrialLearner):
             value_split_p=cfg.value_split_p,
             fit_models="prediction" in cfg.split_by or cfg.action_mode == "paper",
         )
-        return SegmentedStates(store, segmentation, self._lost(), cfg.dt_s)
+        return SegmentedStates(store, segmentation, self._lost(), GradientWindow(cfg.gradient_window, cfg.dt_s))
 
     def _initialise(self) -> None:
         cfg = self.config
         self.rng_ = np.random.default_rng(self.seed)
         if self.states is None:
-            store = DataStore(self._weights(), self.n_primitives, self._thresholds().eps, cfg.beta, cfg.max_data)
+            store = DataStore(self._weights(), self.n_primitives, self._in_use().eps, cfg.beta, cfg.max_data)
             self.states_: StateSpace = self._segmented_states(store, self.rng_)
         else:
             self.states_ = self.states
@@ -319,7 +345,10 @@ class ISSAgent(TrialLearner):
         transitions: list[MacroTransition] = []
         returns_wanted = bool(set(RETURN_POLICIES) & set(cfg.split_by))
         unscaled = self._known_scales() is None and isinstance(states, SegmentedStates)
+        unnoised = cfg.noise_aware and self.noise_ is None and isinstance(states, SegmentedStates)
         moves: list[np.ndarray] = []
+        outputs: list[np.ndarray] = [s]
+        changed: list[bool] = []
         trial_data: list[list[int]] = []
         while True:
             primitive = actions.primitive(macro, s, rng)
@@ -336,6 +365,9 @@ class ISSAgent(TrialLearner):
             done = terminated or truncated
             if unscaled:
                 moves.append(s_next - s)
+            if unnoised:
+                outputs.append(s_next)
+                changed.append(self._lost().changed(s, s_next))
             if self.trajectories_ is not None:
                 self.trajectories_.record(
                     s, primitive, s_next, state, next_state, first=steps == 1, terminated=terminated, success=success, done=done
@@ -355,6 +387,8 @@ class ISSAgent(TrialLearner):
                         self._record_returns(trial_data, transitions)
                 if done and unscaled:
                     self._resolve_scales(moves)
+                if done and unnoised:
+                    self._resolve_noise(outputs, changed)
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)
@@ -428,6 +462,7 @@ class ISSAgent(TrialLearner):
             "rng_state": self.rng_.bit_generator.state,
             "segmentation": segmentation_values,
             "scales": None if self.scales_ is None else asdict(self.scales_),
+            "noise": None if self.noise_ is None else self.noise_.tolist(),
         }
         return arrays, document
 
@@ -466,7 +501,9 @@ class ISSAgent(TrialLearner):
         self.rng_.bit_generator.state = document["rng_state"]
         if document.get("scales") is not None:
             self.scales_ = Scales(**document["scales"])
-        store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, self._thresholds().eps, cfg.beta,
+        if document.get("noise") is not None:
+            self.noise_ = np.array(document["noise"], dtype=np.float64)
+        store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, self._in_use().eps, cfg.beta,
                                       cfg.max_data)
         states = self._segmented_states(store, self.rng_)
         states.segmentation.restore(arrays, document["segmentation"])

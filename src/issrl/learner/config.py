@@ -67,6 +67,14 @@ class ISSConfig:
     """Weights of the norm; None: 1 / (high - low) of the observation space's bounds."""
     dt_s: float = 1.0
     """Time step of the gradient, sdot = (s' - s) / dt_s (1: per control step)."""
+    gradient_window: int = 1
+    """Control steps of one primitive a datum's gradient is fitted over (`issrl.learner.gradients`):
+    1, the one-step difference stored at s; W > 1, the least-squares slope of the last W + 1
+    outputs, stored at their mean (a sensor noise of sigma leaves sqrt(12 / ((W + 1)((W + 1)^2 -
+    1))) sigma / dt in it, against sqrt(2) sigma / dt)."""
+    noise_aware: bool = False
+    """Estimate the sensor noise from the first trial and widen the merge radius and policy A's
+    variance threshold by it (`issrl.learner.noise`); False: the thresholds as set."""
     variance_threshold: float | None = None
     """Policy A: a region splits while some primitive's unbiased residual variance exceeds this.
     None (scale-free): the square of `GRADIENT_SHARE` times the median gradient length of the
@@ -137,7 +145,9 @@ class ISSConfig:
             raise ValueError(f"failure_reward={self.failure_reward!r} must be finite or None")
         if self.min_model_data is not None and (not _is_count(self.min_model_data) or self.min_model_data < 1):
             raise ValueError(f"min_model_data={self.min_model_data!r} must be a positive integer or None")
-        for name in ("max_data", "min_region_data", "min_outcome_support", "max_states", "max_macro_steps"):
+        if not isinstance(self.noise_aware, bool):
+            raise ValueError(f"noise_aware={self.noise_aware!r} must be true or false")
+        for name in ("max_data", "gradient_window", "min_region_data", "min_outcome_support", "max_states", "max_macro_steps"):
             value = getattr(self, name)
             if not _is_count(value) or value < 1:
                 raise ValueError(f"{name}={value!r} must be a positive integer")

@@ -18,6 +18,7 @@ from typing import Protocol
 
 import numpy as np
 
+from issrl.learner.gradients import GradientWindow
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import Segmentation
 from issrl.segmentation.transfer import count_matrix
@@ -102,14 +103,15 @@ class SegmentedStates:
     """The paper's state space: data (4.1) segmented by local models and rewards (4.2).
 
     A control step across a visibility change (an object appears or is lost: the +-L jump) is no
-    gradient and is not stored (docs/design.md).
+    gradient and is not stored (docs/design.md); it also breaks a gradient window's run. The
+    gradient of a datum is `gradients`' (`issrl.learner.gradients.GradientWindow`).
     """
 
-    def __init__(self, store: DataStore, segmentation: Segmentation, lost: LostObjects, dt_s: float) -> None:
+    def __init__(self, store: DataStore, segmentation: Segmentation, lost: LostObjects, gradients: GradientWindow) -> None:
         self.store = store
         self.segmentation = segmentation
         self.lost = lost
-        self.dt_s = dt_s
+        self.gradients = gradients
         self.splits = {"A": 0, "B": 0, "V": 0}
         """Splits made so far by policy A (prediction), B (reward) and the value split, for diagnosis
         (not saved)."""
@@ -134,8 +136,14 @@ class SegmentedStates:
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         if self.lost.changed(s, s_next):
+            self.gradients.reset()
             return None
-        index, _ = self.segmentation.add(primitive, s, (s_next - s) / self.dt_s, state)
+        found = self.gradients.push(primitive, s, s_next)
+        if found is None:
+            return None
+        position, sdot = found
+        # A windowed datum sits at its window's mean, whose state is the segmentation's to find.
+        index, _ = self.segmentation.add(primitive, position, sdot, state if position is s else None)
         return index
 
     def end_action(self, data: list[int], success: bool) -> None:
@@ -183,7 +191,7 @@ class FrozenStates(SegmentedStates):
     """A learned segmentation used as it is: nothing is stored and nothing splits any more."""
 
     def __init__(self, states: SegmentedStates) -> None:
-        super().__init__(states.store, states.segmentation, states.lost, states.dt_s)
+        super().__init__(states.store, states.segmentation, states.lost, states.gradients)
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         return None
