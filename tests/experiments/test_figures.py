@@ -101,3 +101,27 @@ def test_training_lifts_success_well_above_the_untrained_learner(tmp_path):
     untrained_rate = random[19::20].sum() / 100
     trained_rate = learned[219::20].sum() / 100  # trials 200-299
     assert trained_rate >= max(2 * untrained_rate, untrained_rate + 0.25)
+
+
+def test_fig_10s_camera_views_leave_the_trial_as_it_was_and_are_drawn_numbered(tmp_path):
+    import gymnasium as gym
+
+    import issrl
+    from issrl.envs.rendering import plot_trajectory
+    from issrl.experiments.episodes import record_episode
+    from issrl.presets import REAL_ROBOT_ENV_KWARGS
+
+    env = gym.make(issrl.SOCCER_REAL_ENV_ID, start="easy")
+    plain = record_episode(env, lambda obs: 0, seed=3)
+    seen = record_episode(env, lambda obs: 0, seed=3, record_camera=True)
+    assert plain.robot == seen.robot and plain.ball == seen.ball  # the stray pixels' draws are not taken
+    assert len(seen.camera) == len(seen.robot) and seen.camera[0].shape[2] == 3
+    assert REAL_ROBOT_ENV_KWARGS["stray_pixels"] > 0
+    moments = [0, seen.steps // 2, seen.steps]
+    bare = plot_trajectory(env.unwrapped, seen.robot, seen.ball, tmp_path / "bare.png", moments=moments)
+    views = plot_trajectory(env.unwrapped, seen.robot, seen.ball, tmp_path / "views.png", moments=moments,
+                            camera_views=[seen.camera[i] for i in moments])
+    assert png_size(views)[1] > png_size(bare)[1] + 100  # a row of views below the field
+    with pytest.raises(ValueError, match="2 camera views for 3 moments"):
+        plot_trajectory(env.unwrapped, seen.robot, seen.ball, tmp_path / "x.png", moments=moments,
+                        camera_views=seen.camera[:2])

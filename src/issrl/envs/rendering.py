@@ -129,6 +129,7 @@ def plot_trajectory(
     path: str | Path,
     title: str = "",
     moments: Sequence[int] = (),
+    camera_views: Sequence[np.ndarray] = (),
 ) -> Path:
     """Save a top-down PNG of the robot's and the ball's paths over one trial.
 
@@ -139,6 +140,8 @@ def plot_trajectory(
         path: output PNG.
         title: plot title.
         moments: step indices to mark with numbered robot outlines (the paper's Fig. 10 circles).
+        camera_views: the robot's camera image at each moment, drawn numbered in a row below
+            (none: the field alone).
     """
     import matplotlib
 
@@ -146,9 +149,25 @@ def plot_trajectory(
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle, Polygon, Rectangle
 
+    if camera_views and len(camera_views) != len(moments):
+        raise ValueError(f"{len(camera_views)} camera views for {len(moments)} moments")
     length = env.field_length_m + env.behind_goal_m
     half_w = env.field_width_m / 2.0
-    fig, ax = plt.subplots(figsize=(8, 8 * env.field_width_m / length + 0.6))
+    field_height = 8 * env.field_width_m / length + 0.6
+    if camera_views:
+        columns = len(camera_views)
+        view_height = 8 / columns * camera_views[0].shape[0] / camera_views[0].shape[1] + 0.4
+        fig = plt.figure(figsize=(8, field_height + view_height))
+        grid = fig.add_gridspec(2, columns, height_ratios=(field_height, view_height))
+        ax = fig.add_subplot(grid[0, :])
+        for number, (view, column) in enumerate(zip(camera_views, range(columns), strict=True), start=1):
+            inset = fig.add_subplot(grid[1, column])
+            inset.imshow(view)
+            inset.set_title(str(number), fontsize=10, fontweight="bold")
+            inset.set_xticks([])
+            inset.set_yticks([])
+    else:
+        fig, ax = plt.subplots(figsize=(8, field_height))
     ax.add_patch(Rectangle((0, -half_w), length, 2 * half_w, facecolor="#2e8b57", edgecolor="k"))
     mouth = env.mouth_width_m / 2.0
     ax.add_patch(Rectangle((env.field_length_m, -mouth), env.goal_depth_m, 2 * mouth, facecolor="#4682e6", edgecolor="w"))

@@ -1,4 +1,5 @@
-"""Recording one trial of a policy on the soccer task: paths, speeds and (optionally) frames."""
+"""Recording one trial of a policy on the soccer task: paths, speeds and (optionally) frames and
+the robot's camera views."""
 
 from __future__ import annotations
 
@@ -20,6 +21,8 @@ class Episode:
     ball: list[tuple[float, float]] = field(default_factory=list)
     speeds: list[float] = field(default_factory=list)
     frames: list[np.ndarray] = field(default_factory=list)
+    camera: list[np.ndarray] = field(default_factory=list)
+    """The robot's camera image per step, without stray pixels (when recorded)."""
     final_reward: float = 0.0
     end_reason: str | None = None
 
@@ -38,8 +41,12 @@ def record_episode(
     seed: int,
     options: dict[str, Any] | None = None,
     record_frames: bool = False,
+    record_camera: bool = False,
 ) -> Episode:
-    """Play one trial from `env.reset(seed=seed, options=options)` with `policy(observation)`."""
+    """Play one trial from `env.reset(seed=seed, options=options)` with `policy(observation)`.
+
+    The camera views are drawn without the stray pixels, which would take draws from the
+    environment's generator and change the trial."""
     obs, info = env.reset(seed=seed, options=options)
     episode = Episode()
 
@@ -49,6 +56,8 @@ def record_episode(
         episode.speeds.append(info["robot_speed"])
         if record_frames:
             episode.frames.append(env.render())
+        if record_camera:
+            episode.camera.append(env.unwrapped.camera_image(noise=False))
 
     record(info)
     while True:

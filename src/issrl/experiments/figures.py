@@ -190,7 +190,9 @@ def figure_10(
     out_dir: str | Path, seed: int = 0, config: ShootConfig | None = None, runs_dir: str | Path = "runs",
     on_trial: OnTrial | None = None, candidates: int = 40, animate: bool = True,
 ) -> dict[str, Any]:
-    """Fig. 10: one shooting trial of the learned policy, top-down, with numbered moments.
+    """Fig. 10: one shooting trial of the learned policy, top-down, with numbered moments and,
+    below, what the robot's camera saw at each (the paper shows its real robot's shot as a
+    numbered sequence; `config.condition = "real-robot"` gives section 7's).
 
     Among `candidates` seeded starts it shows the first goal that needed a recovery (the robot
     backed up at least once: a failed attempt), else the first goal, else the first trial.
@@ -208,25 +210,30 @@ def figure_10(
         if all(rank):
             break
     assert chosen is not None
-    episode = _greedy_episode(agent, env, chosen[1], record_frames=animate)
+    episode = _greedy_episode(agent, env, chosen[1], record_frames=animate, record_camera=True)
     outcome = "goal" if episode["goal"] else (episode["end"] or "time limit")
     title = (
         f"Fig. 10: learned policy after {at_trial} trials, start seed {chosen[1]}: {outcome} after "
         f"{len(episode['robot']) - 1} steps"
     )
     out = Path(out_dir)
-    png = plot_trajectory(env.unwrapped, episode["robot"], episode["ball"], out / "fig10.png", title, episode["moments"])
+    views = [episode["camera"][i] for i in episode["moments"]]
+    png = plot_trajectory(env.unwrapped, episode["robot"], episode["ball"], out / "fig10.png", title, episode["moments"],
+                          views)
     gif = save_animation(episode["frames"], out / "fig10.gif", fps=30) if animate else None
     env.close()
     return {"png": png, "gif": gif, "goal": episode["goal"], "start_seed": chosen[1], "moments": episode["moments"]}
 
 
-def _greedy_episode(agent: ISSAgent, env: gym.Env, start_seed: int, record_frames: bool) -> dict[str, Any]:
+def _greedy_episode(
+    agent: ISSAgent, env: gym.Env, start_seed: int, record_frames: bool, record_camera: bool = False
+) -> dict[str, Any]:
     agent.reset_policy()
-    episode = record_episode(env, agent.act, 10_000 + start_seed, record_frames=record_frames)
+    episode = record_episode(env, agent.act, 10_000 + start_seed, record_frames=record_frames,
+                             record_camera=record_camera)
     signs = np.sign(np.array(episode.speeds))
     moving = np.flatnonzero(signs != 0)
     switches = [int(i) for a, i in zip(moving, moving[1:]) if signs[a] != signs[i]]
     moments = [0, *switches[:6], episode.steps]
     return {"robot": episode.robot, "ball": episode.ball, "frames": episode.frames, "goal": episode.goal,
-            "end": episode.end_reason, "moments": moments}
+            "end": episode.end_reason, "moments": moments, "camera": episode.camera}
