@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["CONDITIONS", "REAL_ROBOT_ENV_KWARGS", "REAL_ROBOT_MAX_EPISODE_STEPS", "REAL_ROBOT_TRIALS"]
+__all__ = [
+    "CONDITIONS", "REAL_ROBOT_AGENT_SETTINGS", "REAL_ROBOT_ENV_KWARGS", "REAL_ROBOT_MAX_EPISODE_STEPS", "REAL_ROBOT_TRIALS",
+]
 
 REAL_ROBOT_ENV_KWARGS: dict[str, Any] = {
     "observation_mode": "image",
@@ -23,6 +25,14 @@ REAL_ROBOT_ENV_KWARGS: dict[str, Any] = {
     "control_dt_s": 0.03,
 }
 """Arguments of `SoccerShootEnv` for the real-robot condition (section 7)."""
+
+REAL_ROBOT_AGENT_SETTINGS: dict[str, Any] = {"gradient_window": 10}
+"""The learner's settings for the real-robot condition, over the soccer task's: a datum's gradient
+fitted over 10 control steps (0.3 s), not one, and stored at their mean (`issrl.learner.gradients`).
+Measured (README, "The real-robot condition"; 10 seeds, `easy` starts, 72 trials): the last 20
+trials scored 81 % (mean; median 100 %) against 54 % (median 68 %) with the one-step difference,
+with 1,089 data (median) against 4,765. The noise-free task does without: there the same window
+cost success (`easy`, 1,500 trials, 10 seeds: 84.9 % against 92.3 %)."""
 
 REAL_ROBOT_MAX_EPISODE_STEPS = 500
 """Time limit of a real-robot trial: 500 steps of 30 ms, 15 s as in the simulation."""

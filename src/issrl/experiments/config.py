@@ -22,7 +22,7 @@ import issrl
 from issrl.agent import ISSConfig
 from issrl.envs.soccer import START_PRESETS, SoccerShootEnv
 from issrl.persistence import atomic_write_bytes
-from issrl.presets import CONDITIONS, REAL_ROBOT_ENV_KWARGS
+from issrl.presets import CONDITIONS, REAL_ROBOT_AGENT_SETTINGS, REAL_ROBOT_ENV_KWARGS
 
 __all__ = ["DEFAULT_LEARNER", "LEARNERS", "ShootConfig", "SOCCER_AGENT_DEFAULTS", "load_config", "save_config"]
 
@@ -53,8 +53,9 @@ LEARNERS: dict[str, dict[str, Any]] = {
     # explores, and no random action spoils a shot).
     "iss": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0},
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
-    # -0.1 for every other action (a kick out of play included), gamma once per action, 10 % random.
-    "iss-faithful": {"action_mode": "paper", "failure_reward": -0.1, "gamma": 0.9},
+    # -0.1 for every other action (a kick out of play included), gamma once per action, 10 % random,
+    # one-step gradients in every condition.
+    "iss-faithful": {"action_mode": "paper", "failure_reward": -0.1, "gamma": 0.9, "gradient_window": 1},
     # The paper's actions and splits with the task's failure reward and a longer horizon (docs/design.md).
     "iss-paper": {"action_mode": "paper"},
     # Primitive actions (each repeated until the state changes), policies A and B: the base of the
@@ -164,11 +165,15 @@ class ShootConfig:
         return f"{self.task}__{self.agent_name}__seed{seed}"
 
     def agent_config(self) -> ISSConfig:
-        """The learner's settings: the soccer defaults (with the condition's time step), then the
-        named learner's, then `agent`; a bad one raises a ValueError naming it (`agent.gamma=...`)."""
+        """The learner's settings: the soccer defaults (with the condition's time step), the
+        condition's (`issrl.presets.REAL_ROBOT_AGENT_SETTINGS`), then the named learner's, then
+        `agent`; a bad one raises a ValueError naming it (`agent.gamma=...`)."""
         dt_s = self.env_kwargs().get("control_dt_s", SOCCER_AGENT_DEFAULTS["dt_s"])
+        condition = REAL_ROBOT_AGENT_SETTINGS if self.condition == "real-robot" else {}
         try:
-            return ISSConfig.from_dict({**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **LEARNERS[self.learner], **self.agent})
+            return ISSConfig.from_dict(
+                {**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **condition, **LEARNERS[self.learner], **self.agent}
+            )
         except (TypeError, ValueError) as exc:
             raise ValueError(_named("agent", exc, {f.name for f in fields(ISSConfig)})) from None
 
