@@ -198,3 +198,21 @@ def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
     assert load_config(result.run_dir / "config.toml").condition == "real-robot"
     with pytest.raises(ValueError, match="'lab'"):
         ShootConfig(condition="lab")
+
+
+def test_the_real_robot_condition_windows_the_default_learners_gradients_but_not_the_papers():
+    real = ShootConfig(condition="real-robot")
+    assert real.agent_config().gradient_window == 10 and ShootConfig().agent_config().gradient_window == 1
+    assert ShootConfig(condition="real-robot", learner="iss-faithful").agent_config().gradient_window == 1
+    assert real.with_overrides({"agent.gradient_window": 3}).agent_config().gradient_window == 3
+
+
+@pytest.mark.slow
+def test_a_seeded_real_robot_run_of_72_trials_stays_few_states_and_scores(tmp_path):
+    # Section 7's experiment on `easy` starts, seed 1 (8 of seeds 0-9 score in 95 % or more of the
+    # last 20 trials, README). The paper's robot had 18 states and 151 data; this learner stays
+    # within 30 states but keeps about a thousand data (README: the 500-data target is not met
+    # with the 10-step window; one-step gradients kept 4,765).
+    rows = run_shoot(ShootConfig(condition="real-robot", start="easy", trials=72), seed=1, out_dir=tmp_path).metrics
+    assert rows[-1]["states"] <= 30 and rows[-1]["data"] <= 1_500
+    assert sum(row["success"] for row in rows[-20:]) >= 16  # at least 80 % of the last 20
