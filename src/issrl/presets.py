@@ -29,10 +29,11 @@ REAL_ROBOT_ENV_KWARGS: dict[str, Any] = {
 REAL_ROBOT_AGENT_SETTINGS: dict[str, Any] = {"gradient_window": 10}
 """The learner's settings for the real-robot condition, over the soccer task's: a datum's gradient
 fitted over 10 control steps (0.3 s), not one, and stored at their mean (`issrl.learner.gradients`).
-Measured (README, "The real-robot condition"; 10 seeds, `easy` starts, 72 trials): the last 20
-trials scored 81 % (mean; median 100 %) against 54 % (median 68 %) with the one-step difference,
-with 1,089 data (median) against 4,765. The noise-free task does without: there the same window
-cost success (`easy`, 1,500 trials, 10 seeds: 84.9 % against 92.3 %)."""
+Measured (README, "The real-robot condition"; `easy` starts, 72 trials): the last 20 trials
+scored 61.5 % (mean over seeds 0-19) against 42 % with the one-step difference (seeds 0-9: 81 %
+against 54 %; 10-19: 42 % against 30.5 %), with about 1,100 data (median) against 5,000. The
+noise-free task does without: there the same window cost success (`easy`, 1,500 trials, 10
+seeds: 84.9 % against 92.3 %)."""
 
 REAL_ROBOT_MAX_EPISODE_STEPS = 500
 """Time limit of a real-robot trial: 500 steps of 30 ms, 15 s as in the simulation."""
