@@ -68,7 +68,8 @@ class ISSAgent(TrialLearner):
     primitives, column n_primitives + j the target state j; `targets_`: which targets each state
     offers), `actions_`, `trials_done_`, `memory_` (remembered macro transitions, only with
     `replay_memory`), `trajectories_` (the recorded control steps that values are planned from,
-    only with `plan_memory`) and `rng_`.
+    only with `plan_memory`), `noise_` (the sensor noise read from the first trial, only with
+    `noise_aware`) and `rng_`.
     """
 
     def __init__(
