@@ -343,6 +343,7 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
         results = run_comparison(
             args.tasks, args.agents, args.seeds, args.out, trials=args.trials, n_jobs=args.jobs,
             backend=args.backend, ray_address=args.ray_address, on_result=finished,
+            on_jobs=lambda total: progress.update(bar, total=total),
         )
     for name in report(results, args.out):
         table_md = Path(args.out) / name / "table.md"

@@ -101,7 +101,10 @@ def test_tiny_sweep_through_joblib_writes_results_table_and_figure(tmp_path):
     # A rerun after a lost seed runs only that seed; the finished ones are read, not rerun.
     stamps = {f: f.stat().st_mtime_ns for f in files}
     files[1].unlink()
-    again = run_comparison(["soccer-easy"], ["grid319", "scripted"], [0, 1], tmp_path, trials=3, n_jobs=1)
+    counted = []
+    again = run_comparison(["soccer-easy"], ["grid319", "scripted"], [0, 1], tmp_path, trials=3, n_jobs=1,
+                           on_jobs=counted.append)
+    assert counted == [4]  # told before any run: the progress bar's total
     assert files[1].exists()
     assert all(f.stat().st_mtime_ns == stamps[f] for f in files if f != files[1])
     assert [r.success.tolist() for r in again["soccer-easy"]] == [r.success.tolist() for r in results["soccer-easy"]]

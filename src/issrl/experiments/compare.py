@@ -273,6 +273,7 @@ def run_comparison(
     backend: str = "joblib",
     ray_address: str | None = None,
     on_result: Callable[[SeedResult], None] | None = None,
+    on_jobs: Callable[[int], None] | None = None,
 ) -> dict[str, list[SeedResult]]:
     """Run (or reuse) every (task, agent, seed) and return the results by task.
 
@@ -286,6 +287,7 @@ def run_comparison(
         backend: "joblib" (processes on this machine) or "ray".
         ray_address: the Ray cluster to join (None: RAY_ADDRESS, or a new local instance).
         on_result: called in this process with each result as it arrives (progress bars).
+        on_jobs: called once, before any runs, with the number of (task, agent, seed) jobs.
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend={backend!r} is not one of {list(BACKENDS)}")
@@ -307,6 +309,8 @@ def run_comparison(
             require_sb3()
         budget = task.trials if trials is None else trials
         jobs += [(name, agent, int(seed), budget) for agent in chosen for seed in seeds]
+    if on_jobs is not None:
+        on_jobs(len(jobs))
     results: dict[str, list[SeedResult]] = {name: [] for name in tasks}
     stopped: list[Stopped] = []
     Path(out_dir).mkdir(parents=True, exist_ok=True)
