@@ -347,6 +347,7 @@ class ISSAgent(TrialLearner):
         returns_wanted = bool(set(RETURN_POLICIES) & set(cfg.split_by))
         unscaled = self._known_scales() is None and isinstance(states, SegmentedStates)
         unnoised = cfg.noise_aware and self.noise_ is None and isinstance(states, SegmentedStates)
+        lost = self._lost()
         moves: list[np.ndarray] = []
         outputs: list[np.ndarray] = [s]
         changed: list[bool] = []
@@ -368,7 +369,7 @@ class ISSAgent(TrialLearner):
                 moves.append(s_next - s)
             if unnoised:
                 outputs.append(s_next)
-                changed.append(self._lost().changed(s, s_next))
+                changed.append(lost.changed(s, s_next))
             if self.trajectories_ is not None:
                 self.trajectories_.record(
                     s, primitive, s_next, state, next_state, first=steps == 1, terminated=terminated, success=success, done=done

@@ -143,7 +143,7 @@ class SegmentedStates:
             return None
         position, sdot = found
         # A windowed datum sits at its window's mean, whose state is the segmentation's to find.
-        index, _ = self.segmentation.add(primitive, position, sdot, state if position is s else None)
+        index, _ = self.segmentation.add(primitive, position, sdot, state if self.gradients.window == 1 else None)
         return index
 
     def end_action(self, data: list[int], success: bool) -> None:
