@@ -32,6 +32,7 @@ from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
+from issrl.experiments.diagnosis import SWAPS
 from issrl.experiments.pace import Pace
 from issrl.interrupts import ComparisonInterrupted, Interrupted, deferred_interrupts
 from issrl.presets import CONDITIONS
@@ -96,17 +97,19 @@ def _calibrate(args: argparse.Namespace, console: Console) -> int:
 def _diagnose(args: argparse.Namespace, console: Console) -> int:
     import joblib
 
-    from issrl.experiments.diagnosis import SWAPS, swap_run, swap_table
+    from issrl.experiments.diagnosis import swap_run, swap_table
 
     if min(args.seeds) < 0 or args.freeze_after < 1:
         raise ValueError(f"--seeds {args.seeds} must be non-negative and --freeze-after={args.freeze_after} positive")
-    jobs = [(swap, seed) for swap in SWAPS for seed in args.seeds]
-    with console.status(f"{len(jobs)} swap runs of {args.trials} easy trials on {args.jobs} process(es)"):
+    jobs = [(swap, seed) for swap in SWAPS if swap in args.swaps for seed in args.seeds]
+    with console.status(f"{len(jobs)} swap runs of {args.trials} {args.start} trials on {args.jobs} process(es)"):
         results = joblib.Parallel(n_jobs=args.jobs)(
-            joblib.delayed(swap_run)(swap, seed, args.trials, args.freeze_after, args.window, args.greedy_trials)
+            joblib.delayed(swap_run)(
+                swap, seed, args.trials, args.freeze_after, args.window, args.greedy_trials, args.start, args.learner
+            )
             for swap, seed in jobs
         )
-    table = Table(title=f"Easy starts, primitive actions, success over the last {args.window} of {args.trials} trials")
+    table = Table(title=f"{args.start} starts, {args.learner}, success over the last {args.window} of {args.trials} trials")
     table.add_column("state space", no_wrap=True, min_width=13)
     for column in ("success", "per seed", "states", "splits A/B", "greedy", "changes", "back", "Q margin"):
         table.add_column(column)
@@ -449,9 +452,15 @@ def build_parser() -> argparse.ArgumentParser:
     agree.add_argument("--seed", type=_seed, default=0, help="first placement seed (default: 0)")
     agree.set_defaults(handler=_agreement)
 
-    diagnose = _command(sub, "diagnose", "swap experiments: the learner's values over learned, grid319, frozen and policy-B-only states")
+    diagnose = _command(sub, "diagnose",
+                        "swap experiments: the learner's values over learned, grid319, frozen, policy-B-only and reactive states")
     diagnose.add_argument("--seeds", nargs="+", type=_seed, default=[0, 1, 2, 3, 4], help="seeds (default: 0-4)")
-    diagnose.add_argument("--trials", type=int, default=600, help="easy trials per run (default: 600)")
+    diagnose.add_argument("--trials", type=int, default=600, help="trials per run (default: 600)")
+    diagnose.add_argument("--start", choices=START_PRESETS, default="easy", help="start preset (default: easy)")
+    diagnose.add_argument("--learner", choices=list(LEARNERS), default="iss-primitive",
+                          help="the named learner whose values and actions run over each state space (default: iss-primitive)")
+    diagnose.add_argument("--swaps", nargs="+", choices=SWAPS, default=list(SWAPS), metavar="SWAP",
+                          help=f"state spaces (default: all of {', '.join(SWAPS)})")
     diagnose.add_argument("--freeze-after", dest="freeze_after", type=int, default=100,
                           help="trials the frozen partition is learned for (default: 100)")
     diagnose.add_argument("--window", type=int, default=200, help="trials at the end the success is counted over (default: 200)")

@@ -83,3 +83,28 @@ def test_uniform_grid_refuses_bad_settings(kwargs, message):
     settings = {"low": (0.0, 0.0), "high": (1.0, 1.0), "bins": 3, **kwargs}
     with pytest.raises(ValueError, match=message):
         UniformGrid(**settings)
+
+
+def test_controller_partition_states_are_the_controllers_choices_by_hand():
+    from issrl.baselines import ControllerPartition
+    from issrl.envs.car import Primitive
+    from issrl.envs.reactive import FeatureController
+
+    partition = ControllerPartition(FeatureController(), n_states=len(Primitive))
+    # Ball lost on the right (x = +2, size 0): turn toward it, FORWARD_RIGHT.
+    assert partition.state(np.array([2.0, 0.0, 0.1, 0.3, 0.0])) == int(Primitive.FORWARD_RIGHT)
+    # Ball dead ahead and large, goal right behind it (e = 0): push straight on, FORWARD.
+    assert partition.state(np.array([0.0, 0.35, 0.0, 0.5, 0.0])) == int(Primitive.FORWARD)
+    # Ball close (size 0.35) with the goal far to its right (e = 0.8 > 0.4): back away, BACKWARD_LEFT.
+    assert partition.state(np.array([-0.4, 0.35, 0.4, 0.5, 0.0])) == int(Primitive.BACKWARD_LEFT)
+    assert partition.n_states == 7
+
+
+def test_controller_partition_refuses_a_choice_outside_its_states():
+    from issrl.baselines import ControllerPartition
+
+    partition = ControllerPartition(lambda observation: 3, n_states=2)
+    with pytest.raises(ValueError, match="chose 3"):
+        partition.state(np.zeros(5))
+    with pytest.raises(ValueError, match="n_states=0"):
+        ControllerPartition(lambda observation: 0, n_states=0)

@@ -8,19 +8,48 @@ from issrl.experiments.diagnosis import SWAPS, swap_run, swap_table
 def test_each_swap_runs_and_counts_what_split():
     results = [swap_run(swap, seed=0, trials=6, freeze_after=4, window=3, greedy_trials=2) for swap in SWAPS]
     by_swap = {r.swap: r for r in results}
-    learned, grid, frozen, only_b = (by_swap[s] for s in SWAPS)
+    learned, grid, frozen, only_b, reactive = (by_swap[s] for s in SWAPS)
     assert learned.splits_a > 0 and learned.states == 1 + learned.splits_a + learned.splits_b
     assert grid.splits_a == grid.splits_b == 0 and grid.states > 1  # states visited of the 319
     assert frozen.splits_a == frozen.splits_b == 0  # the frozen partition never splits
     assert only_b.splits_a == 0  # policy A is off
+    assert reactive.splits_a == reactive.splits_b == 0 and 1 <= reactive.states <= 7  # one per primitive chosen
     assert all(0.0 <= r.success <= 1.0 and sum(r.greedy.end_reasons.values()) == 2 for r in results)
     rows = swap_table(results)
     assert [row["swap"] for row in rows] == list(SWAPS)
 
 
-def test_unknown_swaps_are_named():
+def test_unknown_swaps_starts_and_learners_are_named():
     with pytest.raises(ValueError, match="'magic'"):
         swap_run("magic", seed=0, trials=1)
+    with pytest.raises(ValueError, match="'far'"):
+        swap_run("learned", seed=0, trials=1, start="far")
+    with pytest.raises(ValueError, match="'iss-magic'"):
+        swap_run("learned", seed=0, trials=1, learner="iss-magic")
+
+
+def test_a_swap_runs_the_named_learner_on_the_named_starts():
+    # The default learner on paper starts keeps policy A off: only rewards split its states.
+    result = swap_run("learned", seed=0, trials=4, window=2, greedy_trials=1, start="paper", learner="iss")
+    assert result.splits_a == 0 and result.states == 1 + result.splits_b
+
+
+def test_the_reactive_states_are_what_the_reactive_shooter_would_do():
+    import gymnasium as gym
+
+    import issrl
+    from issrl.envs.reactive import FeatureController
+    from issrl.experiments.diagnosis import swap_agent
+
+    env = gym.make(issrl.SOCCER_ENV_ID, start="paper")
+    agent = swap_agent("reactive", env, seed=0, start="paper", learner="iss")
+    agent.train(env, 0)
+    obs, _ = env.reset(seed=3)
+    controller = FeatureController()
+    for _ in range(40):
+        assert agent.classify(obs) == controller(obs)
+        obs, *_ = env.step(controller(obs))
+    env.close()
 
 
 def test_a_greedy_trace_counts_state_changes_by_hand():

@@ -1,7 +1,8 @@
 """What users would pick instead of the paper's learner, each trained trial by trial like it.
 
 - `Grid319` (the predecessor's hand-designed 319 states, Asada et al. 1995) and `UniformGrid`:
-  fixed partitions; the tabular baselines are the learner's own macro-action Q-learning over them
+  fixed partitions (and `ControllerPartition`, a controller's choices as states, for swap
+  experiments); the tabular baselines are the learner's own macro-action Q-learning over them
   (`ISSAgent(..., states=issrl.learner.FixedStates(Grid319()))`), so that only the states differ;
 - `SarsaLambdaAgent` over a `TileCoder`: linear Sarsa(lambda) on tile-coded features (CMAC);
 - `FittedQAgent`: fitted Q iteration with extremely randomised trees (Ernst et al. 2005), the
@@ -13,11 +14,11 @@
 `issrl.experiments.compare` runs them side by side with `issrl.agent.ISSAgent` on the same seeds.
 """
 
-from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, Grid319, UniformGrid
+from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, ControllerPartition, Grid319, UniformGrid
 from issrl.baselines.dqn import DQNAgent  # needs the DQN extra only when one is made
 from issrl.baselines.fitted_q import FittedQAgent
 from issrl.baselines.sarsa_lambda import SarsaLambdaAgent
 from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
 
-__all__ = ["DQNAgent", "FittedQAgent", "Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]
+__all__ = ["ControllerPartition", "DQNAgent", "FittedQAgent", "Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]

@@ -1,4 +1,5 @@
-"""Fixed state spaces for the tabular baselines: the predecessor's 319 states and a uniform grid.
+"""Fixed state spaces for the tabular baselines and swap experiments: the predecessor's 319 states,
+a uniform grid, and the states a controller's choices make.
 
 - `Grid319`: the hand-designed state space of Asada et al. (1995), the paper's predecessor and its
   ref. [1]: the ball is left / centre / right x small / medium / large, or lost to the left or the
@@ -7,18 +8,25 @@
 - `UniformGrid`: the same number of equal bins along every feature between given bounds, the
   "fine segmentation" the paper's introduction argues against (5 bins on 5 features: 3,125 states).
 
-Both map a feature vector to a state index in `range(n_states)`.
+- `ControllerPartition`: an observation's state is the action a controller would take there
+  (with the reactive shooter, `issrl.envs.reactive.FeatureController`: seven states, one per
+  primitive). Not a baseline but an instrument: Q-learning over it learns only which action each
+  state names, so it measures what the learner's values and exploration can do given states that
+  cut where the action changes (`issrl diagnose`, README "Diagnosis").
+
+Each maps a feature vector to a state index in `range(n_states)`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from issrl.envs.soccer import LOST_POSITION
 
-__all__ = ["Grid319", "SOCCER_UNIFORM_BOUNDS", "UniformGrid"]
+__all__ = ["ControllerPartition", "Grid319", "SOCCER_UNIFORM_BOUNDS", "UniformGrid"]
 
 
 def _check_observation(observation: np.ndarray, dim: int) -> np.ndarray:
@@ -130,3 +138,26 @@ class UniformGrid:
         for cell in cells:
             index = index * self.bins + int(cell)
         return index
+
+
+@dataclass(frozen=True)
+class ControllerPartition:
+    """The states a controller's choices make: an observation's state is the action it would take.
+
+    Args:
+        controller: `controller(observation) -> action`, a reactive policy (no memory).
+        n_states: how many actions it chooses among; a choice outside `range(n_states)` is an error.
+    """
+
+    controller: Callable[[np.ndarray], int]
+    n_states: int
+
+    def __post_init__(self) -> None:
+        if self.n_states < 1:
+            raise ValueError(f"n_states={self.n_states} must be at least 1")
+
+    def state(self, observation: np.ndarray) -> int:
+        choice = int(self.controller(np.asarray(observation, dtype=np.float64)))
+        if not 0 <= choice < self.n_states:
+            raise ValueError(f"the controller chose {choice}, outside the partition's {self.n_states} states")
+        return choice

@@ -1,17 +1,23 @@
 """Swap experiments: which part of the learner fails (docs/design.md, the learner issue's first step).
 
-The learner's macro actions and values are run on `easy` soccer starts (primitive actions, the
-soccer settings) over four state spaces, each a constructor argument of `ISSAgent`:
+The learner's macro actions and values (a named learner of `issrl.experiments.config.LEARNERS`,
+`iss-primitive` unless told) are run on soccer starts (`easy` unless told) over five state
+spaces, each a constructor argument of `ISSAgent`:
 
 - `learned`: the paper's segmentation, growing as it learns (policies A and B);
 - `grid319`: the predecessor's 319 fixed states (`FixedStates(Grid319())`);
 - `frozen`: a partition learned for `freeze_after` trials, then frozen (`FrozenStates`), with
   values learned afresh on it;
 - `policy B only`: the segmentation with policy A switched off (`variance_threshold` = 1e9), so
-  states split only where one primitive led both to the goal and elsewhere.
+  states split only where one primitive led both to the goal and elsewhere;
+- `reactive`: the reactive shooter's choices as the states (`FixedStates(ControllerPartition(
+  FeatureController(), 7))`): seven states that cut exactly where that controller's action
+  changes, so the values have only to learn which primitive each state names.
 
 If the values over a fixed or frozen partition learn where the growing one does not, the
-partition's growth is what fails.
+partition's growth is what fails; if they learn over the reactive states and not over any
+other, states that cut where the action changes are what the learner lacks; if they fail there
+too, the values or the exploration fail.
 """
 
 from __future__ import annotations
@@ -24,13 +30,16 @@ import numpy as np
 
 import issrl
 from issrl.agent import ISSAgent
-from issrl.baselines import Grid319
-from issrl.experiments.config import ShootConfig
+from issrl.baselines import ControllerPartition, Grid319
+from issrl.envs.car import Primitive
+from issrl.envs.reactive import FeatureController
+from issrl.envs.soccer import START_PRESETS
+from issrl.experiments.config import LEARNERS, ShootConfig
 from issrl.learner import FixedStates, FrozenStates, SegmentedStates
 
-__all__ = ["SWAPS", "GreedyTrace", "SwapResult", "greedy_trace", "swap_run", "swap_table"]
+__all__ = ["SWAPS", "GreedyTrace", "SwapResult", "greedy_trace", "swap_agent", "swap_run", "swap_table"]
 
-SWAPS = ("learned", "grid319", "frozen", "policy B only")
+SWAPS = ("learned", "grid319", "frozen", "policy B only", "reactive")
 
 
 @dataclass(frozen=True)
@@ -68,29 +77,50 @@ class SwapResult:
     greedy: GreedyTrace
 
 
-def swap_run(
-    swap: str, seed: int, trials: int, freeze_after: int = 100, window: int = 200, greedy_trials: int = 100
-) -> SwapResult:
-    """Train the learner on `easy` starts over the state space named `swap` (one of `SWAPS`), then
-    trace its greedy policy over `greedy_trials` other seeded trials."""
+def _check_names(swap: str, start: str, learner: str) -> None:
     if swap not in SWAPS:
         raise ValueError(f"unknown swap {swap!r}; known: {list(SWAPS)}")
-    if trials < 1 or freeze_after < 1 or window < 1:
-        raise ValueError(f"trials={trials}, freeze_after={freeze_after} and window={window} must be positive")
-    env = gym.make(issrl.SOCCER_ENV_ID, start="easy")
+    if start not in START_PRESETS:
+        raise ValueError(f"unknown start {start!r}; known: {list(START_PRESETS)}")
+    if learner not in LEARNERS:
+        raise ValueError(f"unknown learner {learner!r}; known: {list(LEARNERS)}")
+
+
+def swap_agent(swap: str, env: gym.Env, seed: int, start: str = "easy", learner: str = "iss-primitive",
+               freeze_after: int = 100) -> ISSAgent:
+    """The named `learner` for `env` over the state space named `swap` (one of `SWAPS`), untrained
+    (a `frozen` partition is learned first, for `freeze_after` trials of `env`)."""
+    _check_names(swap, start, learner)
     overrides = {"variance_threshold": 1e9} if swap == "policy B only" else {}
-    config = ShootConfig(learner="iss-primitive", start="easy", agent=overrides).agent_config()
+    config = ShootConfig(learner=learner, start=start, agent=overrides).agent_config()
     states = None
     if swap == "grid319":
         states = FixedStates(Grid319())
+    elif swap == "reactive":
+        states = FixedStates(ControllerPartition(FeatureController(), n_states=len(Primitive)))
     elif swap == "frozen":
         partition = ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
         partition.train(env, freeze_after)
         states = FrozenStates(partition.states_)  # type: ignore[arg-type]
-    agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=seed, states=states)
-    log = agent.train(env, trials)
-    greedy = greedy_trace(agent, env, greedy_trials)
-    env.close()
+    return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed, states=states)
+
+
+def swap_run(
+    swap: str, seed: int, trials: int, freeze_after: int = 100, window: int = 200, greedy_trials: int = 100,
+    start: str = "easy", learner: str = "iss-primitive",
+) -> SwapResult:
+    """Train the named `learner` on `start` starts over the state space named `swap` (one of
+    `SWAPS`), then trace its greedy policy over `greedy_trials` other seeded trials."""
+    if trials < 1 or freeze_after < 1 or window < 1:
+        raise ValueError(f"trials={trials}, freeze_after={freeze_after} and window={window} must be positive")
+    _check_names(swap, start, learner)
+    env = gym.make(issrl.SOCCER_ENV_ID, start=start)
+    try:
+        agent = swap_agent(swap, env, seed, start, learner, freeze_after)
+        log = agent.train(env, trials)
+        greedy = greedy_trace(agent, env, greedy_trials)
+    finally:
+        env.close()
     # A frozen partition counts its own splits too: none.
     splits = agent.states_.splits if isinstance(agent.states_, SegmentedStates) else {"A": 0, "B": 0}
     return SwapResult(
