@@ -58,11 +58,23 @@ def test_diagnose_prints_one_row_per_state_space(capsys):
             "--greedy-trials", "1"]
     assert main(argv) == 0
     out = capsys.readouterr().out
-    for swap in ("learned", "grid319", "frozen", "policy"):
+    for swap in ("learned", "grid319", "frozen", "policy", "reactive"):
         assert swap in out
     with pytest.raises(SystemExit) as exit_info:
         main(["diagnose", "--seeds", "-1", "--trials", "2"])
     assert exit_info.value.code == 2
+
+
+def test_diagnose_runs_the_chosen_swaps_with_the_learners_settings(capsys):
+    argv = ["diagnose", "--seeds", "0", "--trials", "3", "--window", "2", "--jobs", "1", "--greedy-trials", "1",
+            "--start", "paper", "--learner", "iss", "--swaps", "reactive", "--set", "agent.alpha=0.1"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "reactive" in out and "grid319" not in out and "paper starts, iss alpha=0.1" in out
+    for bad, message in ((["--set", "env.sensor_noise_std=0.1"], "only the learner's settings"),
+                         (["--set", "agent.alpha=7"], "alpha")):
+        assert main(["diagnose", "--seeds", "0", "--trials", "1", "--jobs", "1", "--swaps", "reactive", *bad]) == 2
+        assert message in capsys.readouterr().err
 
 
 def test_a_negative_seed_is_refused_before_anything_runs(tmp_path, capsys):

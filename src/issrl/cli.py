@@ -101,15 +101,21 @@ def _diagnose(args: argparse.Namespace, console: Console) -> int:
 
     if min(args.seeds) < 0 or args.freeze_after < 1:
         raise ValueError(f"--seeds {args.seeds} must be non-negative and --freeze-after={args.freeze_after} positive")
+    settings = _parse_settings(args.set)
+    if any(not name.startswith("agent.") for name in settings):
+        raise ValueError(f"--set {sorted(settings)}: diagnose takes only the learner's settings, agent.NAME=VALUE")
+    settings = {name.removeprefix("agent."): value for name, value in settings.items()}
     jobs = [(swap, seed) for swap in SWAPS if swap in args.swaps for seed in args.seeds]
     with console.status(f"{len(jobs)} swap runs of {args.trials} {args.start} trials on {args.jobs} process(es)"):
         results = joblib.Parallel(n_jobs=args.jobs)(
             joblib.delayed(swap_run)(
-                swap, seed, args.trials, args.freeze_after, args.window, args.greedy_trials, args.start, args.learner
+                swap, seed, args.trials, args.freeze_after, args.window, args.greedy_trials, args.start, args.learner,
+                settings,
             )
             for swap, seed in jobs
         )
-    table = Table(title=f"{args.start} starts, {args.learner}, success over the last {args.window} of {args.trials} trials")
+    learner = args.learner + "".join(f" {name}={value}" for name, value in settings.items())
+    table = Table(title=f"{args.start} starts, {learner}, success over the last {args.window} of {args.trials} trials")
     table.add_column("state space", no_wrap=True, min_width=13)
     for column in ("success", "per seed", "states", "splits A/B", "greedy", "changes", "back", "Q margin"):
         table.add_column(column)
@@ -466,6 +472,8 @@ def build_parser() -> argparse.ArgumentParser:
     diagnose.add_argument("--window", type=int, default=200, help="trials at the end the success is counted over (default: 200)")
     diagnose.add_argument("--greedy-trials", dest="greedy_trials", type=int, default=100,
                           help="greedy trials traced after training (default: 100)")
+    diagnose.add_argument("--set", action="append", default=[], metavar="agent.NAME=VALUE",
+                          help="a setting of the learner over the named one's, e.g. --set agent.alpha=0.1")
     diagnose.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
     diagnose.set_defaults(handler=_diagnose)
 

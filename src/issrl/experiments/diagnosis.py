@@ -22,8 +22,9 @@ too, the values or the exploration fail.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -87,11 +88,14 @@ def _check_names(swap: str, start: str, learner: str) -> None:
 
 
 def swap_agent(swap: str, env: gym.Env, seed: int, start: str = "easy", learner: str = "iss-primitive",
-               freeze_after: int = 100) -> ISSAgent:
+               freeze_after: int = 100, settings: Mapping[str, Any] | None = None) -> ISSAgent:
     """The named `learner` for `env` over the state space named `swap` (one of `SWAPS`), untrained
-    (a `frozen` partition is learned first, for `freeze_after` trials of `env`)."""
+    (a `frozen` partition is learned first, for `freeze_after` trials of `env`); `settings` are
+    `ISSConfig` fields set over the learner's (as `issrl shoot --set agent.NAME=VALUE`)."""
     _check_names(swap, start, learner)
-    overrides = {"variance_threshold": 1e9} if swap == "policy B only" else {}
+    overrides = dict(settings or {})
+    if swap == "policy B only":
+        overrides["variance_threshold"] = 1e9
     config = ShootConfig(learner=learner, start=start, agent=overrides).agent_config()
     states = None
     if swap == "grid319":
@@ -107,16 +111,17 @@ def swap_agent(swap: str, env: gym.Env, seed: int, start: str = "easy", learner:
 
 def swap_run(
     swap: str, seed: int, trials: int, freeze_after: int = 100, window: int = 200, greedy_trials: int = 100,
-    start: str = "easy", learner: str = "iss-primitive",
+    start: str = "easy", learner: str = "iss-primitive", settings: Mapping[str, Any] | None = None,
 ) -> SwapResult:
-    """Train the named `learner` on `start` starts over the state space named `swap` (one of
-    `SWAPS`), then trace its greedy policy over `greedy_trials` other seeded trials."""
+    """Train the named `learner` (with `settings` over its own, as in `swap_agent`) on `start`
+    starts over the state space named `swap` (one of `SWAPS`), then trace its greedy policy over
+    `greedy_trials` other seeded trials."""
     if trials < 1 or freeze_after < 1 or window < 1:
         raise ValueError(f"trials={trials}, freeze_after={freeze_after} and window={window} must be positive")
     _check_names(swap, start, learner)
     env = gym.make(issrl.SOCCER_ENV_ID, start=start)
     try:
-        agent = swap_agent(swap, env, seed, start, learner, freeze_after)
+        agent = swap_agent(swap, env, seed, start, learner, freeze_after, settings)
         log = agent.train(env, trials)
         greedy = greedy_trace(agent, env, greedy_trials)
     finally:
