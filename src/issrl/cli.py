@@ -117,16 +117,17 @@ def _diagnose(args: argparse.Namespace, console: Console) -> int:
     learner = args.learner + "".join(f" {name}={value}" for name, value in settings.items())
     table = Table(title=f"{args.start} starts, {learner}, success over the last {args.window} of {args.trials} trials")
     table.add_column("state space", no_wrap=True, min_width=13)
-    for column in ("success", "per seed", "states", "splits A/B", "greedy", "changes", "back", "Q margin"):
+    for column in ("success", "per seed", "states", "splits A/B", "greedy", "changes", "back", "Q margin", "greedy ends"):
         table.add_column(column)
     for row in swap_table(results):
         table.add_row(row["swap"], f"{100 * row['median']:.1f} %", " ".join(f"{100 * v:.0f}" for v in row["success"]),
                       f"{min(row['states'])}-{max(row['states'])}",
                       " ".join(f"{a}/{b}" for a, b in row["splits A / B"]), f"{100 * row['greedy']:.0f} %",
-                      f"{row['state changes']:.0f}", f"{row['revisits']:.0f}", f"{row['q margin']:.3f}")
+                      f"{row['state changes']:.0f}", f"{row['revisits']:.0f}", f"{row['q margin']:.3f}",
+                      " ".join(f"{reason} {100 * share:.0f} %" for reason, share in row["ends"].items()))
     console.print("success: median over seeds (and per seed, %); greedy: the trained values' greedy policy on other "
                   "seeds, its state changes and changes back into the state just left per trial, and the best minus "
-                  "the second-best Q at its decisions (medians over seeds)")
+                  "the second-best Q at its decisions (medians over seeds), and how its trials ended (over all seeds)")
     console.print(table)
     return 0
 

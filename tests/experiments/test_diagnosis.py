@@ -71,3 +71,14 @@ def test_a_greedy_trace_counts_state_changes_by_hand():
     trace = greedy_trace(agent, env, trials=2)
     assert trace.success == 1.0 and trace.state_changes == 3 and trace.revisits == 0
     assert trace.q_margin == 1.0 and trace.end_reasons == {"goal": 2}
+
+
+def test_the_table_gives_how_the_greedy_trials_ended_over_all_seeds_by_hand():
+    from issrl.experiments.diagnosis import GreedyTrace, SwapResult
+
+    def run(seed, ends):
+        return SwapResult("reactive", seed, 10, 0.5, 5, 0, 0, GreedyTrace(0.5, 3.0, 1.0, 0.1, ends))
+
+    # 3 + 1 goals, 1 out of play, 0 + 3 time limits over 8 greedy trials of two seeds.
+    rows = swap_table([run(0, {"goal": 3, "out_of_play": 1}), run(1, {"goal": 1, "time limit": 3})])
+    assert rows[0]["ends"] == {"goal": 0.5, "time limit": 0.375, "out_of_play": 0.125}

@@ -175,8 +175,19 @@ def _margin(agent: ISSAgent, state: int, obs: np.ndarray) -> float:
     return float(values[-1] - values[-2]) if len(values) > 1 else float("inf")
 
 
+def _end_shares(runs: Sequence[SwapResult]) -> dict[str, float]:
+    """How the greedy trials of all `runs` ended: each end reason's share, most common first."""
+    totals: dict[str, int] = {}
+    for run in runs:
+        for reason, count in run.greedy.end_reasons.items():
+            totals[reason] = totals.get(reason, 0) + count
+    trials = sum(totals.values())
+    return {reason: count / trials for reason, count in sorted(totals.items(), key=lambda item: -item[1])}
+
+
 def swap_table(results: Sequence[SwapResult]) -> list[dict[str, object]]:
-    """Per swap: the seeds' success (and their median), states and splits, in `SWAPS` order."""
+    """Per swap: the seeds' success (and their median), states and splits, the greedy trace's
+    medians and how its trials ended (shares over all seeds), in `SWAPS` order."""
     rows = []
     for swap in SWAPS:
         runs = [r for r in results if r.swap == swap]
@@ -189,5 +200,6 @@ def swap_table(results: Sequence[SwapResult]) -> list[dict[str, object]]:
                 "state changes": float(np.median([r.greedy.state_changes for r in runs])),
                 "revisits": float(np.median([r.greedy.revisits for r in runs])),
                 "q margin": float(np.median([r.greedy.q_margin for r in runs])),
+                "ends": _end_shares(runs),
             })
     return rows
