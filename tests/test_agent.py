@@ -399,3 +399,32 @@ def test_mountain_car_is_learned_with_no_settings():
     success = np.array(agent.train(env, 150).success, dtype=float)
     assert success[:20].mean() <= 0.2
     assert success[-50:].mean() >= 0.7 and agent.n_states > 1
+
+
+def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():
+    """Corridor from x = 0.25 by +0.5 a step over bins of width 1: forward crosses bins 0, 1 and 2
+    in two steps each, the last step reaching the goal (x = 3.25). With time_cost 0.1, gamma 0.9
+    per step and no action reward, an action of two steps pays -0.1 (1 + 0.9) = -0.19:
+    Q(0, 0) = 0.25 (-0.19 + 0.9**2 * 0) = -0.0475 = Q(1, 0), and Q(2, 0) = 0.25 (1 - 0.19) = 0.2025."""
+    from issrl.baselines import UniformGrid
+    from issrl.learner import FixedStates
+    from tests.tasks import Corridor
+
+    env = Corridor(n_actions=2)
+    config = ISSConfig(alpha=0.25, gamma=0.9, discount="per_step", action_reward=0.0, time_cost=0.1, epsilon=0.0)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config,
+                     states=FixedStates(UniformGrid(low=(0.0,), high=(4.0,), bins=4)))
+    agent.train(env, 0)
+    agent.values_.q[:, 1] = -10.0  # backward is never chosen
+    agent.train(env, 1)
+    assert agent.q_[:3, 0] == pytest.approx([-0.0475, -0.0475, 0.2025])
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"time_cost": -0.1, "discount": "per_step"}, "time_cost"),
+    ({"time_cost": 0.01}, "per_step"),
+    ({"time_cost": 0.01, "discount": "per_step", "plan_memory": 100}, "plan_memory"),
+])
+def test_a_time_cost_is_refused_where_it_would_not_mean_what_it_says(settings, message):
+    with pytest.raises(ValueError, match=message):
+        ISSConfig(**settings)

@@ -318,13 +318,19 @@ class ISSAgent(TrialLearner):
         discount = cfg.gamma ** macros.steps if cfg.discount == "per_step" else np.full(len(macros), cfg.gamma)
         self.values_.q, _ = plan_values(macros, self.values_.q, self.n_primitives, discount)
 
-    def _action_reward(self, success: bool, terminated: bool) -> float:
+    def _action_reward(self, success: bool, terminated: bool, steps: int) -> float:
+        """The reward of an action of `steps` control steps: the goal's, the failure's or the
+        action's (section 6), less the time cost of its steps (`ISSConfig.time_cost`)."""
         cfg = self.config
         if success:
-            return cfg.goal_reward
-        if terminated and cfg.failure_reward is not None:
-            return cfg.failure_reward
-        return cfg.action_reward
+            reward = cfg.goal_reward
+        elif terminated and cfg.failure_reward is not None:
+            reward = cfg.failure_reward
+        else:
+            reward = cfg.action_reward
+        if cfg.time_cost:
+            reward -= cfg.time_cost * (steps if cfg.gamma == 1.0 else (1.0 - cfg.gamma**steps) / (1.0 - cfg.gamma))
+        return reward
 
     def _before_training(self, env: gym.Env) -> None:
         if env.observation_space != self.observation_space or env.action_space != self.action_space:
@@ -375,7 +381,7 @@ class ISSAgent(TrialLearner):
                     s, primitive, s_next, state, next_state, first=steps == 1, terminated=terminated, success=success, done=done
                 )
             if next_state != macro.state or done or macro.steps >= cfg.max_macro_steps:
-                reward = self._action_reward(success, terminated)
+                reward = self._action_reward(success, terminated, macro.steps)
                 self._q_update(macro.state, macro.action, reward, next_state, s_next, terminated, macro.steps)
                 transitions.append(
                     MacroTransition(macro.start, macro.primitive, macro.target, reward, s_next, terminated, macro.steps)

@@ -46,6 +46,12 @@ class ISSConfig:
     """Reward of an action that reaches the goal (section 6)."""
     action_reward: float = -0.1
     """Reward of every other action (section 6)."""
+    time_cost: float = 0.0
+    """Beyond the paper: a cost per control step, charged for every step an action lasts
+    (discounted within it: c (1 + gamma + ... + gamma^(k-1)) for k steps), on top of
+    `action_reward`. Needs discount "per_step"; then endless acting is worth -c / (1 - gamma)
+    whatever the number of decisions, so values do not depend on how often the state changes
+    (README, "On `paper` starts"). 0: none, the paper's rewards."""
     failure_reward: float | None = None
     """Reward of an action that ends the trial without the goal (the soccer task: ball out of
     play). None: `action_reward`, the paper's "otherwise" (which makes failing cheaper than
@@ -157,6 +163,12 @@ class ISSConfig:
                 raise ValueError(f"{name}={value!r} must be a non-negative integer")
         if not _is_count(self.plan_memory) or self.plan_memory < 0:
             raise ValueError(f"plan_memory={self.plan_memory!r} must be a non-negative integer")
+        if not (_is_number(self.time_cost) and math.isfinite(self.time_cost) and self.time_cost >= 0):
+            raise ValueError(f"time_cost={self.time_cost!r} must be a non-negative finite number")
+        if self.time_cost and self.discount != "per_step":
+            raise ValueError(f"time_cost={self.time_cost} needs discount='per_step', not {self.discount!r}")
+        if self.time_cost and self.plan_memory:
+            raise ValueError(f"time_cost={self.time_cost} is not charged by planning; set plan_memory=0")
         if self.plan_memory and self.action_mode != "primitive":
             raise ValueError(f"plan_memory={self.plan_memory} needs action_mode='primitive', not {self.action_mode!r}")
         split_by = tuple(self.split_by) if isinstance(self.split_by, list | tuple) else (self.split_by,)
