@@ -428,3 +428,31 @@ def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():
 def test_a_time_cost_is_refused_where_it_would_not_mean_what_it_says(settings, message):
     with pytest.raises(ValueError, match=message):
         ISSConfig(**settings)
+
+
+def test_a_cut_primitive_goes_on_while_within_the_margin_by_hand():
+    """Offered values (0.5, 0.45, 0.3): primitive 1, cut in its own state, goes on with a margin
+    of 0.1 (0.45 >= 0.5 - 0.1) but not with 0.01 (then the best, 0); in another state, or without
+    a margin, the choice is fresh."""
+    from issrl.learner import LostObjects
+    from issrl.learner.action_generation import ActionGenerator, Macro
+    from issrl.learner.values import QValues
+
+    values = QValues(n_states=2, n_primitives=3, initial_q=0.0, with_targets=False)
+    values.q[0] = [0.5, 0.45, 0.3]
+    s, rng = np.zeros(1), np.random.default_rng(0)
+    cut = Macro(0, 1, s, steps=60)
+    lost = LostObjects(())
+    choose = lambda margin, state: ActionGenerator("primitive", 3, 0.0, lost, np.ones(1), margin).choose(  # noqa: E731
+        values, None, state, s, rng, explore=True, cut=cut).action
+    assert choose(0.1, 0) == 1
+    assert choose(0.01, 0) == 0
+    assert choose(None, 0) == 0
+    values.q[1] = [0.5, 0.45, 0.3]
+    assert choose(0.1, 1) == 0
+
+
+@pytest.mark.parametrize("margin", [-0.1, float("nan"), "0.1"])
+def test_a_bad_cut_margin_is_refused(margin):
+    with pytest.raises(ValueError, match="cut_margin"):
+        ISSConfig(cut_margin=margin)

@@ -206,7 +206,9 @@ class ISSAgent(TrialLearner):
         else:
             self.states_ = self.states
         self.values_ = QValues(self.states_.n_states, self.n_primitives, cfg.initial_q, cfg.action_mode == "paper")
-        self.actions_ = ActionGenerator(cfg.action_mode, self.n_primitives, cfg.epsilon, self._lost(), self._weights())
+        self.actions_ = ActionGenerator(
+            cfg.action_mode, self.n_primitives, cfg.epsilon, self._lost(), self._weights(), cfg.cut_margin
+        )
         dim = self.observation_space.shape[0]
         self.memory_ = MacroMemory(cfg.replay_memory, dim) if cfg.replay_memory else None
         self.trajectories_ = TrajectoryMemory(cfg.plan_memory, dim) if cfg.plan_memory else None
@@ -408,7 +410,8 @@ class ISSAgent(TrialLearner):
                     if self.trajectories_ is not None:
                         self._plan()
                     return TrialOutcome(success, steps, env_return)
-                macro = actions.choose(values, states, next_state, s_next, rng, explore=True)
+                cut = macro if next_state == macro.state else None
+                macro = actions.choose(values, states, next_state, s_next, rng, explore=True, cut=cut)
             s, state = s_next, next_state
 
     # ------------------------------------------------------------------ acting
@@ -423,7 +426,10 @@ class ISSAgent(TrialLearner):
         state = self.states_.classify(s)
         macro = self._policy_macro
         if macro is None or macro.state != state or macro.steps >= self.config.max_macro_steps:
-            macro = self._policy_macro = self.actions_.choose(self.values_, self.states_, state, s, self.rng_, explore)
+            cut = macro if macro is not None and macro.state == state else None
+            macro = self._policy_macro = self.actions_.choose(
+                self.values_, self.states_, state, s, self.rng_, explore, cut=cut
+            )
         macro.steps += 1
         return self.actions_.primitive(macro, s, self.rng_)
 

@@ -116,3 +116,32 @@ def test_lost_objects_changed_is_comparing_the_flags(before, after, features, th
     s, s_next = np.array(before), np.array(after)
     assert lost.changed(s, s_next) == (lost(s) != lost(s_next))
     assert not lost.changed(s, s)
+
+
+def test_a_cut_margin_lets_a_primitive_outlast_the_step_cap():
+    # One state for the whole corridor, two primitives, a cap of 3 steps; forward reaches the goal
+    # in 28 steps (0.25 to 3.05 by 0.1). A fresh choice at every cut alternates the two (the one
+    # just updated falls a hair below the other), so the robot never gets there in 20 trials;
+    # with the margin forward goes on past its cuts and scores from the second trial on.
+    results = {}
+    for margin in (None, 0.1):
+        env = Corridor(step=0.1, n_actions=2, max_steps=60)
+        agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
+                        failure_reward=None, success_when="terminated", cut_margin=margin)
+        results[margin] = agent.train(env, 20)
+    assert not any(results[None].success)
+    assert all(results[0.1].success[1:]) and set(results[0.1].steps[1:]) == {28}
+
+
+def test_the_greedy_policy_goes_on_past_a_cut_as_training_did():
+    env = Corridor(step=0.1, n_actions=2, max_steps=60)
+    agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
+                    failure_reward=None, success_when="terminated", cut_margin=0.1)
+    agent.train(env, 5)
+    obs, _ = env.reset()
+    agent.reset_policy()
+    actions = []
+    for _ in range(28):
+        actions.append(agent.act(obs))
+        obs, *_ = env.step(actions[-1])
+    assert actions == [0] * 28 and obs[0] >= 3.0

@@ -71,14 +71,20 @@ class ActionGenerator:
         epsilon: share of random actions.
         lost: which objects an observation has lost.
         weights: the norm's weights (eq. 2).
+        cut_margin: how much better another action must be for a primitive cut by the step cap
+            in its own state to stop (`ISSConfig.cut_margin`); None: a fresh choice at every cut.
     """
 
-    def __init__(self, mode: str, n_primitives: int, epsilon: float, lost: LostObjects, weights: np.ndarray) -> None:
+    def __init__(
+        self, mode: str, n_primitives: int, epsilon: float, lost: LostObjects, weights: np.ndarray,
+        cut_margin: float | None = None,
+    ) -> None:
         self.mode = mode
         self.n_primitives = n_primitives
         self.epsilon = epsilon
         self.lost = lost
         self.weights = weights
+        self.cut_margin = cut_margin
 
     def offers_targets(self, s: np.ndarray) -> bool:
         """Whether target states are offered at s: the paper mode with every object in view."""
@@ -89,10 +95,19 @@ class ActionGenerator:
         return values.columns(state, self.offers_targets(s))
 
     def choose(
-        self, values: QValues, states: StateSpace, state: int, s: np.ndarray, rng: np.random.Generator, explore: bool
+        self, values: QValues, states: StateSpace, state: int, s: np.ndarray, rng: np.random.Generator, explore: bool,
+        cut: Macro | None = None,
     ) -> Macro:
-        """Epsilon-greedy over the offered actions (ties broken at random)."""
+        """Epsilon-greedy over the offered actions (ties broken at random).
+
+        `cut`: the action just ended by the step cap without a change of state. With a
+        `cut_margin`, a repeated primitive goes on while its value is within the margin of the
+        best offered one, before any random choice."""
         columns = self.columns(values, state, s)
+        if self.cut_margin is not None and cut is not None and cut.primitive is not None and cut.state == state:
+            q = values.q[state, columns]
+            if values.q[state, cut.action] >= q.max() - self.cut_margin:
+                return Macro(state, cut.action, s)
         if explore and rng.random() < self.epsilon:
             action = int(columns[rng.integers(len(columns))])
         else:

@@ -114,6 +114,13 @@ class ISSConfig:
     """The partition never grows past this many states."""
     max_macro_steps: int = 60
     """An action that has not changed the state after this many steps ends (4.1)."""
+    cut_margin: float | None = None
+    """Beyond the paper: after an action of one repeated primitive is cut by `max_macro_steps` in
+    the state it started in, the primitive goes on (as a new action, its value updated) unless
+    another offered action's value is higher by more than this. None: a fresh choice, which in a
+    state the robot stays in for long hands every cut to a primitive whose stale value is a hair
+    higher, so no primitive runs long enough to be credited with a goal (README, "Actions that
+    outlast the step cap")."""
     lost_position_features: tuple[int, ...] = ()
     """Features that read +-L when their object is lost (the soccer task: (0, 2))."""
     lost_position_threshold: float = 1.5
@@ -163,6 +170,10 @@ class ISSConfig:
                 raise ValueError(f"{name}={value!r} must be a non-negative integer")
         if not _is_count(self.plan_memory) or self.plan_memory < 0:
             raise ValueError(f"plan_memory={self.plan_memory!r} must be a non-negative integer")
+        if self.cut_margin is not None and not (
+            _is_number(self.cut_margin) and math.isfinite(self.cut_margin) and self.cut_margin >= 0
+        ):
+            raise ValueError(f"cut_margin={self.cut_margin!r} must be a non-negative finite number or None")
         if not (_is_number(self.time_cost) and math.isfinite(self.time_cost) and self.time_cost >= 0):
             raise ValueError(f"time_cost={self.time_cost!r} must be a non-negative finite number")
         if self.time_cost and self.discount != "per_step":
