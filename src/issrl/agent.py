@@ -320,6 +320,14 @@ class ISSAgent(TrialLearner):
         discount = cfg.gamma ** macros.steps if cfg.discount == "per_step" else np.full(len(macros), cfg.gamma)
         self.values_.q, _ = plan_values(macros, self.values_.q, self.n_primitives, discount)
 
+    def _moving_cut(self, macro: Macro, state: int, s: np.ndarray) -> Macro | None:
+        """The action just ended, if the step cap cut it in its own state and it moved the sensor
+        output by more than the merge radius since it began (`ISSConfig.cut_margin`); else None."""
+        if self.config.cut_margin is None or macro.state != state:
+            return None
+        moved = float(np.linalg.norm((s - macro.start) * self._weights()))
+        return macro if moved > self._in_use().eps else None
+
     def _action_reward(self, success: bool, terminated: bool, steps: int) -> float:
         """The reward of an action of `steps` control steps: the goal's, the failure's or the
         action's (section 6), less the time cost of its steps (`ISSConfig.time_cost`)."""
@@ -410,8 +418,8 @@ class ISSAgent(TrialLearner):
                     if self.trajectories_ is not None:
                         self._plan()
                     return TrialOutcome(success, steps, env_return)
-                cut = macro if next_state == macro.state else None
-                macro = actions.choose(values, states, next_state, s_next, rng, explore=True, cut=cut)
+                macro = actions.choose(values, states, next_state, s_next, rng, explore=True,
+                                       cut=self._moving_cut(macro, next_state, s_next))
             s, state = s_next, next_state
 
     # ------------------------------------------------------------------ acting
@@ -426,7 +434,7 @@ class ISSAgent(TrialLearner):
         state = self.states_.classify(s)
         macro = self._policy_macro
         if macro is None or macro.state != state or macro.steps >= self.config.max_macro_steps:
-            cut = macro if macro is not None and macro.state == state else None
+            cut = None if macro is None else self._moving_cut(macro, state, s)
             macro = self._policy_macro = self.actions_.choose(
                 self.values_, self.states_, state, s, self.rng_, explore, cut=cut
             )

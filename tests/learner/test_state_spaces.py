@@ -145,3 +145,17 @@ def test_the_greedy_policy_goes_on_past_a_cut_as_training_did():
         actions.append(agent.act(obs))
         obs, *_ = env.step(actions[-1])
     assert actions == [0] * 28 and obs[0] >= 3.0
+
+
+def test_a_cut_primitive_that_left_the_output_where_it_was_stops_whatever_the_margin():
+    # At the corridor's wall (x = 0) backward moves nothing. It starts (the higher value), is cut
+    # after 3 steps without having moved the output, and the fresh choice takes forward (Q(1) is
+    # then 0.25 (-0.1) = -0.025 < Q(0) = -0.02), which moves and goes on past every cut: the goal
+    # (x >= 3) after 3 + 30 steps. Going on by the margin alone would back into the wall all trial.
+    env = Corridor(step=0.1, start=0.0, n_actions=2, max_steps=60)
+    agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
+                    failure_reward=None, success_when="terminated", cut_margin=10.0)
+    agent.train(env, 0)
+    agent.values_.q[0] = [-0.02, 0.0]
+    log = agent.train(env, 1)
+    assert log.success == [True] and log.steps == [33]

@@ -100,7 +100,8 @@ class ActionGenerator:
     ) -> Macro:
         """Epsilon-greedy over the offered actions (ties broken at random).
 
-        `cut`: the action just ended by the step cap without a change of state. With a
+        `cut`: the action just ended by the step cap without a change of state (the agent passes
+        it only if it moved the sensor output by more than the merge radius). With a
         `cut_margin`, a repeated primitive goes on while its value is within the margin of the
         best offered one, before any random choice."""
         columns = self.columns(values, state, s)

@@ -116,8 +116,10 @@ class ISSConfig:
     """An action that has not changed the state after this many steps ends (4.1)."""
     cut_margin: float | None = None
     """Beyond the paper: after an action of one repeated primitive is cut by `max_macro_steps` in
-    the state it started in, the primitive goes on (as a new action, its value updated) unless
-    another offered action's value is higher by more than this. None: a fresh choice, which in a
+    the state it started in, having moved the sensor output by more than the merge radius since it
+    began, the primitive goes on (as a new action, its value updated) unless another offered
+    action's value is higher by more than this; one that moved nothing (STOP at rest, backing into
+    a wall) is chosen afresh. None: a fresh choice at every cut, which in a
     state the robot stays in for long hands every cut to a primitive whose stale value is a hair
     higher, so no primitive runs long enough to be credited with a goal (README, "Actions that
     outlast the step cap")."""
