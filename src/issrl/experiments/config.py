@@ -69,8 +69,9 @@ LEARNERS: dict[str, dict[str, Any]] = {
     # One option each over the default: the action split (after U-Tree), planning.
     "iss-action": {"action_mode": "primitive", "split_by": ("reward", "action"), "epsilon": 0.0},
     "iss-planned": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "plan_memory": 20_000},
-    # The default, with a primitive cut by the step cap in its own state going on unless another
-    # is better by more than one action's cost (README, "Actions that outlast the step cap").
+    # The default, with a primitive cut by the step cap in its own state going on, if it moved the
+    # outputs, unless another is better by more than one action's cost (README, "Actions that
+    # outlast the step cap").
     "iss-persist": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1},
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the

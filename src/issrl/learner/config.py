@@ -119,10 +119,10 @@ class ISSConfig:
     the state it started in, having moved the sensor output by more than the merge radius since it
     began, the primitive goes on (as a new action, its value updated) unless another offered
     action's value is higher by more than this; one that moved nothing (STOP at rest, backing into
-    a wall) is chosen afresh. None: a fresh choice at every cut, which in a
-    state the robot stays in for long hands every cut to a primitive whose stale value is a hair
-    higher, so no primitive runs long enough to be credited with a goal (README, "Actions that
-    outlast the step cap")."""
+    a wall) is chosen afresh. None: a fresh choice at every cut, which in a state the robot stays
+    in for long hands every cut to a primitive whose stale value is a hair higher, so no
+    primitive runs long enough to be credited with a goal (README, "Actions that outlast the step
+    cap")."""
     lost_position_features: tuple[int, ...] = ()
     """Features that read +-L when their object is lost (the soccer task: (0, 2))."""
     lost_position_threshold: float = 1.5
