@@ -73,6 +73,12 @@ LEARNERS: dict[str, dict[str, Any]] = {
     # outputs, unless another is better by more than one action's cost (README, "Actions that
     # outlast the step cap").
     "iss-persist": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1},
+    # iss-persist with time-consistent values: gamma per control step, no cost per decision, a cost
+    # per control step (README, "Actions that outlast the step cap"; `ISSConfig.time_cost`).
+    "iss-persist-time": {
+        "action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1,
+        "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.005,
+    },
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
