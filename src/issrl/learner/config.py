@@ -172,12 +172,9 @@ class ISSConfig:
                 raise ValueError(f"{name}={value!r} must be a non-negative integer")
         if not _is_count(self.plan_memory) or self.plan_memory < 0:
             raise ValueError(f"plan_memory={self.plan_memory!r} must be a non-negative integer")
-        if self.cut_margin is not None and not (
-            _is_number(self.cut_margin) and math.isfinite(self.cut_margin) and self.cut_margin >= 0
-        ):
-            raise ValueError(f"cut_margin={self.cut_margin!r} must be a non-negative finite number or None")
-        if not (_is_number(self.time_cost) and math.isfinite(self.time_cost) and self.time_cost >= 0):
-            raise ValueError(f"time_cost={self.time_cost!r} must be a non-negative finite number")
+        if self.cut_margin is not None:
+            _check_non_negative("cut_margin", self.cut_margin, " or None")
+        _check_non_negative("time_cost", self.time_cost)
         if self.time_cost and self.discount != "per_step":
             raise ValueError(f"time_cost={self.time_cost} needs discount='per_step', not {self.discount!r}")
         if self.time_cost and self.plan_memory:
@@ -227,6 +224,11 @@ def _is_number(value: Any) -> bool:
 
 def _is_count(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _check_non_negative(name: str, value: Any, alternative: str = "") -> None:
+    if not (_is_number(value) and math.isfinite(value) and value >= 0):
+        raise ValueError(f"{name}={value!r} must be a non-negative finite number{alternative}")
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
