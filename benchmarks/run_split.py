@@ -19,7 +19,7 @@ import time
 import gymnasium as gym
 
 from issrl.agent import ISSAgent
-from issrl.experiments.config import LEARNERS, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
 
 
 class TimedEnv(gym.Wrapper):
@@ -57,7 +57,7 @@ def split(learner: str, start: str, trials: int, seed: int) -> tuple[float, floa
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--learner", choices=list(LEARNERS), default="iss")
+    parser.add_argument("--learner", choices=list(LEARNERS), default=DEFAULT_LEARNER)
     parser.add_argument("--start", default="paper")
     parser.add_argument("--trials", type=int, default=300)
     parser.add_argument("--repeats", type=int, default=3)

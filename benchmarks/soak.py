@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from issrl.agent import ISSAgent
-from issrl.experiments.config import LEARNERS, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
 
 
 def resident_mb() -> float:
@@ -67,7 +67,7 @@ def plot(rows: list[dict[str, float]], png: Path, title: str) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--learner", choices=list(LEARNERS), default="iss")
+    parser.add_argument("--learner", choices=list(LEARNERS), default=DEFAULT_LEARNER)
     parser.add_argument("--start", default="easy")
     parser.add_argument("--trials", type=int, default=10_000)
     parser.add_argument("--every", type=int, default=1_000)

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from issrl.experiments.config import ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
 from issrl.experiments.runner import run_shoot
 
 
@@ -22,7 +22,7 @@ def _interrupted_run(tmp_path, signal_number):
     command = [sys.executable, "-m", "issrl.cli", "shoot", "--start", "easy", "--trials", "5000", "--out", str(out),
                "--set", "checkpoint_every=1000"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    run_dir = out / "SoccerShoot-easy__iss__seed0"
+    run_dir = out / f"SoccerShoot-easy__{DEFAULT_LEARNER}__seed0"
     deadline = time.monotonic() + 60
     while not (run_dir / "config.toml").exists() and time.monotonic() < deadline:
         time.sleep(0.1)

@@ -26,14 +26,15 @@ REAL_ROBOT_ENV_KWARGS: dict[str, Any] = {
 }
 """Arguments of `SoccerShootEnv` for the real-robot condition (section 7)."""
 
-REAL_ROBOT_AGENT_SETTINGS: dict[str, Any] = {"gradient_window": 10}
+REAL_ROBOT_AGENT_SETTINGS: dict[str, Any] = {"gradient_window": 20}
 """The learner's settings for the real-robot condition, over the soccer task's: a datum's gradient
-fitted over 10 control steps (0.3 s), not one, and stored at their mean (`issrl.learner.gradients`).
-Measured (README, "The real-robot condition"; `easy` starts, 72 trials): the last 20 trials
-scored 61.5 % (mean over seeds 0-19) against 42 % with the one-step difference (seeds 0-9: 81 %
-against 54 %; 10-19: 42 % against 30.5 %), with about 1,100 data (median) against 5,000. The
-noise-free task does without: there the same window cost success (`easy`, 1,500 trials, 10
-seeds: 84.9 % against 92.3 %)."""
+fitted over 20 control steps (0.6 s), not one, and stored at their mean (`issrl.learner.gradients`).
+Measured (README, "The real-robot condition"; `easy` starts, 72 trials, seeds 0-19): with the
+default learner `iss-persist-time` the last 20 trials scored 100 % with 2-4 states and a median
+410 data (W = 10: 774); with `iss`, W = 10 scored 61.5 % against 42 % with the one-step
+difference, and on seeds 0-9 W = 20 scored 59 % against W = 10's 81 %. The noise-free task does
+without: there a 10-step window cost `iss` success (`easy`, 1,500 trials, 10 seeds: 84.9 %
+against 92.3 %)."""
 
 REAL_ROBOT_MAX_EPISODE_STEPS = 500
 """Time limit of a real-robot trial: 500 steps of 30 ms, 15 s as in the simulation."""

@@ -1,8 +1,9 @@
-"""The default learner (`iss`) learns the soccer task: a short seeded run on `easy` starts."""
+"""The default learner (`DEFAULT_LEARNER`) learns the soccer task: a short seeded run on `easy` starts."""
 
 import numpy as np
 import pytest
 
+from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
 from issrl.experiments.contenders import TASKS, build_learner
 
 
@@ -12,8 +13,18 @@ def test_the_default_learner_learns_easy_shots_with_few_states():
     # scores most of the first 100 and nearly all of the next, with a handful of states.
     task = TASKS["soccer-easy"]
     env = task.make_env()
-    agent = build_learner("iss", task, env, seed=1)
+    agent = build_learner(DEFAULT_LEARNER, task, env, seed=1)
     success = np.array(agent.train(env, 200).success, dtype=float)
     env.close()
     assert success[-100:].mean() >= 0.9
     assert agent.n_states <= 20
+
+
+def test_the_default_learner_prices_endless_acting_below_failing():
+    # With a cost per control step, acting forever is worth -time_cost / (1 - gamma). At or above
+    # the failure reward (-1), idling to the time limit is as good as trying, and on `paper` starts,
+    # where one state holds everything, the learner idled (README, "Actions that outlast the step cap").
+    config = ShootConfig().agent_config()
+    assert config.discount == "per_step" and config.action_reward == 0.0
+    assert -config.time_cost / (1.0 - config.gamma) == pytest.approx(-2.0)
+    assert -config.time_cost / (1.0 - config.gamma) < config.failure_reward

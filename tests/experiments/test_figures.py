@@ -5,7 +5,7 @@ import pytest
 from PIL import Image
 
 from issrl.cli import main
-from issrl.experiments.config import ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
 from issrl.experiments.curves import bootstrap_band
 from issrl.experiments.figures import figure_4, figure_5, figure_6, figure_8, figure_9, figure_10
 
@@ -30,7 +30,7 @@ def test_figures_4_5_6_and_10_from_tiny_runs(tmp_path):
     four = figure_4(out, seeds=[0, 1], config=TINY, runs_dir=runs)
     assert four["success_last20"].shape == (4,) and png_size(four["png"])[0] > 500
     six = figure_6(out, seeds=[0], config=TINY, runs_dir=runs)
-    assert six["change_trial"] == 3 and (runs / "SoccerShoot-easy-ballx2at3__iss__seed0").is_dir()
+    assert six["change_trial"] == 3 and (runs / f"SoccerShoot-easy-ballx2at3__{DEFAULT_LEARNER}__seed0").is_dir()
     five = figure_5(out, seed=0, config=TINY, runs_dir=runs, trial=3, resolution=20)
     assert five["trial"] == 3 and png_size(five["png"])[0] > 400
     ten = figure_10(out, seed=0, config=TINY, runs_dir=runs, candidates=2)
@@ -45,7 +45,7 @@ def test_figure_8_shows_the_input_and_the_detected_image(tmp_path):
 def test_figure_9_runs_the_learner_in_the_real_robot_condition(tmp_path):
     nine = figure_9(tmp_path / "figures", seeds=[0, 1], config=TINY, runs_dir=tmp_path / "runs")
     assert nine["trials"] == 4 and png_size(nine["png"])[0] > 400
-    assert (tmp_path / "runs" / "SoccerShootReal-easy__iss__seed1" / "metrics.csv").exists()
+    assert (tmp_path / "runs" / f"SoccerShootReal-easy__{DEFAULT_LEARNER}__seed1" / "metrics.csv").exists()
     assert [row["seed"] for row in nine["per_seed"]] == [0, 1]
     assert all(row["states"] >= 1 and row["data"] > 0 and row["simulated_minutes"] > 0 for row in nine["per_seed"])
 
@@ -61,7 +61,7 @@ def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
     assert main(["reproduce", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "all"), *common]) == 0
     for name in ("fig4.png", "fig5.png", "fig6.png", "fig8.png", "fig9.png", "fig10.png", "fig10.gif"):
         assert (tmp_path / "all" / name).exists(), name
-    model = tmp_path / "runs" / "SoccerShoot-easy__iss__seed0" / "model"
+    model = tmp_path / "runs" / f"SoccerShoot-easy__{DEFAULT_LEARNER}__seed0" / "model"
     video = tmp_path / "play.gif"
     assert main(["play", str(model), "--episodes", "1", "--video", str(video)]) == 0
     assert video.exists()
@@ -82,7 +82,7 @@ def test_shoot_runs_the_real_robot_condition_from_its_flag(tmp_path):
     runs = tmp_path / "runs"
     command = ["shoot", "--seeds", "0", "--trials", "2", "--start", "easy", "--condition", "real-robot", "--out", str(runs)]
     assert main(command) == 0
-    assert (runs / "SoccerShootReal-easy__iss__seed0" / "metrics.csv").exists()
+    assert (runs / f"SoccerShootReal-easy__{DEFAULT_LEARNER}__seed0" / "metrics.csv").exists()
 
 
 def test_a_bad_setting_is_reported_by_the_command(tmp_path, capsys):

@@ -4,7 +4,7 @@ import csv
 
 import pytest
 
-from issrl.experiments.config import ShootConfig, load_config, save_config
+from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig, load_config, save_config
 from issrl.experiments.curves import success_last
 from issrl.experiments.runner import read_metrics, run_shoot
 
@@ -35,7 +35,7 @@ def test_success_last_counts_a_sliding_window_of_20():
 
 def test_a_run_writes_everything_its_folder_promises(tmp_path):
     result = run_shoot(TINY, seed=0, out_dir=tmp_path)
-    run = tmp_path / "SoccerShoot-easy__iss__seed0"
+    run = tmp_path / f"SoccerShoot-easy__{DEFAULT_LEARNER}__seed0"
     assert result.run_dir == run
     for name in ("config.toml", "metrics.csv", "curves.png", "model/agent.json", "model/agent.npz",
                  "model-trial4/agent.json", "checkpoints/latest.json"):
@@ -193,7 +193,7 @@ def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
     assert config.env_id == "issrl/SoccerShootReal-v0" and config.env_kwargs()["observation_mode"] == "image"
     assert config.agent_config().dt_s == 0.03, "the learner's time step follows the 30 ms sampling"
     result = run_shoot(config, seed=0, out_dir=tmp_path)
-    assert result.run_dir.name == "SoccerShootReal-easy__iss__seed0"
+    assert result.run_dir.name == f"SoccerShootReal-easy__{DEFAULT_LEARNER}__seed0"
     assert len(result.metrics) == 3 and result.agent.n_data > 0
     assert load_config(result.run_dir / "config.toml").condition == "real-robot"
     with pytest.raises(ValueError, match="'lab'"):
@@ -202,17 +202,16 @@ def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
 
 def test_the_real_robot_condition_windows_the_default_learners_gradients_but_not_the_papers():
     real = ShootConfig(condition="real-robot")
-    assert real.agent_config().gradient_window == 10 and ShootConfig().agent_config().gradient_window == 1
+    assert real.agent_config().gradient_window == 20 and ShootConfig().agent_config().gradient_window == 1
     assert ShootConfig(condition="real-robot", learner="iss-faithful").agent_config().gradient_window == 1
     assert real.with_overrides({"agent.gradient_window": 3}).agent_config().gradient_window == 3
 
 
 @pytest.mark.slow
-def test_a_seeded_real_robot_run_of_72_trials_stays_few_states_and_scores(tmp_path):
-    # Section 7's experiment on `easy` starts, seed 1 (8 of seeds 0-9 score in 95 % or more of the
-    # last 20 trials, README). The paper's robot had 18 states and 151 data; this learner stays
-    # within 30 states but keeps about a thousand data (README: the 500-data target is not met
-    # with the 10-step window; one-step gradients kept 4,765).
+def test_a_seeded_real_robot_run_of_72_trials_stays_under_the_papers_bounds_and_scores(tmp_path):
+    # Section 7's experiment on `easy` starts, seed 1 (the default learner scores 20 of the last 20
+    # on each of seeds 0-19, README). The paper's robot had 18 states and 151 data; the issue's
+    # bounds are 30 states and 500 data (seeds 0-19 kept 2-4 states and 342-451 data).
     rows = run_shoot(ShootConfig(condition="real-robot", start="easy", trials=72), seed=1, out_dir=tmp_path).metrics
-    assert rows[-1]["states"] <= 30 and rows[-1]["data"] <= 1_500
+    assert rows[-1]["states"] <= 30 and rows[-1]["data"] <= 500
     assert sum(row["success"] for row in rows[-20:]) >= 16  # at least 80 % of the last 20

@@ -161,7 +161,7 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     """The issue's two targets on one task: the learner's median trials to 80 % over the best
     baseline's (goal at most 0.5), and the learner's end success over each ceiling (goal at least 0.9).
 
-    The learner is the default configuration (`DEFAULT_LEARNER`, `iss`) where it ran (not the best of the ablation's
+    The learner is the default configuration (`DEFAULT_LEARNER`) where it ran (not the best of the ablation's
     rows, which would pick a winner after the fact), else the best of the iss* rows; a baseline
     is any other learning agent.
     """

@@ -42,12 +42,12 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     # going on (about -0.5 over the following actions), so the learner learned to kick it out.
     "failure_reward": -1.0,
     "gamma": 0.95,
-    "epsilon": 0.1,  # section 6; the default learner `iss` sets 0
+    "epsilon": 0.1,  # section 6; the default learner and `iss` set 0
 }
 """The learner's settings for the soccer task: what the task's features and time step call for."""
 
 LEARNERS: dict[str, dict[str, Any]] = {
-    # The default (the learner issue's ablation, README): primitive actions, states split only by
+    # The ablation's best and the default before iss-persist-time (README): primitive actions, states split only by
     # rewards (policy B; no local models are fitted, nothing reads them), and greedy actions, the
     # never-tried ones valued at initial_q = 0 above anything the -0.1 per action leaves (optimism
     # explores, and no random action spoils a shot).
@@ -73,17 +73,20 @@ LEARNERS: dict[str, dict[str, Any]] = {
     # outputs, unless another is better by more than one action's cost (README, "Actions that
     # outlast the step cap").
     "iss-persist": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1},
-    # iss-persist with time-consistent values: gamma per control step, no cost per decision, a cost
-    # per control step (README, "Actions that outlast the step cap"; `ISSConfig.time_cost`).
+    # The default: iss-persist with time-consistent values, gamma per control step, no cost per
+    # decision and a cost per control step (`ISSConfig.time_cost`). Endless acting costs
+    # 0.01 / (1 - 0.995) = 2, what it costs `iss` (0.1 / (1 - 0.95)), more than failing (1): at
+    # 0.005 it cost what failing does and the learner idled on `paper` starts (README, "Actions
+    # that outlast the step cap").
     "iss-persist-time": {
         "action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1,
-        "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.005,
+        "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
     },
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
 
-DEFAULT_LEARNER = "iss"
+DEFAULT_LEARNER = "iss-persist-time"
 """The learner `issrl shoot` runs when none is named."""
 
 _GOLDEN_RATIO_FRACTION = (math.sqrt(5.0) - 1.0) / 2.0
