@@ -456,3 +456,9 @@ def test_a_cut_primitive_goes_on_while_within_the_margin_by_hand():
 def test_a_bad_cut_margin_is_refused(margin):
     with pytest.raises(ValueError, match="cut_margin"):
         ISSConfig(cut_margin=margin)
+
+
+@pytest.mark.parametrize("name, value", [("reward_credit", "episode"), ("reward_cut", "kmeans"), ("reward_cut", None)])
+def test_a_bad_reward_credit_or_cut_is_refused_by_name(name, value):
+    with pytest.raises(ValueError, match=f"{name}={value!r} is not one of"):
+        ISSConfig(**{name: value})

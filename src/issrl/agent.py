@@ -194,6 +194,7 @@ class ISSAgent(TrialLearner):
             reward_split_p=cfg.reward_split_p,
             value_split_p=cfg.value_split_p,
             fit_models="prediction" in cfg.split_by or cfg.action_mode == "paper",
+            reward_cut=cfg.reward_cut,
         )
         return SegmentedStates(store, segmentation, self._lost(), GradientWindow(cfg.gradient_window, cfg.dt_s))
 
@@ -368,6 +369,7 @@ class ISSAgent(TrialLearner):
         outputs: list[np.ndarray] = [s]
         changed: list[bool] = []
         trial_data: list[list[int]] = []
+        credited: list[int] = []
         while True:
             primitive = actions.primitive(macro, s, rng)
             obs, reward, terminated, truncated, _ = env.step(primitive)
@@ -398,7 +400,13 @@ class ISSAgent(TrialLearner):
                 )
                 if actions.learns_target(macro, s, s_next, next_state, done):
                     values.add_target(macro.state, next_state, macro.action)
-                states.end_action(macro.data, success)
+                if cfg.reward_credit == "trial":
+                    # Policy B credits every datum of the trial with its outcome, at its end.
+                    credited.extend(macro.data)
+                    if done:
+                        states.end_action(credited, success)
+                else:
+                    states.end_action(macro.data, success)
                 if returns_wanted:
                     trial_data.append(macro.data)
                     if done:

@@ -159,3 +159,19 @@ def test_a_cut_primitive_that_left_the_output_where_it_was_stops_whatever_the_ma
     agent.values_.q[0] = [-0.02, 0.0]
     log = agent.train(env, 1)
     assert log.success == [True] and log.steps == [33]
+
+
+@pytest.mark.parametrize("credit", ["action", "trial"])
+def test_policy_b_credits_the_last_action_or_the_whole_trial(credit):
+    # One forward primitive cut every 3 steps: a shot of 28 steps is 10 actions in one state. With
+    # the paper's credit only the last action's data saw the goal; with trial credit all of them.
+    env = Corridor(step=0.1, n_actions=1, max_steps=60)
+    config = ISSConfig(split_by=("reward",), max_macro_steps=3, success_when="terminated", reward_credit=credit)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=0)
+    assert agent.train(env, 1).success == [True]
+    store = agent.states_.store
+    goals, others = store.goal_count[: store.n], store.other_count[: store.n]
+    if credit == "trial":
+        assert np.all(goals == 1) and np.all(others == 0)
+    else:
+        assert 0 < np.count_nonzero(goals) <= 3 < store.n and np.count_nonzero(others) == store.n - np.count_nonzero(goals)

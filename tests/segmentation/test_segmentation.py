@@ -198,3 +198,34 @@ def test_every_datum_in_one_state_and_representatives_classify_to_it(seed):
     assert sum(sizes) == seg.store.n
     for i in range(seg.store.n):
         assert seg.classify(seg.store.s[i]) == labels[i]
+
+
+def _goals_in_a_corner(reward_cut):
+    # One primitive; goals only where x0 - x1 > 0.6, a corner of 6 of the 64 data.
+    store = DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=100_000)
+    seg = Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
+                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=50, rng=np.random.default_rng(0),
+                       split_by=("reward",), fit_models=False, reward_cut=reward_cut)
+    grid = [np.array([a, b]) for a in np.linspace(0.0, 1.0, 8) for b in np.linspace(0.05, 0.95, 8)]
+    for s in grid:
+        index, _ = seg.add(0, s, np.zeros(2))
+        seg.store.record_outcome(np.array([index]), reached_goal=bool(s[0] - s[1] > 0.6))
+    return seg, grid, seg.reward_resegment()
+
+
+def test_the_oblique_reward_cut_divides_a_state_along_the_difference_that_decides_the_goal():
+    seg, grid, splits = _goals_in_a_corner("oblique")
+    assert sum(s[0] - s[1] > 0.6 for s in grid) == 6
+    assert [split.policy for split in splits] == ["B"] and seg.n_states == 2
+    goal_state = seg.classify(np.array([1.0, 0.05]))
+    assert all((seg.classify(s) == goal_state) == bool(s[0] - s[1] > 0.6) for s in grid)
+    # 2-means seeded at the two centroids moves to two halves of about 32 data each, whose goal
+    # shares (about 0.2 and 0) differ by less than the 0.3 gap: no split.
+    seg, _, splits = _goals_in_a_corner("two_means")
+    assert splits == [] and seg.n_states == 1
+
+
+def test_an_unknown_reward_cut_is_named():
+    with pytest.raises(ValueError, match="reward_cut='kmeans'"):
+        store = DataStore(np.ones(1), 1, eps=1e-6, beta=0.5, max_data=10)
+        Segmentation(store, 1e-4, 9e-4, 3, 5, 3, 0.3, 50, np.random.default_rng(0), reward_cut="kmeans")

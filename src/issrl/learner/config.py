@@ -13,13 +13,14 @@ from typing import Any
 
 import numpy as np
 
-from issrl.segmentation.segmentation import SPLIT_POLICIES
+from issrl.segmentation.segmentation import REWARD_CUTS, SPLIT_POLICIES
 from issrl.trials import check_success_rule
 
-__all__ = ["ACTION_MODES", "DISCOUNTS", "ISSConfig"]
+__all__ = ["ACTION_MODES", "DISCOUNTS", "ISSConfig", "REWARD_CREDITS"]
 
 ACTION_MODES = ("paper", "primitive")
 DISCOUNTS = ("per_action", "per_step")
+REWARD_CREDITS = ("action", "trial")
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,16 @@ class ISSConfig:
     """None: policy B keeps a split when the halves' goal shares differ by `min_goal_share_gap`
     (our reading of 4.2). A level (beyond the paper): it keeps a split when Fisher's exact test on
     the halves' goal and other outcomes gives p <= this, so rare goals split too."""
+    reward_credit: str = "action"
+    """Which data policy B credits with an outcome: "action" (our reading of 4.2: the data of the
+    action that reached the goal or did not); "trial" (beyond the paper): every datum stored in a
+    trial, with the trial's outcome, so the whole push that ended in a goal counts as goal-leading,
+    not only its last action."""
+    reward_cut: str = "two_means"
+    """How policy B divides a state (`issrl.segmentation.segmentation.REWARD_CUTS`): "two_means"
+    (2-means seeded at the goal-leading and other data's centroids, our reading of 4.2) or
+    "oblique" (beyond the paper: the threshold along a scaled feature or the difference of two
+    that best separates the goal outcomes, `issrl.segmentation.cuts`)."""
     max_states: int = 300
     """The partition never grows past this many states."""
     max_macro_steps: int = 60
@@ -144,6 +155,8 @@ class ISSConfig:
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
         _check_choice("discount", self.discount, DISCOUNTS)
+        _check_choice("reward_credit", self.reward_credit, REWARD_CREDITS)
+        _check_choice("reward_cut", self.reward_cut, REWARD_CUTS)
         check_success_rule(self.success_when)
         for name in ("alpha", "gamma", "epsilon"):
             _check_range(name, getattr(self, name), 0.0, 1.0)

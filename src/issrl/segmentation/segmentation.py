@@ -11,8 +11,9 @@ the paper). States split, one region at a time, by:
   again (the paper's steps 1-3 and Fig. 2);
 - policy B (reward): the same primitive from the region led both to the goal and elsewhere, each
   at least `min_outcome_support` times; the region's data are divided by 2-means seeded at the
-  centroids of the goal-leading and of the other data, and the split is kept only if the halves
-  differ in how often that primitive reached the goal.
+  centroids of the goal-leading and of the other data (or, beyond the paper, by the threshold cut
+  along a feature or a difference of two that best separates the goals: `issrl.segmentation.cuts`),
+  and the split is kept only if the halves differ in how often that primitive reached the goal.
 
 Re-segmentation is incremental: a new datum whose gradient its region's model mispredicts by more
 than `prediction_threshold` (or a region whose primitive has gathered enough data for a first or a
@@ -30,12 +31,18 @@ import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
 
+from issrl.segmentation.cuts import best_goal_cut
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.halves import best_primitives_differ, goal_counts_differ, goal_shares_differ, returns_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
 from issrl.segmentation.nearest import IncrementalNearest
 
-__all__ = ["RETURN_POLICIES", "SPLIT_POLICIES", "Segmentation", "Split"]
+__all__ = ["RETURN_POLICIES", "REWARD_CUTS", "SPLIT_POLICIES", "Segmentation", "Split"]
+
+REWARD_CUTS = ("two_means", "oblique")
+"""How policy B divides a state: 2-means seeded at the goal-leading and the other data's centroids
+(our reading of 4.2), or the best threshold along a feature or a difference of two (beyond the
+paper, `issrl.segmentation.cuts`)."""
 
 SPLIT_POLICIES = ("prediction", "reward", "value", "action")
 """The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, two after
@@ -82,6 +89,9 @@ class Segmentation:
         fit_models: whether local models are fitted at all. Without policy A and without eq. 2
             (the primitive action mode) nothing reads them, and fitting them was the largest
             part of the learner's time per step.
+        reward_cut: how policy B divides a state (`REWARD_CUTS`): "two_means" or "oblique" (the
+            threshold cut with the largest two-proportion z, each side holding at least twice
+            `min_outcome_support` outcomes).
     """
 
     def __init__(
@@ -99,6 +109,7 @@ class Segmentation:
         reward_split_p: float | None = None,
         value_split_p: float = 0.001,
         fit_models: bool = True,
+        reward_cut: str = "two_means",
     ) -> None:
         self.store = store
         self.variance_threshold = variance_threshold
@@ -118,6 +129,9 @@ class Segmentation:
         if "prediction" in self.split_by and not fit_models:
             raise ValueError("policy A (prediction) splits by the local models: it needs fit_models=True")
         self.fit_models = fit_models
+        if reward_cut not in REWARD_CUTS:
+            raise ValueError(f"reward_cut={reward_cut!r} is not one of {list(REWARD_CUTS)}")
+        self.reward_cut = reward_cut
         self.reward_split_p = reward_split_p
         self.value_split_p = value_split_p
         self._value_checked: dict[tuple[int, int], int] = {}
@@ -333,7 +347,11 @@ class Segmentation:
             if not self._due((state, m), int(goals_by[flat] + others_by[flat]), self._reward_checked):
                 continue
             rows = np.flatnonzero(pair == flat)
-            halves = self._halves_seeded_by(state, rows, goal[rows] > other[rows])
+            goal_leading = goal[rows] > other[rows]
+            if self.reward_cut == "oblique":
+                halves = self._halves_cut_for_goals(state, rows, goal_leading)
+            else:
+                halves = self._halves_seeded_by(state, rows, goal_leading)
             if halves is None:
                 continue
             in_second = np.isin(rows, halves[1])
@@ -405,6 +423,24 @@ class Segmentation:
         scaled = self.store.scaled(self.store.s[rows])
         seeds = np.stack([scaled[first].mean(axis=0), scaled[~first].mean(axis=0)])
         return self._two_means(self.members(state), seeds=seeds)
+
+    def _halves_cut_for_goals(self, state: int, rows: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The state's members on either side of the threshold cut that best separates the goal
+        outcomes of `rows` (one primitive's data; `issrl.segmentation.cuts`); None if `rows[first]`
+        (the goal-leading data) or the rest is empty, as for the 2-means seeds, if there is no such
+        cut, or if a half would be too small."""
+        store = self.store
+        if first.all() or not first.any() or self.n_states >= self.max_states:
+            return None
+        cut = best_goal_cut(store.scaled(store.s[rows]), store.goal_count[rows], store.other_count[rows],
+                            2 * self.min_outcome_support)
+        if cut is None:
+            return None
+        members = self.members(state)
+        beyond = cut.beyond(store.scaled(store.s[members]))
+        if min(np.count_nonzero(beyond), np.count_nonzero(~beyond)) < self.min_region_data:
+            return None
+        return members[~beyond], members[beyond]
 
     def _keep_split(self, state: int, halves: tuple[np.ndarray, np.ndarray], policy: str, split_states: set[int]) -> Split:
         """Give the second half to a new state; both are refitted at the next `resegment`."""
