@@ -18,6 +18,7 @@ from issrl.experiments.compare_report import (
     trials_to_success,
     write_tables,
 )
+from issrl.experiments.config import DEFAULT_LEARNER
 from issrl.experiments.contenders import TASKS
 from issrl.persistence import write_json
 
@@ -64,9 +65,9 @@ def test_summary_ratio_and_ceiling_by_hand():
     assert top["best_baseline"] == "grid319" and top["ratio_to_80"] == pytest.approx(16 / 36)
     assert top["of_scripted"] == pytest.approx(1.0) and top["of_reactive"] == pytest.approx(2.0)
     # With the default learner among the rows, the headline is the default's, not the best row's.
-    results += [_result("iss", s, slow) for s in (0, 1)]
+    results += [_result(DEFAULT_LEARNER, s, slow) for s in (0, 1)]
     top = headline(summarise(task, results))
-    assert top["learner"] == "iss" and top["ratio_to_80"] == pytest.approx(1.0)
+    assert top["learner"] == DEFAULT_LEARNER and top["ratio_to_80"] == pytest.approx(1.0)
 
 
 def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):
