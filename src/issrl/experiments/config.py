@@ -83,12 +83,13 @@ LEARNERS: dict[str, dict[str, Any]] = {
         "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
     },
     # The default with policy B crediting a whole trial's data with its outcome and dividing a
-    # state by the threshold cut that best separates the goals (README, "Policy B along the
-    # alignment of ball and goal").
+    # state by the threshold cut that best separates the goals, within the learner issue's 50
+    # states (uncapped it ran to 300 and scored less; README, "Policy B along the alignment of
+    # ball and goal").
     "iss-oblique": {
         "action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1,
         "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
-        "reward_credit": "trial", "reward_cut": "oblique",
+        "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50,
     },
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
