@@ -326,7 +326,7 @@ class ISSAgent(TrialLearner):
         output by more than the merge radius since it began (`ISSConfig.cut_margin`); else None."""
         if self.config.cut_margin is None or macro.state != state:
             return None
-        moved = float(np.linalg.norm((s - macro.start) * self._weights()))
+        moved = float(np.linalg.norm((s - macro.start) * self.actions_.weights))
         return macro if moved > self._in_use().eps else None
 
     def _action_reward(self, success: bool, terminated: bool, steps: int) -> float:
