@@ -46,12 +46,26 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
 }
 """The learner's settings for the soccer task: what the task's features and time step call for."""
 
+# The ablation's best and the default before iss-persist-time (README): primitive actions, states
+# split only by rewards (policy B; no local models are fitted, nothing reads them), and greedy
+# actions, the never-tried ones valued at initial_q = 0 above anything the -0.1 per action leaves
+# (optimism explores, and no random action spoils a shot).
+_ISS: dict[str, Any] = {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0}
+# iss with a primitive cut by the step cap in its own state going on, if it moved the outputs,
+# unless another is better by more than one action's cost (README, "Actions that outlast the step
+# cap").
+_ISS_PERSIST: dict[str, Any] = {**_ISS, "cut_margin": 0.1}
+# The default: iss-persist with time-consistent values, gamma per control step, no cost per
+# decision and a cost per control step (`ISSConfig.time_cost`). Endless acting costs
+# 0.01 / (1 - 0.995) = 2, what it costs `iss` (0.1 / (1 - 0.95)), more than failing (1): at 0.005 it
+# cost what failing does and the learner idled on `paper` starts (README, "Actions that outlast the
+# step cap").
+_ISS_PERSIST_TIME: dict[str, Any] = {
+    **_ISS_PERSIST, "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
+}
+
 LEARNERS: dict[str, dict[str, Any]] = {
-    # The ablation's best and the default before iss-persist-time (README): primitive actions, states split only by
-    # rewards (policy B; no local models are fitted, nothing reads them), and greedy actions, the
-    # never-tried ones valued at initial_q = 0 above anything the -0.1 per action leaves (optimism
-    # explores, and no random action spoils a shot).
-    "iss": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0},
+    "iss": _ISS,
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
     # -0.1 for every other action (a kick out of play included), gamma once per action, 10 % random,
     # one-step gradients in every condition.
@@ -69,28 +83,13 @@ LEARNERS: dict[str, dict[str, Any]] = {
     # One option each over the default: the action split (after U-Tree), planning.
     "iss-action": {"action_mode": "primitive", "split_by": ("reward", "action"), "epsilon": 0.0},
     "iss-planned": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "plan_memory": 20_000},
-    # The default, with a primitive cut by the step cap in its own state going on, if it moved the
-    # outputs, unless another is better by more than one action's cost (README, "Actions that
-    # outlast the step cap").
-    "iss-persist": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1},
-    # The default: iss-persist with time-consistent values, gamma per control step, no cost per
-    # decision and a cost per control step (`ISSConfig.time_cost`). Endless acting costs
-    # 0.01 / (1 - 0.995) = 2, what it costs `iss` (0.1 / (1 - 0.95)), more than failing (1): at
-    # 0.005 it cost what failing does and the learner idled on `paper` starts (README, "Actions
-    # that outlast the step cap").
-    "iss-persist-time": {
-        "action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1,
-        "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
-    },
+    "iss-persist": _ISS_PERSIST,
+    "iss-persist-time": _ISS_PERSIST_TIME,
     # The default with policy B crediting a whole trial's data with its outcome and dividing a
     # state by the threshold cut that best separates the goals, within the learner issue's 50
     # states (uncapped it ran to 300 and scored less; README, "Policy B along the alignment of
     # ball and goal").
-    "iss-oblique": {
-        "action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "cut_margin": 0.1,
-        "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
-        "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50,
-    },
+    "iss-oblique": {**_ISS_PERSIST_TIME, "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50},
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
