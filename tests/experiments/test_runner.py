@@ -154,6 +154,16 @@ def test_the_faithful_learner_is_section_4_as_written():
     assert config.epsilon == 0.1 and config.discount == "per_action" and config.plan_memory == 0
 
 
+def test_each_ablation_row_of_iss_oblique_drops_one_of_its_two_options():
+    from dataclasses import asdict
+
+    both = asdict(ShootConfig(learner="iss-oblique").agent_config())
+    assert (both["reward_credit"], both["reward_cut"], both["max_states"]) == ("trial", "oblique", 50)
+    for learner, dropped in (("iss-trial-credit", {"reward_cut": "two_means"}), ("iss-oblique-cut", {"reward_credit": "action"})):
+        row = asdict(ShootConfig(learner=learner).agent_config())
+        assert {k: v for k, v in row.items() if both[k] != v} == dropped, learner
+
+
 def test_each_trial_resets_with_its_start_and_ball():
     config = ShootConfig(start="wide", curriculum_trials=10, ball_change_trial=12)
     assert config.reset_options(0) == {"start": "easy"}

@@ -64,6 +64,11 @@ _ISS_PERSIST_TIME: dict[str, Any] = {
     **_ISS_PERSIST, "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
 }
 
+# The default with policy B crediting a whole trial's data with its outcome and dividing a state by
+# the threshold cut that best separates the goals, within the learner issue's 50 states (uncapped
+# it ran to 300 and scored less; README, "Policy B along the alignment of ball and goal").
+_ISS_OBLIQUE: dict[str, Any] = {**_ISS_PERSIST_TIME, "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50}
+
 LEARNERS: dict[str, dict[str, Any]] = {
     "iss": _ISS,
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
@@ -85,11 +90,11 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "iss-planned": {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0, "plan_memory": 20_000},
     "iss-persist": _ISS_PERSIST,
     "iss-persist-time": _ISS_PERSIST_TIME,
-    # The default with policy B crediting a whole trial's data with its outcome and dividing a
-    # state by the threshold cut that best separates the goals, within the learner issue's 50
-    # states (uncapped it ran to 300 and scored less; README, "Policy B along the alignment of
-    # ball and goal").
-    "iss-oblique": {**_ISS_PERSIST_TIME, "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50},
+    "iss-oblique": _ISS_OBLIQUE,
+    # iss-oblique less one of its two options each: the ablation rows of "Policy B along the
+    # alignment of ball and goal" (README).
+    "iss-trial-credit": {**_ISS_OBLIQUE, "reward_cut": "two_means"},
+    "iss-oblique-cut": {**_ISS_OBLIQUE, "reward_credit": "action"},
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
