@@ -1,6 +1,7 @@
 """Runs on disk: folders, metrics, checkpoints, resume, corrupt files."""
 
 import csv
+from dataclasses import asdict
 
 import pytest
 
@@ -155,8 +156,6 @@ def test_the_faithful_learner_is_section_4_as_written():
 
 
 def test_each_ablation_row_of_iss_oblique_drops_one_of_its_two_options():
-    from dataclasses import asdict
-
     both = asdict(ShootConfig(learner="iss-oblique").agent_config())
     assert (both["reward_credit"], both["reward_cut"], both["max_states"]) == ("trial", "oblique", 50)
     for learner, dropped in (("iss-trial-credit", {"reward_cut": "two_means"}), ("iss-oblique-cut", {"reward_credit": "action"})):
