@@ -438,9 +438,7 @@ class Segmentation:
             return None
         members = self.members(state)
         beyond = cut.beyond(store.scaled(store.s[members]))
-        if min(np.count_nonzero(beyond), np.count_nonzero(~beyond)) < self.min_region_data:
-            return None
-        return members[~beyond], members[beyond]
+        return self._halves_if_large(members[~beyond], members[beyond])
 
     def _keep_split(self, state: int, halves: tuple[np.ndarray, np.ndarray], policy: str, split_states: set[int]) -> Split:
         """Give the second half to a new state; both are refitted at the next `resegment`."""
@@ -474,7 +472,10 @@ class Segmentation:
             _, assignment = kmeans2(points, 2, minit="++", seed=self.rng)
         else:
             _, assignment = kmeans2(points, seeds, minit="matrix", seed=self.rng)
-        first, second = members[assignment == 0], members[assignment == 1]
+        return self._halves_if_large(members[assignment == 0], members[assignment == 1])
+
+    def _halves_if_large(self, first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The two halves of a split, or None if either would hold fewer than `min_region_data` data."""
         if min(len(first), len(second)) < self.min_region_data:
             return None
         return first, second
