@@ -2,6 +2,7 @@
 
 import importlib.util
 import math
+from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from issrl.experiments.compare_report import (
 )
 from issrl.experiments.config import DEFAULT_LEARNER
 from issrl.experiments.contenders import TASKS
+from issrl.learner import ISSConfig
 from issrl.persistence import write_json
 
 
@@ -68,6 +70,46 @@ def test_summary_ratio_and_ceiling_by_hand():
     results += [_result(DEFAULT_LEARNER, s, slow) for s in (0, 1)]
     top = headline(summarise(task, results))
     assert top["learner"] == DEFAULT_LEARNER and top["ratio_to_80"] == pytest.approx(1.0)
+
+
+def test_on_a_gym_task_the_headline_is_the_defaults_not_the_best_named_learner():
+    task = TASKS["MountainCar-v0"]
+    fast, slow = [0] * 16 + [1] * 24, [0] * 20 + [1] * 20
+    results = [_result("iss-value-replay", s, fast, task=task.name) for s in (0, 1)]
+    results += [_result("iss", s, slow, task=task.name) for s in (0, 1)]
+    results += [_result("tilecoding", s, slow, task=task.name) for s in (0, 1)]
+    top = headline(summarise(task, results))
+    assert task.default_learner == "iss"
+    assert top["learner"] == "iss" and top["ratio_to_80"] == pytest.approx(1.0)
+
+
+def test_the_gym_learners_are_the_defaults_and_the_value_split_with_backward_replay():
+    from issrl.experiments.contenders import build_learner
+
+    task = TASKS["MountainCar-v0"]
+    env = task.make_env()
+    defaults = build_learner("iss", task, env, seed=0).config
+    named = build_learner("iss-value-replay", task, env, seed=0).config
+    env.close()
+    assert defaults == ISSConfig()
+    assert {f.name for f in fields(ISSConfig) if getattr(named, f.name) != getattr(defaults, f.name)} == {
+        "split_by", "value_split_p", "replay_backward"}
+    assert "value" in named.split_by and named.replay_backward
+    with pytest.raises(ValueError, match="iss-value-replay"):
+        build_learner("iss-value-replay", TASKS["soccer-easy"], env, seed=0)
+
+
+def test_the_value_split_with_backward_replay_learns_mountain_car_as_fast_as_tile_coding():
+    # Seed 0 (measured, README "The value split with backward replay"): iss-value-replay first has
+    # 80 % of 20 episodes at episode 45, the defaults at 66, tile coding at 41.
+    from issrl.experiments.contenders import build_learner
+
+    task = TASKS["MountainCar-v0"]
+    env = task.make_env()
+    success = np.array(build_learner("iss-value-replay", task, env, seed=0).train(env, 70).success, dtype=float)
+    env.close()
+    assert success[:10].mean() <= 0.3
+    assert trials_to_success(success, 0.8) <= 50 and success[-20:].mean() >= 0.8
 
 
 def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):

@@ -161,7 +161,8 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     """The issue's two targets on one task: the learner's median trials to 80 % over the best
     baseline's (goal at most 0.5), and the learner's end success over each ceiling (goal at least 0.9).
 
-    The learner is the default configuration (`DEFAULT_LEARNER`) where it ran (not the best of the ablation's
+    The learner is the task's default configuration (`CompareTask.default_learner`: `DEFAULT_LEARNER`
+    on the soccer task, `iss` on the gymnasium tasks) where it ran (not the best of the ablation's
     rows, which would pick a winner after the fact), else the best of the iss* rows; a baseline
     is any other learning agent.
     """
@@ -169,7 +170,9 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     baselines = [r for r in rows if not r.agent.startswith("iss") and r.agent not in NOT_LEARNERS]
     if not learners:
         return {"learner": None, "best_baseline": None, "ratio_to_80": None, "of_scripted": None, "of_reactive": None}
-    default = [r for r in learners if r.agent == DEFAULT_LEARNER]
+    task = TASKS.get(rows[0].task) if rows else None
+    default_name = task.default_learner if task is not None else DEFAULT_LEARNER
+    default = [r for r in learners if r.agent == default_name]
     learner = default[0] if default else min(learners, key=lambda r: (r.to_80.median, -r.end_success))
     best = min(baselines, key=lambda r: (r.to_80.median, -r.end_success)) if baselines else None
     ratio = None

@@ -6,8 +6,8 @@ trials), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = 
 also by the registry's reward threshold), to show that the method is not tuned to one task.
 
 Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
-the paper as written, and the options beyond it; on the gymnasium tasks `iss`, in primitive mode
-since they have no objects to lose), and the baselines of
+the paper as written, and the options beyond it; on the gymnasium tasks `GYM_LEARNERS`: `iss`,
+the defaults, in primitive mode since they have no objects to lose, and `iss-value-replay`), and the baselines of
 `issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `fqi` (fitted Q iteration with extremely
 randomised trees), `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
@@ -28,10 +28,10 @@ from issrl.agent import ISSAgent
 from issrl.baselines import (
     SOCCER_UNIFORM_BOUNDS, FittedQAgent, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
 )
-from issrl.experiments.config import LEARNERS, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
 from issrl.learner import FixedStates, ISSConfig
 
-__all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents"]
+__all__ = ["AGENTS", "GYM_LEARNERS", "TASKS", "CompareTask", "build_learner", "check_agents"]
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,8 @@ class CompareTask:
     """Trials at the end over which the end success rate is measured."""
     condition: str = "simulation"
     """The soccer task's condition (`issrl.presets.CONDITIONS`), whose time step the learner uses."""
+    default_learner: str = DEFAULT_LEARNER
+    """The learner's default configuration on this task: the one a table's headline is about."""
 
     @property
     def is_soccer(self) -> bool:
@@ -64,14 +66,26 @@ class CompareTask:
 
 
 _SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "reactive", "scripted")
-_GYM_AGENTS = ("iss", "tilecoding", "fqi", "dqn")
+GYM_LEARNERS: dict[str, dict[str, Any]] = {
+    # The learner's defaults, with no setting for the task: the thresholds follow its data.
+    "iss": {},
+    # Beyond the paper, for tasks whose returns say where the action matters before any goal
+    # splits: the value split (U-Tree's test on the returns that followed a primitive, at p 0.01)
+    # beside policies A and B, and each trial replayed backwards through eq. 1. On MountainCar-v0
+    # it reaches 80 % as soon as tile coding; on Acrobot-v1 it scores less than the defaults, so
+    # it is not the default (README, "MountainCar-v0 and Acrobot-v1 with no settings").
+    "iss-value-replay": {"split_by": ("prediction", "reward", "value"), "value_split_p": 0.01, "replay_backward": True},
+}
+"""Named configurations of the learner on the gymnasium tasks, each over `ISSConfig`'s defaults."""
+
+_GYM_AGENTS = (*GYM_LEARNERS, "tilecoding", "fqi", "dqn")
 
 
 def _gym_task(env_id: str) -> CompareTask:
     threshold = gym.spec(env_id).reward_threshold
     return CompareTask(
         name=env_id, env_id=env_id, trials=500, agents=_GYM_AGENTS, success_when="terminated",
-        reward_threshold=threshold, end_window=100,
+        reward_threshold=threshold, end_window=100, default_learner="iss",
     )
 
 
@@ -134,8 +148,7 @@ def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any
         if task.is_soccer:
             config = _soccer_learner(agent, task)
             return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
-        # The learner's defaults, with no setting for the task: the thresholds follow its data.
-        return ISSAgent(env.observation_space, env.action_space, seed=seed)
+        return ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**GYM_LEARNERS[agent]), seed=seed)
     if agent in ("grid319", "uniform"):
         # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
         partition = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
