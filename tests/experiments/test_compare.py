@@ -20,7 +20,7 @@ from issrl.experiments.compare_report import (
     write_tables,
 )
 from issrl.experiments.config import DEFAULT_LEARNER
-from issrl.experiments.contenders import TASKS
+from issrl.experiments.contenders import TASKS, build_learner
 from issrl.learner import ISSConfig
 from issrl.persistence import write_json
 
@@ -84,8 +84,6 @@ def test_on_a_gym_task_the_headline_is_the_defaults_not_the_best_named_learner()
 
 
 def test_the_gym_learners_are_the_defaults_and_the_value_split_with_backward_replay():
-    from issrl.experiments.contenders import build_learner
-
     task = TASKS["MountainCar-v0"]
     env = task.make_env()
     defaults = build_learner("iss", task, env, seed=0).config
@@ -99,11 +97,9 @@ def test_the_gym_learners_are_the_defaults_and_the_value_split_with_backward_rep
         build_learner("iss-value-replay", TASKS["soccer-easy"], env, seed=0)
 
 
-def test_the_value_split_with_backward_replay_learns_mountain_car_as_fast_as_tile_coding():
+def test_the_value_split_with_backward_replay_learns_mountain_car_within_50_episodes():
     # Seed 0 (measured, README "The value split with backward replay"): iss-value-replay first has
     # 80 % of 20 episodes at episode 45, the defaults at 66, tile coding at 41.
-    from issrl.experiments.contenders import build_learner
-
     task = TASKS["MountainCar-v0"]
     env = task.make_env()
     success = np.array(build_learner("iss-value-replay", task, env, seed=0).train(env, 70).success, dtype=float)
