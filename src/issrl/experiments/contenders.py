@@ -73,7 +73,7 @@ GYM_LEARNERS: dict[str, dict[str, Any]] = {
     # splits: the value split (U-Tree's test on the returns that followed a primitive, at p 0.01)
     # beside policies A and B, and each trial replayed backwards through eq. 1. On MountainCar-v0
     # it reaches 80 % as soon as tile coding; on Acrobot-v1 it scores less than the defaults, so
-    # it is not the default (README, "MountainCar-v0 and Acrobot-v1 with no settings").
+    # it is not the default (README, "The value split with backward replay").
     "iss-value-replay": {"split_by": ("prediction", "reward", "value"), "value_split_p": 0.01, "replay_backward": True},
 }
 """Named configurations of the learner on the gymnasium tasks, each over `ISSConfig`'s defaults."""
