@@ -303,12 +303,21 @@ class ISSAgent(TrialLearner):
 
     def _record_returns(self, trial_data: list[list[int]], transitions: list[MacroTransition]) -> None:
         """Beyond the paper (the value split): give each action's data the discounted return from
-        that action to the end of the trial, G_k = r_k + gamma_k G_(k+1), the last G its reward."""
+        that action on, G_k = r_k + gamma_k G_(k+1).
+
+        After a terminal action G is 0. A trial cut by the time limit did not end there: its tail
+        is valued as endless acting at the trial's mean reward and mean discount per action,
+        r_mean / (1 - gamma_mean) (-1 at the defaults' -0.1 and 0.9), not 0, which would make the
+        last actions of every cut trial look as good as nearly reaching the goal (README, "Returns
+        of trials cut by the time limit"). With gamma_mean = 1 the tail has no finite value; it is 0.
+        """
         cfg = self.config
+        gammas = [cfg.gamma**t.steps if cfg.discount == "per_step" else cfg.gamma for t in transitions]
         value = 0.0
-        for data, transition in zip(reversed(trial_data), reversed(transitions)):
-            gamma = cfg.gamma**transition.steps if cfg.discount == "per_step" else cfg.gamma
-            value = transition.reward + gamma * value  # value is 0 after the last action
+        if transitions and not transitions[-1].terminal and np.mean(gammas) < 1.0:
+            value = float(np.mean([t.reward for t in transitions]) / (1.0 - np.mean(gammas)))
+        for data, transition, gamma in zip(reversed(trial_data), reversed(transitions), reversed(gammas)):
+            value = transition.reward + gamma * value
             self.states_.record_return(data, value)
 
     def _plan(self) -> None:

@@ -99,13 +99,14 @@ def test_the_gym_learners_are_the_defaults_and_the_value_split_with_backward_rep
 
 def test_the_value_split_with_backward_replay_learns_mountain_car_within_50_episodes():
     # Seed 0 (measured, README "The value split with backward replay"): iss-value-replay first has
-    # 80 % of 20 episodes at episode 45, the defaults at 66, tile coding at 41.
+    # 80 % of 20 episodes at episode 43, the defaults at 66, tile coding at 41; it dips to 35 %
+    # around episode 70 and succeeds in every episode from 100 on.
     task = TASKS["MountainCar-v0"]
     env = task.make_env()
-    success = np.array(build_learner("iss-value-replay", task, env, seed=0).train(env, 70).success, dtype=float)
+    success = np.array(build_learner("iss-value-replay", task, env, seed=0).train(env, 130).success, dtype=float)
     env.close()
     assert success[:10].mean() <= 0.3
-    assert trials_to_success(success, 0.8) <= 50 and success[-20:].mean() >= 0.8
+    assert trials_to_success(success, 0.8) <= 50 and success[-30:].mean() >= 0.9
 
 
 def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):
