@@ -12,8 +12,10 @@ from issrl.learner import MacroTransition
 from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
 
-POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04, "action_mode": "paper", "epsilon": 0.1}
-"""The paper's method (target states, 10 % random actions) at the point task's scale."""
+POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04, "action_mode": "paper", "epsilon": 0.1,
+                  "split_by": ("prediction", "reward"), "replay_backward": False}
+"""The paper's method (target states, policies A and B, one update per action, 10 % random
+actions) at the point task's scale."""
 
 
 def trained(trials=20, seed=0, **settings) -> tuple[ISSAgent, PointRobot2D]:
@@ -444,7 +446,8 @@ def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():
     from tests.tasks import Corridor
 
     env = Corridor(n_actions=2)
-    config = ISSConfig(alpha=0.25, gamma=0.9, discount="per_step", action_reward=0.0, time_cost=0.1, epsilon=0.0)
+    config = ISSConfig(alpha=0.25, gamma=0.9, discount="per_step", action_reward=0.0, time_cost=0.1, epsilon=0.0,
+                       replay_backward=False)
     agent = ISSAgent(env.observation_space, env.action_space, config=config,
                      states=FixedStates(UniformGrid(low=(0.0,), high=(4.0,), bins=4)))
     agent.train(env, 0)

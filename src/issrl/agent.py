@@ -16,6 +16,10 @@ joins three parts (`issrl.learner`):
    -0.1 for any other action) and 10 % random actions (section 6); after each re-segmentation
    the new states' values are the count-weighted mix of the old (eq. 3, 4).
 
+`ISSConfig`'s defaults go beyond the paper where that measured better on the gym tasks (README):
+primitive actions, optimistic exploration instead of random actions, the value split beside
+policies A and B, and each trial replayed backwards through eq. 1.
+
 The state space is a constructor argument: `states=FixedStates(Grid319())` runs the same loop on a
 hand-designed partition (the `grid319` baseline), `states=FrozenStates(trained.states_)`
 Q-learning on a learned partition that no longer changes.

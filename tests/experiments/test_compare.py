@@ -19,7 +19,8 @@ from issrl.experiments.compare_report import (
     trials_to_success,
     write_tables,
 )
-from issrl.experiments.config import DEFAULT_LEARNER
+from issrl.agent import ISSAgent
+from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
 from issrl.experiments.contenders import TASKS, build_learner
 from issrl.learner import ISSConfig
 from issrl.persistence import write_json
@@ -75,7 +76,7 @@ def test_summary_ratio_and_ceiling_by_hand():
 def test_on_a_gym_task_the_headline_is_the_defaults_not_the_best_named_learner():
     task = TASKS["MountainCar-v0"]
     fast, slow = [0] * 16 + [1] * 24, [0] * 20 + [1] * 20
-    results = [_result("iss-value-replay", s, fast, task=task.name) for s in (0, 1)]
+    results = [_result("iss-ab", s, fast, task=task.name) for s in (0, 1)]
     results += [_result("iss", s, slow, task=task.name) for s in (0, 1)]
     results += [_result("tilecoding", s, slow, task=task.name) for s in (0, 1)]
     top = headline(summarise(task, results))
@@ -83,27 +84,35 @@ def test_on_a_gym_task_the_headline_is_the_defaults_not_the_best_named_learner()
     assert top["learner"] == "iss" and top["ratio_to_80"] == pytest.approx(1.0)
 
 
-def test_the_gym_learners_are_the_defaults_and_the_value_split_with_backward_replay():
+def test_the_gym_learners_are_the_defaults_and_the_paper_s_two_split_policies():
     task = TASKS["MountainCar-v0"]
     env = task.make_env()
     defaults = build_learner("iss", task, env, seed=0).config
-    named = build_learner("iss-value-replay", task, env, seed=0).config
+    named = build_learner("iss-ab", task, env, seed=0).config
     env.close()
-    assert defaults == ISSConfig()
+    assert defaults == ISSConfig() and "value" in defaults.split_by and defaults.replay_backward
     assert {f.name for f in fields(ISSConfig) if getattr(named, f.name) != getattr(defaults, f.name)} == {
-        "split_by", "value_split_p", "replay_backward"}
-    assert "value" in named.split_by and named.replay_backward
-    with pytest.raises(ValueError, match="iss-value-replay"):
-        build_learner("iss-value-replay", TASKS["soccer-easy"], env, seed=0)
+        "split_by", "replay_backward"}
+    assert named.split_by == ("prediction", "reward") and not named.replay_backward
+    with pytest.raises(ValueError, match="iss-ab"):
+        build_learner("iss-ab", TASKS["soccer-easy"], env, seed=0)
 
 
-def test_the_value_split_with_backward_replay_learns_mountain_car_within_50_episodes():
-    # Seed 0 (measured, README "The value split with backward replay"): iss-value-replay first has
-    # 80 % of 20 episodes at episode 43, the defaults at 66, tile coding at 41; it dips to 35 %
-    # around episode 70 and succeeds in every episode from 100 on.
+def test_the_soccer_learners_keep_the_paper_s_split_policies_and_one_update_per_action():
+    # The gym defaults' value split and backward replay were not measured on the soccer task.
+    for learner in ("iss-faithful", "iss-paper", "iss-primitive", "iss-plan"):
+        config = ShootConfig(learner=learner).agent_config()
+        assert config.split_by == ("prediction", "reward") and not config.replay_backward
+        assert config.value_split_p == 0.001
+
+
+def test_the_defaults_learn_mountain_car_within_50_episodes():
+    # Seed 0 (measured, README "The value split with backward replay"): `ISSAgent` with no
+    # settings first has 80 % of 20 episodes at episode 43 (iss-ab, the defaults before, at 66;
+    # tile coding at 41); it dips to 35 % around episode 70 and succeeds in every episode from 100 on.
     task = TASKS["MountainCar-v0"]
     env = task.make_env()
-    success = np.array(build_learner("iss-value-replay", task, env, seed=0).train(env, 130).success, dtype=float)
+    success = np.array(ISSAgent(env.observation_space, env.action_space, seed=0).train(env, 130).success, dtype=float)
     env.close()
     assert success[:10].mean() <= 0.3
     assert trials_to_success(success, 0.8) <= 50 and success[-30:].mean() >= 0.9

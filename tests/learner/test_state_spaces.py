@@ -23,9 +23,10 @@ def on_grid(env, grid, seed=0, **settings):
 def test_one_update_per_macro_action_by_hand():
     # Corridor: x from 0.25 by +0.5 a step; bins of width 1 on [0, 4]; goal at x >= 3 (bin 3).
     # Each action lasts two steps (one bin). Eq. 1 with alpha 0.25, gamma 0.95, Q = 0 before:
-    # Q(0) = Q(1) = 0.25 (-0.1 + 0.95 * 0) = -0.025, then the goal: Q(2) = 0.25 * 1 = 0.25.
+    # Q(0) = Q(1) = 0.25 (-0.1 + 0.95 * 0) = -0.025, then the goal: Q(2) = 0.25 * 1 = 0.25
+    # (the paper's single update; the defaults' backward replay would update each again).
     env = Corridor()
-    agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=4), epsilon=0.0)
+    agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=4), epsilon=0.0, replay_backward=False)
     log = agent.train(env, 1)
     assert log.success == [True] and log.steps == [6]
     np.testing.assert_allclose(agent.q_[:, 0], [-0.025, -0.025, 0.25, 0.0])
@@ -37,7 +38,7 @@ def test_the_step_cap_ends_an_action_that_never_leaves_its_state():
     # One bin for the whole corridor: the action is cut after 3 steps and bootstraps on itself.
     env = Corridor(step=0.1, max_steps=10)
     agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
-                    failure_reward=None)
+                    failure_reward=None, replay_backward=False)
     agent.train(env, 1)
     # Four actions (3 + 3 + 3 + 1 steps, the last truncated), each -0.1 + 0.95 Q(s) from the current Q.
     q = 0.0

@@ -43,6 +43,11 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     "failure_reward": -1.0,
     "gamma": 0.95,
     "epsilon": 0.1,  # section 6; the default learner and `iss` set 0
+    # The paper's two split policies and one update per action: `ISSConfig`'s value split and
+    # backward replay were measured on the gym tasks, and every soccer row predates them.
+    "split_by": ("prediction", "reward"),
+    "value_split_p": 0.001,
+    "replay_backward": False,
 }
 """The learner's settings for the soccer task: what the task's features and time step call for."""
 

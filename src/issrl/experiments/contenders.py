@@ -7,7 +7,8 @@ also by the registry's reward threshold), to show that the method is not tuned t
 
 Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
 the paper as written, and the options beyond it; on the gymnasium tasks `GYM_LEARNERS`: `iss`,
-the defaults, in primitive mode since they have no objects to lose, and `iss-value-replay`), and the baselines of
+the defaults, in primitive mode since they have no objects to lose, and `iss-ab`, the paper's two split
+policies alone), and the baselines of
 `issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `fqi` (fitted Q iteration with extremely
 randomised trees), `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
@@ -67,14 +68,13 @@ class CompareTask:
 
 _SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "reactive", "scripted")
 GYM_LEARNERS: dict[str, dict[str, Any]] = {
-    # The learner's defaults, with no setting for the task: the thresholds follow its data.
+    # The learner's defaults, with no setting for the task: the thresholds follow its data, and
+    # beside policies A and B the value split (U-Tree's test on the returns that followed a
+    # primitive, at p 0.01) splits states, and each trial is replayed backwards through eq. 1.
     "iss": {},
-    # Beyond the paper, for tasks whose returns say where the action matters before any goal
-    # splits: the value split (U-Tree's test on the returns that followed a primitive, at p 0.01)
-    # beside policies A and B, and each trial replayed backwards through eq. 1. On MountainCar-v0
-    # it reaches 80 % as soon as tile coding; on Acrobot-v1 it scores less than the defaults, so
-    # it is not the default (README, "The value split with backward replay").
-    "iss-value-replay": {"split_by": ("prediction", "reward", "value"), "value_split_p": 0.01, "replay_backward": True},
+    # The defaults before the value split and backward replay: the paper's two split policies and
+    # one update per action (README, "The value split with backward replay").
+    "iss-ab": {"split_by": ("prediction", "reward"), "replay_backward": False},
 }
 """Named configurations of the learner on the gymnasium tasks, each over `ISSConfig`'s defaults."""
 

@@ -96,15 +96,20 @@ class ISSConfig:
     """No split leaves a region with fewer data: splitting settles."""
     min_outcome_support: int = 3
     """Policy B needs this many goal and this many non-goal outcomes of one primitive in a region."""
-    split_by: tuple[str, ...] = ("prediction", "reward")
+    split_by: tuple[str, ...] = ("prediction", "reward", "value")
     """The policies that split states (4.2): "prediction" (A: a primitive's local model misfits)
     and "reward" (B: a primitive led both to the goal and elsewhere); beyond the paper, after
     U-Tree, "value" (the returns that followed a primitive differ between the halves) and "action"
     (the halves prefer different primitives). Without "prediction" misfits no longer split
-    states; the local models are then fitted only where eq. 2 reads them (the "paper" mode)."""
-    value_split_p: float = 0.001
+    states; the local models are then fitted only where eq. 2 reads them (the "paper" mode).
+    The default adds the value split to the paper's two: with backward replay it learned
+    MountainCar-v0 in 53 episodes against 115 and reached 80 % on 6 of 10 Acrobot-v1 seeds
+    against 4 (README, "The value split with backward replay"); the soccer task's learners set
+    the paper's two (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
+    value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
-    per datum gives p <= this."""
+    per datum gives p <= this (the action split uses it too). 0.01 was the best of 0.0001-0.2 on
+    MountainCar-v0 seeds 0-9, with backward replay (README)."""
     min_goal_share_gap: float = 0.3
     """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
     reward_split_p: float | None = None
@@ -138,10 +143,11 @@ class ISSConfig:
     """Features that read +-L when their object is lost (the soccer task: (0, 2))."""
     lost_position_threshold: float = 1.5
     """A feature listed above with |value| >= this marks its object as lost."""
-    replay_backward: bool = False
+    replay_backward: bool = True
     """Beyond the paper (docs/design.md): after each trial, apply eq. 1 again to the trial's macro
     transitions from the last to the first, so a goal's value reaches the trial's start at once
-    (Lin's backward experience replay). False: the paper's one update per action."""
+    (Lin's backward experience replay; the default, with the value split). False: the paper's one
+    update per action."""
     replay_memory: int = 0
     """Beyond the paper (docs/design.md): macro transitions remembered for Dyna-style replay (0: none)."""
     replay_samples: int = 0
