@@ -107,9 +107,10 @@ def test_the_soccer_learners_keep_the_paper_s_split_policies_and_one_update_per_
 
 
 def test_the_defaults_learn_mountain_car_within_50_episodes():
-    # Seed 0 (measured, README "The value split with backward replay"): `ISSAgent` with no
-    # settings first has 80 % of 20 episodes at episode 43 (iss-ab, the defaults before, at 66;
-    # tile coding at 41); it dips to 35 % around episode 70 and succeeds in every episode from 100 on.
+    # Seed 0 (measured by a probe; the 20-seed table is README's "MountainCar-v0 and Acrobot-v1
+    # with no settings"): `ISSAgent` with no settings first has 80 % of 20 episodes at episode 43
+    # (iss-ab, the defaults before, at 66; tile coding at 41); it dips to 35 % around episode 70
+    # and succeeds in every episode from 100 on.
     task = TASKS["MountainCar-v0"]
     env = task.make_env()
     success = np.array(ISSAgent(env.observation_space, env.action_space, seed=0).train(env, 130).success, dtype=float)

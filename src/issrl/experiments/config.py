@@ -49,7 +49,9 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     "value_split_p": 0.001,
     "replay_backward": False,
 }
-"""The learner's settings for the soccer task: what the task's features and time step call for."""
+"""The learner's settings for the soccer task: what the task's features and time step call for,
+and the paper's split policies and single updates, which the soccer learners were measured over (a
+named learner may set its own)."""
 
 # The ablation's best and the default before iss-persist-time (README): primitive actions, states
 # split only by rewards (policy B; no local models are fitted, nothing reads them), and greedy

@@ -73,7 +73,7 @@ GYM_LEARNERS: dict[str, dict[str, Any]] = {
     # primitive, at p 0.01) splits states, and each trial is replayed backwards through eq. 1.
     "iss": {},
     # The defaults before the value split and backward replay: the paper's two split policies and
-    # one update per action (README, "The value split with backward replay").
+    # one update per action (README, "MountainCar-v0 and Acrobot-v1 with no settings").
     "iss-ab": {"split_by": ("prediction", "reward"), "replay_backward": False},
 }
 """Named configurations of the learner on the gymnasium tasks, each over `ISSConfig`'s defaults."""

@@ -104,12 +104,13 @@ class ISSConfig:
     states; the local models are then fitted only where eq. 2 reads them (the "paper" mode).
     The default adds the value split to the paper's two: with backward replay it learned
     MountainCar-v0 in 53 episodes against 115 and reached 80 % on 6 of 10 Acrobot-v1 seeds
-    against 4 (README, "The value split with backward replay"); the soccer task's learners set
+    against 4 (README, "MountainCar-v0 and Acrobot-v1 with no settings"); the soccer task's learners set
     the paper's two (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
     value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
-    per datum gives p <= this (the action split uses it too). 0.01 was the best of 0.0001-0.2 on
-    MountainCar-v0 seeds 0-9, with backward replay (README)."""
+    per datum gives p <= this (the action split uses it too). 0.01 was the best level measured
+    on MountainCar-v0 seeds 0-9 with backward replay, with the returns of cut trials ending at 0
+    (0.0001-0.05) and going on (0.001-0.2; README, "Returns of trials cut by the time limit")."""
     min_goal_share_gap: float = 0.3
     """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
     reward_split_p: float | None = None
@@ -145,9 +146,9 @@ class ISSConfig:
     """A feature listed above with |value| >= this marks its object as lost."""
     replay_backward: bool = True
     """Beyond the paper (docs/design.md): after each trial, apply eq. 1 again to the trial's macro
-    transitions from the last to the first, so a goal's value reaches the trial's start at once
-    (Lin's backward experience replay; the default, with the value split). False: the paper's one
-    update per action."""
+    transitions from the last to the first, so a goal's value is passed back along the whole
+    trial in one pass, shrunk by alpha and gamma at each action (Lin's backward experience replay;
+    the default, with the value split). False: the paper's one update per action."""
     replay_memory: int = 0
     """Beyond the paper (docs/design.md): macro transitions remembered for Dyna-style replay (0: none)."""
     replay_samples: int = 0
