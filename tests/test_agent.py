@@ -8,6 +8,7 @@ import pytest
 from gymnasium import spaces
 
 from issrl.agent import ISSAgent, ISSConfig, eq2_primitive, q_learning_update
+from issrl.experiments.compare_report import trials_to_success
 from issrl.learner import MacroTransition
 from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
@@ -428,12 +429,15 @@ def test_set_thresholds_are_used_as_given():
 @pytest.mark.slow
 def test_mountain_car_is_learned_with_no_settings():
     # Before the thresholds followed the data, the defaults kept MountainCar in one state and
-    # learned nothing. Seed 0 first reaches 80 % over 20 episodes at episode 66 (measured).
+    # learned nothing. Seed 0 (measured by a probe; the 20-seed table is README's "MountainCar-v0
+    # and Acrobot-v1 with no settings") first has 80 % of 20 episodes at episode 43 (iss-ab, the
+    # defaults before the value split and backward replay, at 66; tile coding at 41); it dips to
+    # 35 % around episode 70 and succeeds in every episode from 100 on.
     env = gym.make("MountainCar-v0")
     agent = ISSAgent(env.observation_space, env.action_space, seed=0)
-    success = np.array(agent.train(env, 150).success, dtype=float)
-    assert success[:20].mean() <= 0.2
-    assert success[-50:].mean() >= 0.7 and agent.n_states > 1
+    success = np.array(agent.train(env, 130).success, dtype=float)
+    assert success[:10].mean() <= 0.3
+    assert trials_to_success(success, 0.8) <= 50 and success[-30:].mean() >= 0.9 and agent.n_states > 1
 
 
 def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():

@@ -19,7 +19,6 @@ from issrl.experiments.compare_report import (
     trials_to_success,
     write_tables,
 )
-from issrl.agent import ISSAgent
 from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
 from issrl.experiments.contenders import TASKS, build_learner
 from issrl.learner import ISSConfig
@@ -104,19 +103,6 @@ def test_the_soccer_learners_keep_the_paper_s_split_policies_and_one_update_per_
         config = ShootConfig(learner=learner).agent_config()
         assert config.split_by == ("prediction", "reward") and not config.replay_backward
         assert config.value_split_p == 0.001
-
-
-def test_the_defaults_learn_mountain_car_within_50_episodes():
-    # Seed 0 (measured by a probe; the 20-seed table is README's "MountainCar-v0 and Acrobot-v1
-    # with no settings"): `ISSAgent` with no settings first has 80 % of 20 episodes at episode 43
-    # (iss-ab, the defaults before, at 66; tile coding at 41); it dips to 35 % around episode 70
-    # and succeeds in every episode from 100 on.
-    task = TASKS["MountainCar-v0"]
-    env = task.make_env()
-    success = np.array(ISSAgent(env.observation_space, env.action_space, seed=0).train(env, 130).success, dtype=float)
-    env.close()
-    assert success[:10].mean() <= 0.3
-    assert trials_to_success(success, 0.8) <= 50 and success[-30:].mean() >= 0.9
 
 
 def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):
