@@ -103,8 +103,8 @@ class ISSConfig:
     (the halves prefer different primitives). Without "prediction" misfits no longer split
     states; the local models are then fitted only where eq. 2 reads them (the "paper" mode).
     The default adds the value split to the paper's two: with backward replay it learned
-    MountainCar-v0 in 53 episodes against 115 and reached 80 % on 6 of 10 Acrobot-v1 seeds
-    against 4 (README, "MountainCar-v0 and Acrobot-v1 with no settings"); the soccer task's learners set
+    MountainCar-v0 in 53 episodes against 115 and reached 80 % on 14 of 20 Acrobot-v1 seeds
+    against 6 (README, "MountainCar-v0 and Acrobot-v1 with no settings"); the soccer task's learners set
     the paper's two (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
     value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
