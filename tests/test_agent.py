@@ -341,20 +341,27 @@ def test_the_model_data_rule_has_one_owner_by_hand():
     assert ISSConfig(min_model_data=20).model_data(5) == 20
 
 
+def returns_recorded(config, transitions):
+    """What `_record_returns` adds to the returns of one fresh datum per action (at x = 3, 6, 9, ...
+    on the point task, after one trial), and to their counts."""
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, config=config)
+    agent.train(env, 1)
+    store = agent.store_
+    data = [store.observe(0, np.array([3.0 * (k + 1), 5.0]), np.zeros(2))[0] for k in range(len(transitions))]
+    sums, counts = store.return_sum[data].copy(), store.return_count[data].copy()
+    agent._record_returns([[d] for d in data], transitions)
+    return store.return_sum[data] - sums, store.return_count[data] - counts
+
+
 def test_each_action_s_data_get_the_discounted_return_to_the_trial_s_end_by_hand():
     # Two actions: -0.1 over 5 steps, then +1 over 7 steps; per-step gamma 0.9:
     # G_2 = 1, G_1 = -0.1 + 0.9**5 * 1 = 0.49049.
-    env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(discount="per_step", split_by=("value",)))
-    agent.train(env, 1)
-    store = agent.store_
-    (first, _), (second, _) = (store.observe(0, np.array([x, 5.0]), np.zeros(2)) for x in (5.0, 9.0))
-    before = store.return_sum[[first, second]].copy()
     a, b = np.zeros(2), np.ones(2)
     transitions = [MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, a, True, 7)]
-    agent._record_returns([[first], [second]], transitions)
-    assert store.return_sum[[first, second]] - before == pytest.approx([-0.1 + 0.9**5, 1.0])
-    assert store.return_count[[first, second]].tolist() == [1, 1]
+    added, counted = returns_recorded(ISSConfig(discount="per_step", split_by=("value",)), transitions)
+    assert added == pytest.approx([-0.1 + 0.9**5, 1.0])
+    assert counted.tolist() == [1, 1]
 
 
 def test_a_trial_cut_by_the_time_limit_goes_on_as_endless_acting_by_hand():
@@ -363,31 +370,19 @@ def test_a_trial_cut_by_the_time_limit_goes_on_as_endless_acting_by_hand():
     # reward -0.2. The tail after the cut is -0.2 / (1 - 0.8145) = -1.0781671...;
     # G_2 = -0.3 + 0.729 * tail = -1.0859838..., G_1 = -0.1 + 0.9 * G_2 = -1.0773854...
     # (with the tail at 0, the old rule, G_2 would be -0.3, above every other return of the trial).
-    env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(discount="per_step", split_by=("value",)))
-    agent.train(env, 1)
-    store = agent.store_
-    (first, _), (second, _) = (store.observe(0, np.array([x, 5.0]), np.zeros(2)) for x in (5.0, 9.0))
-    before = store.return_sum[[first, second]].copy()
     a, b = np.zeros(2), np.ones(2)
     transitions = [MacroTransition(a, 0, None, -0.1, b, False, 1), MacroTransition(b, 1, None, -0.3, a, False, 3)]
-    agent._record_returns([[first], [second]], transitions)
-    assert store.return_sum[[first, second]] - before == pytest.approx([-1.0773854, -1.0859838], abs=1e-6)
+    added, _ = returns_recorded(ISSConfig(discount="per_step", split_by=("value",)), transitions)
+    assert added == pytest.approx([-1.0773854, -1.0859838], abs=1e-6)
 
 
 def test_the_cut_trial_s_tail_is_endless_failure_at_the_defaults_by_hand():
     # Per action, gamma 0.9, every action -0.1: the tail is -0.1 / 0.1 = -1, so every return of
     # the cut trial is -0.1 + 0.9 * -1 = -1, wherever in the trial it was recorded.
-    env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(split_by=("value",)))
-    agent.train(env, 1)
-    store = agent.store_
-    data = [store.observe(0, np.array([x, 5.0]), np.zeros(2))[0] for x in (3.0, 6.0, 9.0)]
-    before = store.return_sum[data].copy()
     a = np.zeros(2)
     transitions = [MacroTransition(a, 0, None, -0.1, a, False, steps) for steps in (2, 7, 1)]
-    agent._record_returns([[d] for d in data], transitions)
-    assert store.return_sum[data] - before == pytest.approx([-1.0, -1.0, -1.0])
+    added, _ = returns_recorded(ISSConfig(split_by=("value",)), transitions)
+    assert added == pytest.approx([-1.0, -1.0, -1.0])
 
 
 def test_the_value_split_learns_and_resumes_exactly(tmp_path):
