@@ -288,8 +288,7 @@ class ISSAgent(TrialLearner):
         bootstrap after a termination)."""
         cfg = self.config
         next_value = float(self.values_.q[next_state, self.actions_.columns(self.values_, next_state, s_next)].max())
-        gamma = cfg.gamma**steps if cfg.discount == "per_step" else cfg.gamma
-        self.values_.update(state, action, reward, next_value, cfg.alpha, gamma, terminal)
+        self.values_.update(state, action, reward, next_value, cfg.alpha, cfg.action_discount(steps), terminal)
 
     def _replay_after_trial(self, trial_transitions: list[MacroTransition]) -> None:
         """Beyond the paper (docs/design.md): backward replay of the trial just ended, then remember its
@@ -316,10 +315,11 @@ class ISSAgent(TrialLearner):
         of trials cut by the time limit"). With gamma_mean = 1 the tail has no finite value; it is 0.
         """
         cfg = self.config
-        gammas = [cfg.gamma**t.steps if cfg.discount == "per_step" else cfg.gamma for t in transitions]
+        gammas = [cfg.action_discount(t.steps) for t in transitions]
         value = 0.0
-        if transitions and not transitions[-1].terminal and np.mean(gammas) < 1.0:
-            value = float(np.mean([t.reward for t in transitions]) / (1.0 - np.mean(gammas)))
+        mean_gamma = float(np.mean(gammas)) if gammas else 1.0
+        if mean_gamma < 1.0 and not transitions[-1].terminal:  # no transitions: mean_gamma is 1
+            value = float(np.mean([t.reward for t in transitions]) / (1.0 - mean_gamma))
         for data, transition, gamma in zip(reversed(trial_data), reversed(transitions), reversed(gammas)):
             value = transition.reward + gamma * value
             self.states_.record_return(data, value)
@@ -331,8 +331,7 @@ class ISSAgent(TrialLearner):
         failure = cfg.action_reward if cfg.failure_reward is None else cfg.failure_reward
         rewards = Rewards(goal=cfg.goal_reward, failure=failure, action=cfg.action_reward)
         macros = self.trajectories_.macro_actions(self.states_, rewards, cfg.max_macro_steps)
-        discount = cfg.gamma ** macros.steps if cfg.discount == "per_step" else np.full(len(macros), cfg.gamma)
-        self.values_.q, _ = plan_values(macros, self.values_.q, self.n_primitives, discount)
+        self.values_.q, _ = plan_values(macros, self.values_.q, self.n_primitives, cfg.action_discount(macros.steps))
 
     def _moving_cut(self, macro: Macro, state: int, s: np.ndarray) -> Macro | None:
         """The action just ended, if the step cap cut it in its own state and it moved the sensor

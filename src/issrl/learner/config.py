@@ -220,6 +220,17 @@ class ISSConfig:
             object.__setattr__(self, "feature_weights", tuple(float(w) for w in weights))
         object.__setattr__(self, "lost_position_features", tuple(int(k) for k in self.lost_position_features))
 
+    def action_discount(self, steps: Any) -> Any:
+        """The discount of an action of `steps` control steps in eq. 1 (see `discount`): gamma**steps
+        per step, gamma per action; elementwise over an array of durations.
+
+        >>> ISSConfig(gamma=0.9).action_discount(3), ISSConfig(gamma=0.9, discount="per_step").action_discount(2)
+        (0.9, 0.81)
+        """
+        if self.discount == "per_step":
+            return self.gamma**steps
+        return self.gamma if np.isscalar(steps) else np.full(np.shape(steps), self.gamma)
+
     def model_data(self, dim: int) -> int:
         """Data of one primitive in one region that its local model needs, for `dim` features."""
         return max(self.min_model_data or 2 * (dim + 1), dim + 2)
