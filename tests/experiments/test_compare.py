@@ -1,6 +1,7 @@
 """`issrl compare`: per-seed results on disk, reruns that skip them, the report, joblib and Ray."""
 
 import importlib.util
+import json
 import math
 from dataclasses import fields
 
@@ -20,7 +21,7 @@ from issrl.experiments.compare_report import (
     write_tables,
 )
 from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
-from issrl.experiments.contenders import TASKS, build_learner
+from issrl.experiments.contenders import GYM_LEARNERS, TASKS, build_learner, run_setup
 from issrl.learner import ISSConfig
 from issrl.persistence import write_json
 
@@ -157,6 +158,38 @@ def test_another_budget_in_the_same_folder_is_refused(tmp_path):
     run_comparison(["MountainCar-v0"], ["tilecoding"], [0], tmp_path, trials=2, n_jobs=1)
     with pytest.raises(ValueError, match="holds 2 trials, not 3"):
         run_comparison(["MountainCar-v0"], ["tilecoding"], [0], tmp_path, trials=3, n_jobs=1)
+
+
+def test_every_run_s_setup_is_json_data_that_names_the_learner_s_settings():
+    for task in TASKS.values():
+        env = task.make_env()
+        for agent in task.agents:
+            if agent == "dqn" and importlib.util.find_spec("stable_baselines3") is None:
+                continue
+            setup = run_setup(agent, task, env)
+            assert json.loads(json.dumps(setup, allow_nan=False)) == setup, (task.name, agent)
+            assert setup["task"]["env_id"] == task.env_id and setup["agent"] == agent
+        env.close()
+    env = TASKS["MountainCar-v0"].make_env()
+    assert run_setup("iss", TASKS["MountainCar-v0"], env)["learner"]["config"]["split_by"] == ["prediction", "reward", "value"]
+    tiles = run_setup("tilecoding", TASKS["MountainCar-v0"], env)["learner"]
+    assert (tiles["class"], tiles["gamma"], tiles["step_size"], tiles["coder"]["tilings"]) == ("SarsaLambdaAgent", 1.0, 0.5, 8)
+
+
+def test_a_result_made_with_other_settings_is_refused_by_name(tmp_path, monkeypatch):
+    # The same agent name, new defaults: the old result is not read as the new learner's.
+    run_comparison(["MountainCar-v0"], ["iss"], [0], tmp_path, trials=1, n_jobs=1)
+    monkeypatch.setitem(GYM_LEARNERS, "iss", {"alpha": 0.5, "gamma": 0.8})
+    with pytest.raises(ValueError, match=r"seed0.json was made with other settings \(learner.config.alpha: 0.25 then, "
+                                         r"0.5 now; learner.config.gamma: 0.9 then, 0.8 now\)"):
+        run_comparison(["MountainCar-v0"], ["iss"], [0], tmp_path, trials=1, n_jobs=1)
+    # A file from before results recorded their settings cannot be checked, so it is not used.
+    path = result_path(tmp_path, "MountainCar-v0", "iss", 0)
+    document = json.loads(path.read_text())
+    del document["setup"]
+    write_json(path, document)
+    with pytest.raises(ValueError, match="does not record the settings"):
+        run_comparison(["MountainCar-v0"], ["iss"], [0], tmp_path, trials=1, n_jobs=1)
 
 
 @pytest.mark.parametrize(

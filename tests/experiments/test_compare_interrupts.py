@@ -19,6 +19,7 @@ import pytest
 from issrl import interrupts
 from issrl.experiments import contenders
 from issrl.experiments.compare import SeedResult, Stopped, checkpoint_path, result_path, run_seed
+from issrl.experiments.config import LEARNERS
 
 
 class _SignalAtReset(gym.Wrapper):
@@ -98,6 +99,16 @@ def test_a_checkpoint_whose_files_disagree_is_refused_by_name(tmp_path, monkeypa
     (folder / "learner.npz").write_bytes((other / "learner.npz").read_bytes())  # as a write cut half-way would
     with pytest.raises(ValueError, match="inconsistent checkpoint"):
         run_seed("soccer-easy", "reactive", 0, 6, out)
+
+
+def test_a_checkpoint_made_with_other_settings_is_refused_by_name(tmp_path, monkeypatch):
+    # The iss learner stopped after trial 4; its soccer settings then change under the same name.
+    out = tmp_path / "out"
+    _interrupted(monkeypatch, out, "iss", 10, 3)
+    monkeypatch.setitem(LEARNERS, "iss", {**LEARNERS["iss"], "alpha": 0.5})
+    with pytest.raises(ValueError, match=r"seed0.checkpoint was made with other settings \(learner.config.alpha: 0.25 then, "
+                                         r"0.5 now\)"):
+        run_seed("soccer-easy", "iss", 0, 10, out)
 
 
 @pytest.mark.slow

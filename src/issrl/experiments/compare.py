@@ -1,9 +1,11 @@
 """`issrl compare`: agents side by side on the same tasks, seeds and trial budgets, in parallel.
 
 Each (task, agent, seed) is one job: build the task and the learner (`contenders`), train for the
-budget, and write `{out}/{task}/{agent}/seed{n}.json` atomically the moment it finishes. A rerun
-finds the finished files and skips them, so a failed or killed worker loses only the seed it was
-running. Jobs run in parallel processes through joblib on this machine, or on a Ray cluster with
+budget, and write `{out}/{task}/{agent}/seed{n}.json` atomically the moment it finishes, with the
+run's setup (`contenders.run_setup`: the task's environment, the learner's class and settings). A
+rerun finds the finished files and skips them, so a failed or killed worker loses only the seed it
+was running; a file whose setup is not what the agent's name builds now is refused, naming what
+differs. Jobs run in parallel processes through joblib on this machine, or on a Ray cluster with
 `backend="ray"` (one Ray task a job, on a new local Ray instance or the cluster named by
 `ray_address` or `RAY_ADDRESS`), so a sweep that outgrows one machine runs unchanged on a cluster;
 results come back to this process, which writes any file a remote worker could not.
@@ -31,7 +33,7 @@ import numpy as np
 
 import issrl
 from issrl import interrupts
-from issrl.experiments.contenders import TASKS, CompareTask, build_learner, check_agents
+from issrl.experiments.contenders import TASKS, CompareTask, build_learner, check_agents, run_setup
 from issrl.persistence import read_json, read_npz, write_json, write_npz
 
 __all__ = [
@@ -62,6 +64,9 @@ class SeedResult:
     success: np.ndarray
     steps: np.ndarray
     returns: np.ndarray
+    setup: dict[str, Any] | None = None
+    """What produced it (`contenders.run_setup`): the task's environment and the learner's class
+    and settings; None in files written before results recorded it."""
 
     @property
     def trials(self) -> int:
@@ -72,7 +77,7 @@ class SeedResult:
             "format": FORMAT, "issrl_version": issrl.__version__, "task": self.task, "agent": self.agent,
             "seed": self.seed, "trials": self.trials, "size": self.size, "size_unit": self.size_unit,
             "env_steps": self.env_steps, "wall_time_s": self.wall_time_s, "success": self.success.astype(int).tolist(),
-            "steps": self.steps.tolist(), "returns": self.returns.tolist(),
+            "steps": self.steps.tolist(), "returns": self.returns.tolist(), "setup": self.setup,
         }
 
     @classmethod
@@ -86,6 +91,7 @@ class SeedResult:
                 size=int(document["size"]), size_unit=str(document["size_unit"]), env_steps=int(document["env_steps"]),
                 wall_time_s=float(document["wall_time_s"]), success=np.array(document["success"], dtype=bool),
                 steps=np.array(document["steps"], dtype=np.int64), returns=np.array(document["returns"], dtype=np.float64),
+                setup=document.get("setup"),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{source} is not a valid comparison result: {exc!r}") from None
@@ -132,7 +138,7 @@ class _Progress:
     wall_time_s: float = 0.0
 
 
-def _save_checkpoint(folder: Path, learner: Any, progress: _Progress) -> None:
+def _save_checkpoint(folder: Path, learner: Any, progress: _Progress, setup: dict[str, Any]) -> None:
     """The learner's state, then the document naming it (trial counts in both must agree)."""
     arrays, document = learner.learned_state()
     trials = len(progress.success)
@@ -140,15 +146,16 @@ def _save_checkpoint(folder: Path, learner: Any, progress: _Progress) -> None:
     write_json(folder / "checkpoint.json", {
         "format": CHECKPOINT_FORMAT, "issrl_version": issrl.__version__, "trials": trials, "learner": document,
         "success": progress.success, "steps": progress.steps, "returns": progress.returns, "size": progress.size,
-        "wall_time_s": progress.wall_time_s,
+        "wall_time_s": progress.wall_time_s, "setup": setup,
     })
 
 
-def _load_checkpoint(folder: Path, learner: Any) -> _Progress:
+def _load_checkpoint(folder: Path, learner: Any, setup: dict[str, Any]) -> _Progress:
     document = read_json(folder / "checkpoint.json")
     arrays = read_npz(folder / "learner.npz")
     if not isinstance(document, dict) or document.get("format") != CHECKPOINT_FORMAT:
         raise ValueError(f"{folder} is not an issrl comparison checkpoint (format {CHECKPOINT_FORMAT!r})")
+    _check_setup(folder, document.get("setup"), setup)
     trials = int(document["trials"])
     if int(arrays.pop("checkpoint_trials", -1)) != trials or len(document["success"]) != trials:
         raise ValueError(f"{folder} is an inconsistent checkpoint (its files disagree on the trials); remove it")
@@ -164,30 +171,34 @@ def run_seed(
 ) -> SeedResult | Stopped:
     """Run one agent on one task for one seed, or read its finished result.
 
-    An existing result with another trial budget is an error (choose another `out_dir`). A seed
-    interrupted before continues from its checkpoint. Asked to stop (a signal, within
-    `issrl.interrupts.deferred_interrupts()`, or the file `stop_file` existing), it stops after
-    the trial in progress, saves a checkpoint if its learner is `resumable`, and returns `Stopped`.
+    An existing result with another trial budget, or made with other settings (the agent's name
+    now builds another learner: `contenders.run_setup`), is an error (choose another `out_dir`);
+    so is a checkpoint made with other settings. A seed interrupted before continues from its
+    checkpoint. Asked to stop (a signal, within `issrl.interrupts.deferred_interrupts()`, or the
+    file `stop_file` existing), it stops after the trial in progress, saves a checkpoint if its
+    learner is `resumable`, and returns `Stopped`.
     """
     path = result_path(out_dir, task_name, agent, seed)
-    if path.exists():
-        result = read_result(path)
-        if result.trials != trials:
-            raise ValueError(f"{path} holds {result.trials} trials, not {trials}; choose another output folder")
-        return result
-
-    def stopping() -> bool:
-        return interrupts.requested() is not None or (stop_file is not None and os.path.exists(stop_file))
-
     task = TASKS[task_name]
-    checkpoint = checkpoint_path(out_dir, task_name, agent, seed)
     env = task.make_env()
     try:
+        setup = run_setup(agent, task, env)
+        if path.exists():
+            result = read_result(path)
+            if result.trials != trials:
+                raise ValueError(f"{path} holds {result.trials} trials, not {trials}; choose another output folder")
+            _check_setup(path, result.setup, setup)
+            return result
+
+        def stopping() -> bool:
+            return interrupts.requested() is not None or (stop_file is not None and os.path.exists(stop_file))
+
+        checkpoint = checkpoint_path(out_dir, task_name, agent, seed)
         learner = build_learner(agent, task, env, seed)
         resumable = getattr(learner, "resumable", False)
         progress = _Progress([], [], [])
         if resumable and checkpoint.exists():
-            progress = _load_checkpoint(checkpoint, learner)
+            progress = _load_checkpoint(checkpoint, learner, setup)
         if len(progress.success) > trials:
             raise ValueError(f"{checkpoint} holds {len(progress.success)} trials, more than {trials}; choose another output folder")
         resumed_at = len(progress.success)
@@ -205,17 +216,40 @@ def run_seed(
     done = len(progress.success)
     if done < trials:
         if resumable and done > resumed_at:
-            _save_checkpoint(checkpoint, learner, progress)
+            _save_checkpoint(checkpoint, learner, progress, setup)
         return Stopped(task_name, agent, seed, done, resumable and done > 0)
     result = SeedResult(
         task=task_name, agent=agent, seed=seed, size=progress.size,
         size_unit=getattr(learner, "size_unit", "states"), env_steps=int(sum(progress.steps)),
         wall_time_s=round(progress.wall_time_s, 3), success=np.array(progress.success, dtype=bool),
         steps=np.array(progress.steps, dtype=np.int64), returns=np.array(progress.returns, dtype=np.float64),
+        setup=setup,
     )
     write_json(path, result.to_document())
     shutil.rmtree(checkpoint, ignore_errors=True)
     return result
+
+
+def _check_setup(source: Path, found: dict[str, Any] | None, wanted: dict[str, Any]) -> None:
+    """Refuse a result or checkpoint at `source` that another setup produced, naming what differs."""
+    if found is None:
+        raise ValueError(f"{source} does not record the settings that produced it (written by an older issrl); "
+                         "choose another output folder")
+    if found != wanted:
+        differ = _differences(found, wanted)
+        shown = "; ".join(f"{key}: {then!r} then, {now!r} now" for key, then, now in differ[:3])
+        more = f" (and {len(differ) - 3} more)" if len(differ) > 3 else ""
+        raise ValueError(f"{source} was made with other settings ({shown}{more}); choose another output folder")
+
+
+def _differences(then: Any, now: Any, key: str = "") -> list[tuple[str, Any, Any]]:
+    """The dotted keys at which two JSON documents differ, with the two values."""
+    if isinstance(then, dict) and isinstance(now, dict):
+        found = []
+        for name in sorted(set(then) | set(now)):
+            found += _differences(then.get(name), now.get(name), f"{key}.{name}" if key else name)
+        return found
+    return [] if then == now else [(key, then, now)]
 
 
 def _worker_seed(*job: Any) -> SeedResult | Stopped:

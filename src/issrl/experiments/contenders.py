@@ -18,7 +18,9 @@ starts on the same seed (`issrl.seeding`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import inspect
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import gymnasium as gym
@@ -32,7 +34,7 @@ from issrl.baselines import (
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
 from issrl.learner import FixedStates, ISSConfig
 
-__all__ = ["AGENTS", "GYM_LEARNERS", "TASKS", "CompareTask", "build_learner", "check_agents"]
+__all__ = ["AGENTS", "GYM_LEARNERS", "TASKS", "CompareTask", "build_learner", "check_agents", "run_setup"]
 
 
 @dataclass(frozen=True)
@@ -143,33 +145,76 @@ def check_agents(task: CompareTask, agents: tuple[str, ...]) -> None:
 
 def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any:
     """The learner `agent` for `task` on `env`, seeded: anything with `train(env, trials)`."""
+    make, _ = _recipe(agent, task, env)
+    return make(seed)
+
+
+def run_setup(agent: str, task: CompareTask, env: gym.Env) -> dict[str, Any]:
+    """What one run of `agent` on `task` is, as plain JSON data: the task's environment and rule of
+    success, and the learner's class with every setting it is built with (the constructor's
+    defaults included), so that a result file says what produced it and a rerun can tell when
+    the same agent name now means other settings. The seed and the trial budget are not in it."""
+    _, learner = _recipe(agent, task, env)
+    return _plain({
+        "task": {"env_id": task.env_id, "env_kwargs": task.env_kwargs, "success_when": task.success_when,
+                 "condition": task.condition},
+        "agent": agent,
+        "learner": learner,
+    })
+
+
+def _plain(value: Any) -> Any:
+    """`value` as JSON data: tuples and arrays as lists, numpy scalars as Python numbers."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _settings(cls: type, **given: Any) -> dict[str, Any]:
+    """`cls`'s keyword settings as it is built: the given ones over its constructor's defaults."""
+    bound = inspect.signature(cls).bind_partial(**given)
+    bound.apply_defaults()
+    return {"class": cls.__name__, **{k: v for k, v in bound.arguments.items() if k not in _NOT_SETTINGS}}
+
+
+_NOT_SETTINGS = ("seed", "env", "observation_space", "action_space", "coder", "config", "states")
+
+
+def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int], Any], dict[str, Any]]:
+    """How to build `agent` for `task` on `env` from a seed, and the learner's settings (`run_setup`)."""
     check_agents(task, (agent,))
-    if agent.startswith("iss"):
-        if task.is_soccer:
-            config = _soccer_learner(agent, task)
-            return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
-        return ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**GYM_LEARNERS[agent]), seed=seed)
-    if agent in ("grid319", "uniform"):
-        # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
-        partition = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
-        return ISSAgent(env.observation_space, env.action_space, config=_soccer_learner("iss-primitive", task), seed=seed,
-                        states=FixedStates(partition))
+    spaces = (env.observation_space, env.action_space)
+    if agent.startswith("iss") or agent in ("grid319", "uniform"):
+        states = None
+        if agent.startswith("iss"):
+            config = _soccer_learner(agent, task) if task.is_soccer else ISSConfig(**GYM_LEARNERS[agent])
+        else:
+            # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
+            config = _soccer_learner("iss-primitive", task)
+            states = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
+        settings = {"class": "ISSAgent", "config": asdict(config), "states": None if states is None else agent}
+        return (lambda seed: ISSAgent(*spaces, config=config, seed=seed,
+                                      states=None if states is None else FixedStates(states))), settings
     if agent == "tilecoding":
-        if task.is_soccer:
-            return SarsaLambdaAgent(_soccer_tile_coder(), env.action_space, seed=seed, failure_reward=-1.0)
-        return SarsaLambdaAgent(
-            _gym_tile_coder(task, env), env.action_space, seed=seed, gamma=1.0, epsilon=0.0, success_when="terminated"
-        )
+        coder = _soccer_tile_coder() if task.is_soccer else _gym_tile_coder(task, env)
+        given = ({"failure_reward": -1.0} if task.is_soccer
+                 else {"gamma": 1.0, "epsilon": 0.0, "success_when": "terminated"})
+        settings = {**_settings(SarsaLambdaAgent, **given),
+                    "coder": {"low": coder.low, "high": coder.high, "tiles": coder.tiles, "tilings": coder.tilings}}
+        return (lambda seed: SarsaLambdaAgent(coder, env.action_space, seed=seed, **given)), settings
     if agent == "fqi":
-        if task.is_soccer:
-            return FittedQAgent(env.observation_space, env.action_space, seed=seed, failure_reward=-1.0)
-        return FittedQAgent(env.observation_space, env.action_space, seed=seed, success_when="terminated")
+        given = {"failure_reward": -1.0} if task.is_soccer else {"success_when": "terminated"}
+        return (lambda seed: FittedQAgent(*spaces, seed=seed, **given)), _settings(FittedQAgent, **given)
     if agent == "dqn":
         from issrl.baselines.dqn import DQN_HYPERPARAMETERS, SOCCER_DQN, DQNAgent
 
-        if task.is_soccer:
-            return DQNAgent(env, seed=seed, **SOCCER_DQN)
-        return DQNAgent(env, seed=seed, success_when="terminated", **DQN_HYPERPARAMETERS[task.env_id])
-    if agent == "reactive":
-        return ReactiveAgent(seed=seed)
-    return ScriptedAgent(seed=seed)
+        given = dict(SOCCER_DQN) if task.is_soccer else {"success_when": "terminated", **DQN_HYPERPARAMETERS[task.env_id]}
+        return (lambda seed: DQNAgent(env, seed=seed, **given)), _settings(DQNAgent, **given)
+    controller = ReactiveAgent if agent == "reactive" else ScriptedAgent
+    return controller, _settings(controller)
