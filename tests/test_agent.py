@@ -435,6 +435,22 @@ def test_mountain_car_is_learned_with_no_settings():
     assert trials_to_success(success, 0.8) <= 50 and success[-30:].mean() >= 0.9 and agent.n_states > 1
 
 
+def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_mountain_car():
+    # The gym tasks' swap test (README, "Given the velocity's sign, the values learn"): the
+    # defaults' Q-learning, macro actions and backward replay over two states, v <= 0 and v > 0,
+    # the cut no split test of the learner finds. Seed 0 (measured): 80 % of 20 episodes at
+    # episode 25, every episode from then on; the learned partition takes 43, tile coding 41.
+    from issrl.baselines import ControllerPartition
+    from issrl.learner import FixedStates
+
+    env = gym.make("MountainCar-v0")
+    states = FixedStates(ControllerPartition(lambda s: int(s[1] > 0), n_states=2))
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0, states=states)
+    success = np.array(agent.train(env, 60).success, dtype=float)
+    assert success[:10].mean() <= 0.3
+    assert trials_to_success(success, 0.8) <= 30 and success[-20:].mean() >= 0.9
+
+
 def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():
     """Corridor from x = 0.25 by +0.5 a step over bins of width 1: forward crosses bins 0, 1 and 2
     in two steps each, the last step reaching the goal (x = 3.25). With time_cost 0.1, gamma 0.9
