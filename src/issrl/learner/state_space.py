@@ -112,9 +112,9 @@ class SegmentedStates:
         self.segmentation = segmentation
         self.lost = lost
         self.gradients = gradients
-        self.splits = {"A": 0, "B": 0, "V": 0}
-        """Splits made so far by policy A (prediction), B (reward) and the value split, for diagnosis
-        (not saved)."""
+        self.splits = {"A": 0, "B": 0, "V": 0, "M": 0}
+        """Splits made so far by policy A (prediction), B (reward), the value split and the motion
+        split, for diagnosis (not saved)."""
 
     @property
     def n_states(self) -> int:
@@ -155,12 +155,16 @@ class SegmentedStates:
             self.store.record_return(np.array(data), value)
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
-        """Policy B and the value split (at the end of a trial, when outcomes are known), then
-        policy A (4.2)."""
+        """Policy B, the value split and the motion split (at the end of a trial, when outcomes are
+        known), then policy A (4.2)."""
         segmentation = self.segmentation
         old_labels = segmentation.labels[: self.store.n].copy()
         n_old = segmentation.n_states
-        splits = segmentation.reward_resegment() + segmentation.value_resegment() if end_of_trial else []
+        splits = []
+        if end_of_trial:
+            splits = segmentation.reward_resegment()
+            valued = segmentation.value_resegment()
+            splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued})
         splits += segmentation.resegment()
         if not splits:
             return None

@@ -35,6 +35,7 @@ from issrl.segmentation.cuts import best_goal_cut
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.halves import best_primitives_differ, goal_counts_differ, goal_shares_differ, returns_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
+from issrl.segmentation.motion import MIN_ACCURACY, SignCut, best_sign_cut, moving, signs_mixed
 from issrl.segmentation.nearest import IncrementalNearest
 
 __all__ = ["RETURN_POLICIES", "REWARD_CUTS", "SPLIT_POLICIES", "Segmentation", "Split"]
@@ -44,10 +45,12 @@ REWARD_CUTS = ("two_means", "oblique")
 (our reading of 4.2), or the best threshold along a feature or a difference of two (beyond the
 paper, `issrl.segmentation.cuts`)."""
 
-SPLIT_POLICIES = ("prediction", "reward", "value", "action")
+SPLIT_POLICIES = ("prediction", "reward", "value", "action", "motion")
 """The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, two after
 U-Tree: "value" (V: the returns that followed one primitive differ between the halves) and
-"action" (the same candidate halves, kept only where they prefer different primitives)."""
+"action" (the same candidate halves, kept only where they prefer different primitives); and
+"motion" (M: a primitive moves a sensor output one way on one side of a threshold and the other
+way on the other, `issrl.segmentation.motion`)."""
 
 RETURN_POLICIES = ("value", "action")
 """The split policies that need the returns recorded per datum (`DataStore.record_return`)."""
@@ -59,7 +62,7 @@ class Split:
 
     parent: int
     child: int
-    policy: str  # "A" (prediction), "B" (reward) or "V" (the value or the action split)
+    policy: str  # "A" (prediction), "B" (reward), "V" (the value or the action split) or "M" (motion)
 
 
 class Segmentation:
@@ -77,7 +80,7 @@ class Segmentation:
         max_states: the partition never grows past this many states.
         rng: the owner's random generator (2-means initialisation).
         split_by: the policies that split states (`SPLIT_POLICIES`): "prediction" (A) and
-            "reward" (B), the paper's two, and "value" and "action" beyond it. Without "prediction"
+            "reward" (B), the paper's two, and "value", "action" and "motion" beyond it. Without "prediction"
             a misfit no longer splits a state; the local models are still fitted if `fit_models`.
         reward_split_p: None keeps a policy B split when the halves' goal shares differ by
             `min_goal_share_gap`; a level instead keeps it when Fisher's exact test on the halves'
@@ -403,6 +406,53 @@ class Segmentation:
                 if not returns_differ(mean_return[in_second], mean_return[~in_second], self.value_split_p):
                     continue
             splits.append(self._keep_split(state, halves, "V", split_states))
+        return splits
+
+    def motion_resegment(self, skip: set[int]) -> list[Split]:
+        """Split states where a primitive moves a sensor output both ways (the motion split, beyond
+        the paper; `issrl.segmentation.motion`), at most once each, none of the states in `skip`.
+
+        For each state with 2 `min_region_data` data or more, each primitive with that many there
+        and each sensor component: if that many of them move it and their signs are mixed, the
+        axis threshold that best gives the signs is a candidate when it is right for
+        `MIN_ACCURACY` of them; the most accurate candidate of a state (the first of equals, by
+        primitive and component) cuts all of its data, if both halves keep `min_region_data`.
+        """
+        splits: list[Split] = []
+        store = self.store
+        n = store.n
+        if "motion" not in self.split_by or n == 0:
+            return splits
+        scale = np.median(np.abs(store.sdot[:n]), axis=0)
+        primitives = store.primitive[:n]
+        least = 2 * self.min_region_data
+        split_states = set(skip)
+        for state in range(self.n_states):
+            if state in split_states or self.n_states >= self.max_states:
+                continue
+            members = self.members(state)
+            if len(members) < least:
+                continue
+            best: SignCut | None = None
+            for m in range(store.n_primitives):
+                rows = members[primitives[members] == m]
+                if len(rows) < least:
+                    continue
+                for i in range(store.dim):
+                    rates = store.sdot[rows, i]
+                    moved = moving(rates, float(scale[i]))
+                    positive = rates[moved] > 0
+                    if len(positive) < least or not signs_mixed(positive):
+                        continue
+                    cut = best_sign_cut(store.scaled(store.s[rows[moved]]), positive)
+                    if cut is not None and cut.accuracy >= MIN_ACCURACY and (best is None or cut.accuracy > best.accuracy):
+                        best = cut
+            if best is None:
+                continue
+            beyond = best.beyond(store.scaled(store.s[members]))
+            halves = self._halves_if_large(members[~beyond], members[beyond])
+            if halves is not None:
+                splits.append(self._keep_split(state, halves, "M", split_states))
         return splits
 
     @staticmethod
