@@ -5,7 +5,8 @@ of each agent of `issrl compare` (as it builds them) and of `issrl shoot` with a
 Fig. 6's ball change, recorded before the learner was restructured (issue 12), and of the
 learner issue's configurations (`iss`, `iss-planned`, `iss-action`) when they were added; the
 MountainCar `iss` run was recorded anew when the defaults took the value split and backward
-replay, and the run recorded before is `iss-ab`'s, the same settings under their new name. The test
+replay, and the run recorded before is `iss-ab`'s, the same settings under their new name; and
+anew when the motion split took policy A's place, the run before being `iss-prediction`'s. The test
 `test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a change that
 is meant to alter behaviour: `python -m tests.behaviour` (and say so in the commit).
 """
@@ -27,6 +28,7 @@ COMPARE_RUNS = (
     ("soccer-paper", "grid319", 0, 20),
     ("soccer-paper", "tilecoding", 0, 20),
     ("MountainCar-v0", "iss", 0, 15),
+    ("MountainCar-v0", "iss-prediction", 0, 15),
     ("MountainCar-v0", "iss-ab", 0, 15),
     ("soccer-easy", "iss", 1, 40),
     ("soccer-paper", "iss", 0, 20),

@@ -424,15 +424,27 @@ def test_set_thresholds_are_used_as_given():
 @pytest.mark.slow
 def test_mountain_car_is_learned_with_no_settings():
     # Before the thresholds followed the data, the defaults kept MountainCar in one state and
-    # learned nothing. Seed 0 (measured by a probe; the 20-seed table is README's "MountainCar-v0
-    # and Acrobot-v1 with no settings") first has 80 % of 20 episodes at episode 43 (iss-ab, the
-    # defaults before the value split and backward replay, at 66; tile coding at 41); it dips to
-    # 35 % around episode 70 and succeeds in every episode from 100 on.
+    # learned nothing. Seed 1 (measured; the 20-seed table is README's "The motion split", median
+    # 51 episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 43 and succeeds
+    # in every episode from 31 to 120.
     env = gym.make("MountainCar-v0")
-    agent = ISSAgent(env.observation_space, env.action_space, seed=0)
-    success = np.array(agent.train(env, 130).success, dtype=float)
+    agent = ISSAgent(env.observation_space, env.action_space, seed=1)
+    success = np.array(agent.train(env, 120).success, dtype=float)
     assert success[:10].mean() <= 0.3
-    assert trials_to_success(success, 0.8) <= 50 and success[-30:].mean() >= 0.9 and agent.n_states > 1
+    assert trials_to_success(success, 0.8) <= 50 and success[30:].mean() >= 0.95 and agent.n_states > 1
+    assert agent.states_.splits["M"] > 0 and agent.states_.splits["A"] == 0
+
+
+@pytest.mark.slow
+def test_acrobot_is_learned_with_no_settings():
+    # With policy A in the motion split's place, Acrobot reached 80 % on 14 of 20 seeds (median
+    # 341 episodes); with the motion split on 20 of 20 (README, "The motion split"). Seed 18
+    # (measured): 80 % of 20 episodes at episode 37, 97.5 % over episodes 31-70, 37 states.
+    env = gym.make("Acrobot-v1")
+    agent = ISSAgent(env.observation_space, env.action_space, seed=18)
+    success = np.array(agent.train(env, 70).success, dtype=float)
+    assert success[:10].mean() <= 0.3
+    assert trials_to_success(success, 0.8) <= 45 and success[30:].mean() >= 0.9
 
 
 def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_mountain_car():

@@ -124,7 +124,9 @@ def test_the_memory_keeps_the_newest_steps_and_round_trips():
         TrajectoryMemory.from_arrays(memory.arrays(), 3, 2)
 
 
-PLANNING = {"variance_threshold": 1e-5, "eps": 0.04, "action_mode": "primitive", "plan_memory": 2000}
+# Policy A splits (as the defaults did when this was written): 30 trials then overflow the memory.
+PLANNING = {"variance_threshold": 1e-5, "eps": 0.04, "action_mode": "primitive", "plan_memory": 2000,
+            "split_by": ("prediction", "reward", "value")}
 
 
 def test_planning_is_resumed_exactly_after_a_save(tmp_path):
