@@ -220,7 +220,8 @@ def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int]
     if agent == "dqn":
         from issrl.baselines.dqn import DQN_HYPERPARAMETERS, SOCCER_DQN, DQNAgent
 
-        given = dict(SOCCER_DQN) if task.is_soccer else {"success_when": "terminated", **DQN_HYPERPARAMETERS[task.env_id]}
+        given = (dict(SOCCER_DQN) if task.is_soccer
+                 else {"success_when": "terminated", **DQN_HYPERPARAMETERS[task.env_id]})
         return (lambda seed: DQNAgent(env, seed=seed, **given)), _settings(DQNAgent, **given)
     controller = ReactiveAgent if agent == "reactive" else ScriptedAgent
     return controller, _settings(controller)

@@ -80,8 +80,9 @@ class Segmentation:
         max_states: the partition never grows past this many states.
         rng: the owner's random generator (2-means initialisation).
         split_by: the policies that split states (`SPLIT_POLICIES`): "prediction" (A) and
-            "reward" (B), the paper's two, and "value", "action" and "motion" beyond it. Without "prediction"
-            a misfit no longer splits a state; the local models are still fitted if `fit_models`.
+            "reward" (B), the paper's two, and "value", "action" and "motion" beyond it. Without
+            "prediction" a misfit no longer splits a state; the local models are still fitted if
+            `fit_models`.
         reward_split_p: None keeps a policy B split when the halves' goal shares differ by
             `min_goal_share_gap`; a level instead keeps it when Fisher's exact test on the halves'
             goal and other outcomes gives a p-value at most this (beyond the paper: a rare goal
@@ -445,7 +446,9 @@ class Segmentation:
                     if len(positive) < least or not signs_mixed(positive):
                         continue
                     cut = best_sign_cut(store.scaled(store.s[rows[moved]]), positive)
-                    if cut is not None and cut.accuracy >= MIN_ACCURACY and (best is None or cut.accuracy > best.accuracy):
+                    if cut is None or cut.accuracy < MIN_ACCURACY:
+                        continue
+                    if best is None or cut.accuracy > best.accuracy:
                         best = cut
             if best is None:
                 continue
