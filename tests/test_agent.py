@@ -451,7 +451,7 @@ def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_moun
     # The gym tasks' swap test (README, "Given the velocity's sign, the values learn"): the
     # defaults' Q-learning, macro actions and backward replay over two states, v <= 0 and v > 0,
     # the cut no split test of the learner finds. Seed 0 (measured): 80 % of 20 episodes at
-    # episode 25, every episode from then on; the learned partition takes 43, tile coding 41.
+    # episode 25, every episode from then on; the partition policy A learned took 43, tile coding 41.
     from issrl.baselines import ControllerPartition
     from issrl.learner import FixedStates
 
