@@ -6,8 +6,9 @@ Fig. 6's ball change, recorded before the learner was restructured (issue 12), a
 learner issue's configurations (`iss`, `iss-planned`, `iss-action`) when they were added; the
 MountainCar `iss` run was recorded anew when the defaults took the value split and backward
 replay, and the run recorded before is `iss-ab`'s, the same settings under their new name; and
-anew when the motion split took policy A's place, the run before being `iss-prediction`'s. The test
-`test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a change that
+anew when the motion split took policy A's place, the run before being `iss-prediction`'s, and
+again when the defaults kept policy A beside the motion split, the run before being `iss-motion`'s.
+The test `test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a change that
 is meant to alter behaviour: `python -m tests.behaviour` (and say so in the commit).
 """
 
@@ -29,6 +30,7 @@ COMPARE_RUNS = (
     ("soccer-paper", "tilecoding", 0, 20),
     ("MountainCar-v0", "iss", 0, 15),
     ("MountainCar-v0", "iss-prediction", 0, 15),
+    ("MountainCar-v0", "iss-motion", 0, 15),
     ("MountainCar-v0", "iss-ab", 0, 15),
     ("soccer-easy", "iss", 1, 40),
     ("soccer-paper", "iss", 0, 20),

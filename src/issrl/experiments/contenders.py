@@ -7,9 +7,9 @@ also by the registry's reward threshold), to show that the method is not tuned t
 
 Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
 the paper as written, and the options beyond it; on the gymnasium tasks `GYM_LEARNERS`: `iss`,
-the defaults, in primitive mode since they have no objects to lose; `iss-prediction`, with policy A in
-place of the motion split; `iss-motion-b`, without the value split; and `iss-ab`, the paper's two split
-policies alone), and the baselines of
+the defaults, in primitive mode since they have no objects to lose; `iss-prediction`, without the
+motion split; `iss-motion` and `iss-motion-b`, the motion split in policy A's place, with and without the
+value split; and `iss-ab`, the paper's two split policies alone), and the baselines of
 `issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `fqi` (fitted Q iteration with extremely
 randomised trees), `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
@@ -71,14 +71,15 @@ class CompareTask:
 
 _SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "reactive", "scripted")
 GYM_LEARNERS: dict[str, dict[str, Any]] = {
-    # The learner's defaults, with no setting for the task: the thresholds follow its data; the
-    # motion split (a primitive moves a sensor output both ways), policy B and the value split
-    # (U-Tree's test on the returns that followed a primitive, at p 0.01) split states, and each
-    # trial is replayed backwards through eq. 1.
+    # The learner's defaults, with no setting for the task: the thresholds follow its data;
+    # policies A and B, the motion split (a primitive moves a sensor output both ways) and the
+    # value split (U-Tree's test on the returns that followed a primitive, at p 0.01) split states,
+    # and each trial is replayed backwards through eq. 1.
     "iss": {},
-    # The defaults before the motion split: policy A in its place (README, "The motion split").
+    # The defaults without the motion split (README, "The motion split").
     "iss-prediction": {"split_by": ("prediction", "reward", "value")},
-    # The motion split and policy B alone, without the value split.
+    # The motion split in policy A's place, with and without the value split.
+    "iss-motion": {"split_by": ("motion", "reward", "value")},
     "iss-motion-b": {"split_by": ("motion", "reward")},
     # The defaults before the value split and backward replay: the paper's two split policies and
     # one update per action (README, "MountainCar-v0 and Acrobot-v1 with no settings").

@@ -96,18 +96,19 @@ class ISSConfig:
     """No split leaves a region with fewer data: splitting settles."""
     min_outcome_support: int = 3
     """Policy B needs this many goal and this many non-goal outcomes of one primitive in a region."""
-    split_by: tuple[str, ...] = ("motion", "reward", "value")
+    split_by: tuple[str, ...] = ("prediction", "motion", "reward", "value")
     """The policies that split states (4.2): "prediction" (A: a primitive's local model misfits)
     and "reward" (B: a primitive led both to the goal and elsewhere); beyond the paper, after
     U-Tree, "value" (the returns that followed a primitive differ between the halves) and "action"
     (the halves prefer different primitives), and "motion" (a primitive moves a sensor output one
     way on one side of a threshold and the other way on the other, `issrl.segmentation.motion`).
     Without "prediction" misfits no longer split states; the local models are then fitted only
-    where eq. 2 reads them (the "paper" mode). The default puts the motion split in place of
-    policy A beside policy B and the value split: with backward replay it reached 80 % on 20 of 20
-    Acrobot-v1 seeds against 14 of 20 with policy A, and learned MountainCar-v0 as fast (README,
-    "The motion split"); the soccer task's learners set the paper's two
-    (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
+    where eq. 2 reads them (the "paper" mode). The default adds the motion split to policies A
+    and B and the value split: with backward replay Acrobot-v1 reached 80 % on 20 of 20 seeds
+    against 14 of 20 without it. In policy A's place the motion split did as well on the gym tasks,
+    but it never fires where every primitive moves the outputs one way, and the point task of
+    the tests fell from 0.66 to 0.14 (README, "The motion split"); the soccer task's learners set
+    their own (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
     value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
     per datum gives p <= this (the action split uses it too). 0.01 was the best level measured
