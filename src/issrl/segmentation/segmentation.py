@@ -434,25 +434,27 @@ class Segmentation:
             members = self.members(state)
             if len(members) < least:
                 continue
+            points = store.scaled(store.s[members])
             best: SignCut | None = None
             for m in range(store.n_primitives):
-                rows = members[primitives[members] == m]
-                if len(rows) < least:
+                of_m = primitives[members] == m
+                if of_m.sum() < least:
                     continue
+                rows, rows_points = members[of_m], points[of_m]
                 for i in range(store.dim):
                     rates = store.sdot[rows, i]
                     moved = moving(rates, float(scale[i]))
                     positive = rates[moved] > 0
                     if len(positive) < least or not signs_mixed(positive):
                         continue
-                    cut = best_sign_cut(store.scaled(store.s[rows[moved]]), positive)
+                    cut = best_sign_cut(rows_points[moved], positive)
                     if cut is None or cut.accuracy < MIN_ACCURACY:
                         continue
                     if best is None or cut.accuracy > best.accuracy:
                         best = cut
             if best is None:
                 continue
-            beyond = best.beyond(store.scaled(store.s[members]))
+            beyond = best.beyond(points)
             halves = self._halves_if_large(members[~beyond], members[beyond])
             if halves is not None:
                 splits.append(self._keep_split(state, halves, "M", split_states))
