@@ -426,15 +426,20 @@ def test_set_thresholds_are_used_as_given():
     assert agent.scales_ is None and agent.store_.eps == POINT_SETTINGS["eps"]
 
 
+def learned_with_no_settings(env_id, seed, episodes):
+    """`ISSAgent(env.observation_space, env.action_space)` trained on a gym task; its success per episode."""
+    env = gym.make(env_id)
+    agent = ISSAgent(env.observation_space, env.action_space, seed=seed)
+    return agent, np.array(agent.train(env, episodes).success, dtype=float)
+
+
 @pytest.mark.slow
 def test_mountain_car_is_learned_with_no_settings():
     # Before the thresholds followed the data, the defaults kept MountainCar in one state and
     # learned nothing. Seed 1 (measured; the 20 seeds are README's "The motion split", median 57
     # episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 36 and 84 % over
     # episodes 31-120; the motion split and policy A both split.
-    env = gym.make("MountainCar-v0")
-    agent = ISSAgent(env.observation_space, env.action_space, seed=1)
-    success = np.array(agent.train(env, 120).success, dtype=float)
+    agent, success = learned_with_no_settings("MountainCar-v0", seed=1, episodes=120)
     assert success[:10].mean() <= 0.3
     assert trials_to_success(success, 0.8) <= 50 and success[30:].mean() >= 0.75 and agent.n_states > 1
     assert agent.states_.splits["M"] > 0 and agent.states_.splits["A"] > 0
@@ -445,9 +450,7 @@ def test_acrobot_is_learned_with_no_settings():
     # Without the motion split Acrobot reached 80 % on 14 of 20 seeds (median 341 episodes); with
     # it on 20 of 20 (README, "The motion split"). Seed 12 (measured): one motion split, 80 % of 20
     # episodes at episode 65, 98 % over episodes 51-100.
-    env = gym.make("Acrobot-v1")
-    agent = ISSAgent(env.observation_space, env.action_space, seed=12)
-    success = np.array(agent.train(env, 100).success, dtype=float)
+    agent, success = learned_with_no_settings("Acrobot-v1", seed=12, episodes=100)
     assert success[:10].mean() <= 0.3
     assert trials_to_success(success, 0.8) <= 75 and success[50:].mean() >= 0.9
     assert agent.states_.splits["M"] >= 1
