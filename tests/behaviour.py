@@ -7,7 +7,10 @@ learner issue's configurations (`iss`, `iss-planned`, `iss-action`) when they we
 MountainCar `iss` run was recorded anew when the defaults took the value split and backward
 replay, and the run recorded before is `iss-ab`'s, the same settings under their new name; and
 anew when the motion split took policy A's place, the run before being `iss-prediction`'s, and
-again when the defaults kept policy A beside the motion split, the run before being `iss-motion`'s.
+again when the defaults kept policy A beside the motion split, the run before being `iss-motion`'s;
+and again when the motion split pooled its reversals over the primitives, added stops and took
+policy A's place in the defaults (`iss-motion`'s run of the rule before was dropped with it; the
+defaults of before, under the new rule, are `iss-prediction-motion`'s).
 The test `test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a change that
 is meant to alter behaviour: `python -m tests.behaviour` (and say so in the commit).
 """
@@ -30,7 +33,7 @@ COMPARE_RUNS = (
     ("soccer-paper", "tilecoding", 0, 20),
     ("MountainCar-v0", "iss", 0, 15),
     ("MountainCar-v0", "iss-prediction", 0, 15),
-    ("MountainCar-v0", "iss-motion", 0, 15),
+    ("MountainCar-v0", "iss-prediction-motion", 0, 15),
     ("MountainCar-v0", "iss-ab", 0, 15),
     ("soccer-easy", "iss", 1, 40),
     ("soccer-paper", "iss", 0, 20),

@@ -436,24 +436,39 @@ def learned_with_no_settings(env_id, seed, episodes):
 @pytest.mark.slow
 def test_mountain_car_is_learned_with_no_settings():
     # Before the thresholds followed the data, the defaults kept MountainCar in one state and
-    # learned nothing. Seed 1 (measured; the 20 seeds are README's "The motion split", median 57
-    # episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 36 and 84 % over
-    # episodes 31-120; the motion split and policy A both split.
-    agent, success = learned_with_no_settings("MountainCar-v0", seed=1, episodes=120)
+    # learned nothing. Seed 5 (measured; the 20 seeds are README's "The motion split, pooled",
+    # median 40 episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 41 and
+    # 98 % over episodes 31-120, with 16 states; the motion split splits and policy A does not.
+    agent, success = learned_with_no_settings("MountainCar-v0", seed=5, episodes=120)
     assert success[:10].mean() <= 0.3
-    assert trials_to_success(success, 0.8) <= 50 and success[30:].mean() >= 0.75 and agent.n_states > 1
-    assert agent.states_.splits["M"] > 0 and agent.states_.splits["A"] > 0
+    assert trials_to_success(success, 0.8) <= 50 and success[30:].mean() >= 0.9 and 1 < agent.n_states <= 30
+    assert agent.states_.splits["M"] > 0 and agent.states_.splits["A"] == 0
 
 
 @pytest.mark.slow
 def test_acrobot_is_learned_with_no_settings():
-    # Without the motion split Acrobot reached 80 % on 14 of 20 seeds (median 341 episodes); with
-    # it on 20 of 20 (README, "The motion split"). Seed 12 (measured): one motion split, 80 % of 20
-    # episodes at episode 65, 98 % over episodes 51-100.
+    # Policy A and B and the value split reached 80 % on 14 of 20 seeds (median 341 episodes); the
+    # defaults, with the motion split in policy A's place, on 20 of 20 (median 52; README, "The
+    # motion split, pooled"). Seed 12 (measured): 80 % of 20 episodes at episode 31, every episode
+    # from 31 to 100 a success.
     agent, success = learned_with_no_settings("Acrobot-v1", seed=12, episodes=100)
     assert success[:10].mean() <= 0.3
-    assert trials_to_success(success, 0.8) <= 75 and success[50:].mean() >= 0.9
+    assert trials_to_success(success, 0.8) <= 45 and success[50:].mean() >= 0.95
     assert agent.states_.splits["M"] >= 1
+
+
+@pytest.mark.slow
+def test_the_point_task_is_learned_with_no_settings_the_walls_cut_by_the_motion_split():
+    # On the point task every primitive moves the point one way everywhere, so no rate reverses;
+    # what the motion split cuts is where a primitive's motion stops, at a wall, which policy A's
+    # misfit cut before. Without those stops (reversals only) the defaults scored a mean 0.14 over
+    # seeds 0-9 and kept one state on 8; with them 0.68, policy A's 0.66 (README). Seed 0
+    # (measured): no success in the first 20 trials, every one of the last 50, 5 states.
+    env = PointRobot2D()
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0)
+    success = np.array(agent.train(env, 300).success, dtype=float)
+    assert success[:20].mean() <= 0.2 and success[-50:].mean() >= 0.9
+    assert agent.n_states <= 10 and agent.states_.splits["M"] >= 1 and agent.states_.splits["A"] == 0
 
 
 def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_mountain_car():

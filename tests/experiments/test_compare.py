@@ -90,13 +90,14 @@ def test_the_gym_learners_are_the_defaults_and_the_paper_s_two_split_policies():
     defaults = build_learner("iss", task, env, seed=0).config
     named = build_learner("iss-ab", task, env, seed=0).config
     env.close()
-    assert defaults == ISSConfig() and defaults.split_by == ("prediction", "motion", "reward", "value")
+    assert defaults == ISSConfig() and defaults.split_by == ("motion", "reward", "value")
     assert defaults.replay_backward
     assert {f.name for f in fields(ISSConfig) if getattr(named, f.name) != getattr(defaults, f.name)} == {
         "split_by", "replay_backward"}
     assert named.split_by == ("prediction", "reward") and not named.replay_backward
     # The named variants of the defaults differ from them in the split policies alone.
-    for name, split_by in (("iss-prediction", ("prediction", "reward", "value")), ("iss-motion", ("motion", "reward", "value")),
+    for name, split_by in (("iss-prediction", ("prediction", "reward", "value")),
+                           ("iss-prediction-motion", ("prediction", "motion", "reward", "value")),
                            ("iss-motion-b", ("motion", "reward"))):
         config = build_learner(name, task, env, seed=0).config
         assert config == ISSConfig(split_by=split_by)
@@ -178,7 +179,7 @@ def test_every_run_s_setup_is_json_data_that_names_the_learner_s_settings():
         env.close()
     env = TASKS["MountainCar-v0"].make_env()
     assert run_setup("iss", TASKS["MountainCar-v0"], env)["learner"]["config"]["split_by"] == [
-        "prediction", "motion", "reward", "value"]
+        "motion", "reward", "value"]
     tiles = run_setup("tilecoding", TASKS["MountainCar-v0"], env)["learner"]
     assert (tiles["class"], tiles["gamma"], tiles["step_size"], tiles["coder"]["tilings"]) == ("SarsaLambdaAgent", 1.0, 0.5, 8)
 

@@ -1,4 +1,5 @@
-"""The motion split (beyond the paper): cut a state where a primitive moves a sensor output both ways."""
+"""The motion split (beyond the paper): cut a state where a sensor output's motion reverses, or where a
+primitive's motion of it stops."""
 
 import numpy as np
 import pytest
@@ -6,19 +7,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.motion import best_sign_cut
+from issrl.segmentation.motion import best_axis_cut, best_motion_cut
 from issrl.segmentation.segmentation import Segmentation
 
 
-def _motion_segmentation(rates, grid=8):
-    """One primitive over a grid x0, x1 in [-1, 1] (grid x grid data) with sdot = rates(x)."""
-    store = DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=100_000)
+def _motion_segmentation(rates, grid=8, n_primitives=1):
+    """Primitives over a grid x0, x1 in [-1, 1] (grid x grid data each) with sdot = rates(x, primitive)."""
+    store = DataStore(np.ones(2), n_primitives, eps=1e-6, beta=0.5, max_data=100_000)
     seg = Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
                        min_outcome_support=3, min_goal_share_gap=0.3, max_states=50, rng=np.random.default_rng(0),
                        split_by=("motion",), fit_models=False)
     points = [np.array([a, b]) for a in np.linspace(-1.0, 1.0, grid) for b in np.linspace(-0.95, 0.95, grid)]
-    for s in points:
-        seg.add(0, s, rates(s))
+    for m in range(n_primitives):
+        for s in points:
+            seg.add(m, s + 1e-3 * m, rates(s) if n_primitives == 1 else rates(s, m))
     return seg, points
 
 
@@ -44,17 +46,46 @@ def test_a_state_moved_one_way_or_at_random_is_not_cut():
     assert seg.motion_resegment(skip=set()) == [] and seg.n_states == 1
 
 
-def test_rates_too_small_to_be_told_from_noise_do_not_cut():
+def test_rates_too_small_to_be_told_from_noise_count_as_still():
     # The second output rises at 1 where x1 > -0.5 and falls where x1 < -0.5 (a quarter of the
-    # data): that cuts along x1. Falling at 0.001, under a tenth of the median |rate| (1), it does
-    # not move, the rates that move all rise, and nothing is cut.
-    for fall, cut in ((-1.0, True), (-0.001, False)):
+    # data): a reversal, cut along x1. Falling at 0.001, under a tenth of the median |rate| (1), it
+    # does not move: no reversal, but the primitive stops moving it there, and the stop cuts at the
+    # same place. Rates of 0.001 of either sign at random places, beside rates of 1, cut nowhere.
+    for fall in (-1.0, -0.001):
         seg, points = _motion_segmentation(lambda s, fall=fall: np.array([1.0, 1.0 if s[1] > -0.5 else fall]))
-        assert bool(seg.motion_resegment(skip=set())) == cut
-    seg, points = _motion_segmentation(lambda s: np.array([1.0, 1.0 if s[1] > -0.5 else -1.0]))
-    seg.motion_resegment(skip=set())
-    falling = seg.classify(np.array([0.0, -0.9]))
-    assert all((seg.classify(s) == falling) == bool(s[1] < -0.5) for s in points)
+        assert [split.policy for split in seg.motion_resegment(skip=set())] == ["M"]
+        falling = seg.classify(np.array([0.0, -0.9]))
+        assert all((seg.classify(s) == falling) == bool(s[1] < -0.5) for s in points)
+    rng = np.random.default_rng(1)
+    seg, _ = _motion_segmentation(lambda s: np.array([1.0, rng.choice([1.0, 1e-3, -1e-3])]))
+    assert seg.motion_resegment(skip=set()) == []
+
+
+def test_a_primitive_s_stop_at_a_wall_is_cut_by_hand():
+    # The point task's wall: the primitive moves x0 at 0.05 until x0 = 0.5 and not beyond. The
+    # grid's x0 values are -1, -0.714, ..., 0.429, 0.714, 1: the two columns beyond the wall (a
+    # quarter of the data, at least MIN_MINORITY) are still, and the cut falls midway between
+    # 0.429 and 0.714.
+    x = np.array([[a, b] for a in np.linspace(-1.0, 1.0, 8) for b in np.linspace(-0.95, 0.95, 8)])
+    sdot = np.stack([np.where(x[:, 0] < 0.5, 0.05, 0.0), np.zeros(len(x))], axis=1)
+    cut = best_motion_cut(x, sdot, np.zeros(len(x), dtype=int), 1, np.median(np.abs(sdot), axis=0), least=10)
+    assert cut.axis == 0 and cut.threshold == pytest.approx((3 / 7 + 5 / 7) / 2) and cut.accuracy == 1.0
+
+
+def test_opposite_primitives_and_primitive_dependent_reversals_are_not_cut():
+    # Two primitives move x0 opposite ways everywhere (the point task's +x and -x): the pooled
+    # signs are mixed, but no threshold tells them apart.
+    seg, _ = _motion_segmentation(lambda s, m: np.array([1.0 if m == 0 else -1.0, 0.5]), n_primitives=2)
+    assert seg.motion_resegment(skip=set()) == []
+    # Each primitive reverses x0's rate at its own place (MountainCar's v' along x, where the push
+    # outweighs the slope): primitive 0 at x0 = -0.5, primitive 1 at x0 = 0.5. Each alone would be
+    # cut at 100 %; pooled, the middle half of the grid rises under one and falls under the
+    # other, and the best threshold gives 3/4 of the signs, under MIN_ACCURACY.
+    seg, _ = _motion_segmentation(lambda s, m: np.array([1.0 if s[0] > (-0.5 if m == 0 else 0.5) else -1.0, 0.5]),
+                                  n_primitives=2)
+    assert seg.motion_resegment(skip=set()) == []
+    one, _ = _motion_segmentation(lambda s: np.array([1.0 if s[0] > -0.5 else -1.0, 0.5]))
+    assert len(one.motion_resegment(skip=set())) == 1
 
 
 def test_skipped_states_and_the_state_cap_are_respected():
@@ -76,11 +107,11 @@ def _brute_force_accuracy(points, positive):
 
 @settings(max_examples=50, deadline=None)
 @given(seed=st.integers(0, 10_000), n=st.integers(2, 30), dim=st.integers(1, 3))
-def test_the_sign_cut_is_the_best_axis_threshold(seed, n, dim):
+def test_the_axis_cut_is_the_best_axis_threshold(seed, n, dim):
     rng = np.random.default_rng(seed)
     points = rng.integers(0, 4, size=(n, dim)).astype(float)  # ties on purpose
     positive = rng.random(n) < 0.5
-    cut = best_sign_cut(points, positive)
+    cut = best_axis_cut(points, positive)
     best = _brute_force_accuracy(points, positive)
     if cut is None:
         assert best == -1.0

@@ -71,15 +71,17 @@ class CompareTask:
 
 _SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "reactive", "scripted")
 GYM_LEARNERS: dict[str, dict[str, Any]] = {
-    # The learner's defaults, with no setting for the task: the thresholds follow its data;
-    # policies A and B, the motion split (a primitive moves a sensor output both ways) and the
+    # The learner's defaults, with no setting for the task: the thresholds follow its data; the
+    # motion split (a sensor output's motion reverses or a primitive's stops), policy B and the
     # value split (U-Tree's test on the returns that followed a primitive, at p 0.01) split states,
     # and each trial is replayed backwards through eq. 1.
     "iss": {},
-    # The defaults without the motion split (README, "The motion split").
+    # The defaults with policy A splitting too (the defaults of before, README "The motion split,
+    # pooled").
+    "iss-prediction-motion": {"split_by": ("prediction", "motion", "reward", "value")},
+    # Policy A in the motion split's place (README, "The motion split").
     "iss-prediction": {"split_by": ("prediction", "reward", "value")},
-    # The motion split in policy A's place, with and without the value split.
-    "iss-motion": {"split_by": ("motion", "reward", "value")},
+    # The defaults without the value split.
     "iss-motion-b": {"split_by": ("motion", "reward")},
     # The defaults before the value split and backward replay: the paper's two split policies and
     # one update per action (README, "MountainCar-v0 and Acrobot-v1 with no settings").

@@ -96,19 +96,19 @@ class ISSConfig:
     """No split leaves a region with fewer data: splitting settles."""
     min_outcome_support: int = 3
     """Policy B needs this many goal and this many non-goal outcomes of one primitive in a region."""
-    split_by: tuple[str, ...] = ("prediction", "motion", "reward", "value")
+    split_by: tuple[str, ...] = ("motion", "reward", "value")
     """The policies that split states (4.2): "prediction" (A: a primitive's local model misfits)
     and "reward" (B: a primitive led both to the goal and elsewhere); beyond the paper, after
     U-Tree, "value" (the returns that followed a primitive differ between the halves) and "action"
-    (the halves prefer different primitives), and "motion" (a primitive moves a sensor output one
-    way on one side of a threshold and the other way on the other, `issrl.segmentation.motion`).
-    Without "prediction" misfits no longer split states; the local models are then fitted only
-    where eq. 2 reads them (the "paper" mode). The default adds the motion split to policies A
-    and B and the value split: with backward replay Acrobot-v1 reached 80 % on 20 of 20 seeds
-    against 14 of 20 without it. In policy A's place the motion split did as well on the gym tasks,
-    but it never fires where every primitive moves the outputs one way, and the point task of
-    the tests fell from 0.66 to 0.14 (README, "The motion split"); the soccer task's learners set
-    their own (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
+    (the halves prefer different primitives), and "motion" (a sensor output's motion reverses, or
+    a primitive's motion of it stops, across a threshold: `issrl.segmentation.motion`). Without
+    "prediction" misfits no longer split states; the local models are then fitted only where
+    eq. 2 reads them (the "paper" mode). The default is the motion split, policy B and the value
+    split: with backward replay MountainCar-v0 reached 80 % after a median 40 episodes over 20
+    seeds (tile coding 46) and Acrobot-v1 on every seed; policy A splitting too made both slower
+    (57 and 82 episodes), and the motion split's stops cut the tests' point task as policy A did
+    (README, "The motion split, pooled"). The soccer task's learners set their own
+    (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
     value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
     per datum gives p <= this (the action split uses it too). 0.01 was the best level measured

@@ -1,22 +1,31 @@
-"""The motion split's cut: where a primitive moves a sensor output one way on one side and the
-other way on the other (beyond the paper).
+"""The motion split's cut: where a sensor output's motion reverses, or a primitive's motion of it
+stops (beyond the paper).
 
 Section 4.1 stores, for each datum, the sensor output's rate of change sdot under a primitive.
 Policy A splits a state where a linear model of sdot misfits; on MountainCar-v0 and Acrobot-v1 that
 is where the dynamics bend, never at a velocity's sign, which is where the push should change (and
 where x' = v, the position's rate, changes sign). The motion split reads the same data for the
-sign of each sdot component instead: in a state where one primitive moves feature i up for some
-data and down for others, the threshold along one sensor axis that best tells the two apart cuts
-the state, if it tells them apart well. A state is then a region where every primitive moves every
-sensor output one way, what qualitative physics calls a qualitative state.
+qualitative value of each sdot component instead (+, - or still), and cuts a state along the
+sensor axis threshold that best tells two of them apart, if it tells them apart well:
 
-The rule's three constants were set once, by reasoning, and not searched (README, "The motion
-split"):
+- **a reversal**: over all of the state's data, whichever primitive made them, the moving rates
+  of output i are positive on one side and negative on the other. The state, not the choice of
+  primitive, then decides which way the output moves (MountainCar's x' = v at v = 0). A
+  primitive's own reversal is not enough: where each primitive reverses an output at another
+  place (MountainCar's v' along x, where the push outweighs the slope or not) the pooled rates
+  do not split cleanly, and such cuts, which do not change the best push, slowed learning
+  (README, "The motion split, pooled");
+- **a stop**: one primitive moves output i on one side and leaves it still on the other (a wall:
+  the point task of the tests, where every primitive moves the point one way everywhere and only
+  policy A cut the room before).
+
+A state is then close to what qualitative physics calls a qualitative state. The rule's three
+constants were set once, by reasoning, and not searched (README, "The motion split"):
 
 - a component moves when |sdot_i| exceeds `MOVING_SHARE` of that component's median |sdot| over
   all data (below it the sign is mostly noise);
-- its signs are mixed when the rarer sign holds at least `MIN_MINORITY` of the moving data;
-- the cut is kept when the side of the threshold gives the sign of at least `MIN_ACCURACY` of them.
+- two qualitative values are mixed when the rarer holds at least `MIN_MINORITY` of the data;
+- the cut is kept when the side of the threshold gives the value of at least `MIN_ACCURACY` of them.
 """
 
 from __future__ import annotations
@@ -25,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MIN_ACCURACY", "MIN_MINORITY", "MOVING_SHARE", "SignCut", "best_sign_cut", "moving", "signs_mixed"]
+__all__ = ["MIN_ACCURACY", "MIN_MINORITY", "MOVING_SHARE", "AxisCut", "best_axis_cut", "best_motion_cut", "mixed", "moving"]
 
 MOVING_SHARE = 0.1
 MIN_MINORITY = 0.2
@@ -33,13 +42,13 @@ MIN_ACCURACY = 0.9
 
 
 @dataclass(frozen=True)
-class SignCut:
+class AxisCut:
     """A threshold on one axis of the scaled sensor space: the side of x is `x[axis] > threshold`."""
 
     axis: int
     threshold: float
     accuracy: float
-    """The share of the data whose sign the side gives (either side may be the positive one)."""
+    """The share of the data whose label the side gives (either side may be the true one)."""
 
     def beyond(self, points: np.ndarray) -> np.ndarray:
         """Whether each row of `points` (scaled) lies beyond the threshold."""
@@ -56,42 +65,81 @@ def moving(sdot: np.ndarray, scale: float) -> np.ndarray:
     return np.abs(sdot) > MOVING_SHARE * scale
 
 
-def signs_mixed(positive: np.ndarray) -> bool:
-    """Whether neither sign holds less than `MIN_MINORITY` of the moving rates' signs.
+def mixed(labels: np.ndarray) -> bool:
+    """Whether neither value of `labels` holds less than `MIN_MINORITY` of them.
 
-    >>> signs_mixed(np.array([True, False, True])), signs_mixed(np.array([True] * 5 + [False]))
+    >>> mixed(np.array([True, False, True])), mixed(np.array([True] * 5 + [False]))
     (True, False)
     """
-    share = float(np.mean(positive)) if len(positive) else 0.0
+    share = float(np.mean(labels)) if len(labels) else 0.0
     return min(share, 1.0 - share) >= MIN_MINORITY
 
 
-def best_sign_cut(points: np.ndarray, positive: np.ndarray) -> SignCut | None:
-    """The threshold along one axis whose sides best give the signs `positive` of the data at
-    `points` (n, d): the largest share of data on their sign's side, either side positive; the
+def best_axis_cut(points: np.ndarray, labels: np.ndarray) -> AxisCut | None:
+    """The threshold along one axis whose sides best give the boolean `labels` of the data at
+    `points` (n, d): the largest share of data on their label's side, either side true; the
     threshold midway between the two projections it falls between. None if no axis has two
     distinct values.
 
     >>> x = np.array([[0.0, 3.0], [1.0, 1.0], [2.0, 2.0], [3.0, 0.0]])
-    >>> best_sign_cut(x, np.array([False, False, True, True]))   # along x0, between 1 and 2: all right
-    SignCut(axis=0, threshold=1.5, accuracy=1.0)
+    >>> best_axis_cut(x, np.array([False, False, True, True]))   # along x0, between 1 and 2: all right
+    AxisCut(axis=0, threshold=1.5, accuracy=1.0)
     """
     points = np.asarray(points, dtype=np.float64)
-    y = np.asarray(positive, dtype=np.float64)
+    y = np.asarray(labels, dtype=np.float64)
     n = len(y)
     below = np.arange(1, n + 1)
-    best: SignCut | None = None
+    best: AxisCut | None = None
     for axis in range(points.shape[1]):
         order = np.argsort(points[:, axis], kind="stable")
         projected = points[order, axis]
-        positive_below = np.cumsum(y[order])
-        negative_below = below - positive_below
-        positive_above = positive_below[-1] - positive_below
-        negative_above = (n - below) - positive_above
-        right = np.maximum(negative_below + positive_above, positive_below + negative_above) / n
+        true_below = np.cumsum(y[order])
+        false_below = below - true_below
+        true_above = true_below[-1] - true_below
+        false_above = (n - below) - true_above
+        right = np.maximum(false_below + true_above, true_below + false_above) / n
         # A threshold can only fall between two distinct projections.
         right = np.where(np.append(np.diff(projected) > 0, False), right, -1.0)
         i = int(np.argmax(right))
         if right[i] >= 0 and (best is None or right[i] > best.accuracy):
-            best = SignCut(axis, float(0.5 * (projected[i] + projected[i + 1])), float(right[i]))
+            best = AxisCut(axis, float(0.5 * (projected[i] + projected[i + 1])), float(right[i]))
+    return best
+
+
+def best_motion_cut(points: np.ndarray, sdot: np.ndarray, primitives: np.ndarray, n_primitives: int,
+                    scale: np.ndarray, least: int) -> AxisCut | None:
+    """The motion split's cut of one state, or None.
+
+    Args:
+        points: the state's data, scaled (n, d).
+        sdot: their rates (n, d).
+        primitives: the primitive of each datum.
+        n_primitives: how many primitives there are.
+        scale: each component's median |sdot| over all data (`moving`).
+        least: the data a candidate needs: moving rates for a reversal, a primitive's data for a stop.
+
+    For each component, a reversal (the pooled moving rates' signs mixed) and then, primitive by
+    primitive, a stop (that primitive's moving and still rates mixed) is a candidate; the most
+    accurate one with accuracy `MIN_ACCURACY` or more is the cut (the first of equals).
+
+    >>> x = np.linspace(-1.0, 1.0, 10)[:, None]
+    >>> best_motion_cut(x, x.copy(), np.zeros(10, dtype=int), 1, np.ones(1), least=4)  # x' = x reverses at 0
+    AxisCut(axis=0, threshold=0.0, accuracy=1.0)
+    """
+    best: AxisCut | None = None
+
+    def consider(cut: AxisCut | None) -> None:
+        nonlocal best
+        if cut is not None and cut.accuracy >= MIN_ACCURACY and (best is None or cut.accuracy > best.accuracy):
+            best = cut
+
+    for i in range(points.shape[1]):
+        moved = moving(sdot[:, i], float(scale[i]))
+        positive = sdot[moved, i] > 0
+        if len(positive) >= least and mixed(positive):
+            consider(best_axis_cut(points[moved], positive))
+        for m in range(n_primitives):
+            of_m = primitives == m
+            if of_m.sum() >= least and mixed(moved[of_m]):
+                consider(best_axis_cut(points[of_m], moved[of_m]))
     return best

@@ -35,7 +35,7 @@ from issrl.segmentation.cuts import best_goal_cut
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.halves import best_primitives_differ, goal_counts_differ, goal_shares_differ, returns_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
-from issrl.segmentation.motion import MIN_ACCURACY, SignCut, best_sign_cut, moving, signs_mixed
+from issrl.segmentation.motion import best_motion_cut
 from issrl.segmentation.nearest import IncrementalNearest
 
 __all__ = ["RETURN_POLICIES", "REWARD_CUTS", "SPLIT_POLICIES", "Segmentation", "Split"]
@@ -49,8 +49,8 @@ SPLIT_POLICIES = ("prediction", "reward", "value", "action", "motion")
 """The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, two after
 U-Tree: "value" (V: the returns that followed one primitive differ between the halves) and
 "action" (the same candidate halves, kept only where they prefer different primitives); and
-"motion" (M: a primitive moves a sensor output one way on one side of a threshold and the other
-way on the other, `issrl.segmentation.motion`)."""
+"motion" (M: a sensor output moves one way on one side of a threshold and the other way on the
+other, or a primitive moves it on one side and not on the other, `issrl.segmentation.motion`)."""
 
 RETURN_POLICIES = ("value", "action")
 """The split policies that need the returns recorded per datum (`DataStore.record_return`)."""
@@ -410,14 +410,13 @@ class Segmentation:
         return splits
 
     def motion_resegment(self, skip: set[int]) -> list[Split]:
-        """Split states where a primitive moves a sensor output both ways (the motion split, beyond
-        the paper; `issrl.segmentation.motion`), at most once each, none of the states in `skip`.
+        """Split states where a sensor output's motion reverses or a primitive's motion of it stops
+        (the motion split, beyond the paper; `issrl.segmentation.motion.best_motion_cut`), at most
+        once each, none of the states in `skip`.
 
-        For each state with 2 `min_region_data` data or more, each primitive with that many there
-        and each sensor component: if that many of them move it and their signs are mixed, the
-        axis threshold that best gives the signs is a candidate when it is right for
-        `MIN_ACCURACY` of them; the most accurate candidate of a state (the first of equals, by
-        primitive and component) cuts all of its data, if both halves keep `min_region_data`.
+        A state is examined with 2 `min_region_data` data or more, each candidate needs that many
+        (moving rates for a reversal, one primitive's data for a stop), and the cut is kept if
+        both halves keep `min_region_data`.
         """
         splits: list[Split] = []
         store = self.store
@@ -425,7 +424,6 @@ class Segmentation:
         if "motion" not in self.split_by or n == 0:
             return splits
         scale = np.median(np.abs(store.sdot[:n]), axis=0)
-        primitives = store.primitive[:n]
         least = 2 * self.min_region_data
         split_states = set(skip)
         for state in range(self.n_states):
@@ -435,26 +433,10 @@ class Segmentation:
             if len(members) < least:
                 continue
             points = store.scaled(store.s[members])
-            best: SignCut | None = None
-            for m in range(store.n_primitives):
-                of_m = primitives[members] == m
-                if of_m.sum() < least:
-                    continue
-                rows, rows_points = members[of_m], points[of_m]
-                for i in range(store.dim):
-                    rates = store.sdot[rows, i]
-                    moved = moving(rates, float(scale[i]))
-                    positive = rates[moved] > 0
-                    if len(positive) < least or not signs_mixed(positive):
-                        continue
-                    cut = best_sign_cut(rows_points[moved], positive)
-                    if cut is None or cut.accuracy < MIN_ACCURACY:
-                        continue
-                    if best is None or cut.accuracy > best.accuracy:
-                        best = cut
-            if best is None:
+            cut = best_motion_cut(points, store.sdot[members], store.primitive[members], store.n_primitives, scale, least)
+            if cut is None:
                 continue
-            beyond = best.beyond(points)
+            beyond = cut.beyond(points)
             halves = self._halves_if_large(members[~beyond], members[beyond])
             if halves is not None:
                 splits.append(self._keep_split(state, halves, "M", split_states))
