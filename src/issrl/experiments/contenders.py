@@ -7,9 +7,10 @@ also by the registry's reward threshold), to show that the method is not tuned t
 
 Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
 the paper as written, and the options beyond it; on the gymnasium tasks `GYM_LEARNERS`: `iss`,
-the defaults, in primitive mode since they have no objects to lose; `iss-prediction`, without the
-motion split; `iss-motion` and `iss-motion-b`, the motion split in policy A's place, with and without the
-value split; and `iss-ab`, the paper's two split policies alone), and the baselines of
+the defaults, in primitive mode since they have no objects to lose; `iss-prediction-motion`,
+with policy A splitting too; `iss-prediction`, policy A in the motion split's place; `iss-motion-b`,
+the defaults without the value split; and `iss-ab`, the paper's two split policies alone), and the
+baselines of
 `issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `fqi` (fitted Q iteration with extremely
 randomised trees), `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
@@ -79,7 +80,8 @@ GYM_LEARNERS: dict[str, dict[str, Any]] = {
     # The defaults with policy A splitting too (the defaults of before, README "The motion split,
     # pooled").
     "iss-prediction-motion": {"split_by": ("prediction", "motion", "reward", "value")},
-    # Policy A in the motion split's place (README, "The motion split").
+    # Policy A in the motion split's place, the defaults of session 13 (README, "The motion split as
+    # first built").
     "iss-prediction": {"split_by": ("prediction", "reward", "value")},
     # The defaults without the value split.
     "iss-motion-b": {"split_by": ("motion", "reward")},

@@ -20,7 +20,8 @@ sensor axis threshold that best tells two of them apart, if it tells them apart 
   policy A cut the room before).
 
 A state is then close to what qualitative physics calls a qualitative state. The rule's three
-constants were set once, by reasoning, and not searched (README, "The motion split"):
+constants were set once, by reasoning, and not searched (README, "The motion split as first
+built"):
 
 - a component moves when |sdot_i| exceeds `MOVING_SHARE` of that component's median |sdot| over
   all data (below it the sign is mostly noise);
