@@ -436,8 +436,8 @@ def learned_with_no_settings(env_id, seed, episodes):
 @pytest.mark.slow
 def test_mountain_car_is_learned_with_no_settings():
     # Before the thresholds followed the data, the defaults kept MountainCar in one state and
-    # learned nothing. Seed 5 (measured; the 20 seeds are README's "The motion split, pooled",
-    # median 40 episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 41 and
+    # learned nothing. Seed 5 (measured; README's "The motion split, pooled" has 40 seeds, median
+    # 47 episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 41 and
     # 98 % over episodes 31-120, with 16 states; the motion split splits and policy A does not.
     agent, success = learned_with_no_settings("MountainCar-v0", seed=5, episodes=120)
     assert success[:10].mean() <= 0.3
