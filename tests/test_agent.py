@@ -462,7 +462,8 @@ def test_the_point_task_is_learned_with_no_settings_the_walls_cut_by_the_motion_
     # On the point task every primitive moves the point one way everywhere, so no rate reverses;
     # what the motion split cuts is where a primitive's motion stops, at a wall, which policy A's
     # misfit cut before. Without those stops (reversals only) the defaults scored a mean 0.14 over
-    # seeds 0-9 and kept one state on 8; with them 0.68, policy A's 0.66 (README). Seed 0
+    # seeds 0-9 and kept one state on 8; with them 0.68 (policy A's 0.66), but over seeds 0-19
+    # 0.56 against policy A's 0.76, each seed all or nothing (README). Seed 0
     # (measured): no success in the first 20 trials, every one of the last 50, 5 states.
     env = PointRobot2D()
     agent = ISSAgent(env.observation_space, env.action_space, seed=0)
