@@ -134,13 +134,14 @@ def best_motion_cut(points: np.ndarray, sdot: np.ndarray, primitives: np.ndarray
         if cut is not None and cut.accuracy >= MIN_ACCURACY and (best is None or cut.accuracy > best.accuracy):
             best = cut
 
+    # The primitives with enough data for a stop, in order; the same for every component.
+    with_data = [of_m for of_m in (primitives == m for m in range(n_primitives)) if of_m.sum() >= least]
     for i in range(points.shape[1]):
         moved = moving(sdot[:, i], float(scale[i]))
         positive = sdot[moved, i] > 0
         if len(positive) >= least and mixed(positive):
             consider(best_axis_cut(points[moved], positive))
-        for m in range(n_primitives):
-            of_m = primitives == m
-            if of_m.sum() >= least and mixed(moved[of_m]):
+        for of_m in with_data:
+            if mixed(moved[of_m]):
                 consider(best_axis_cut(points[of_m], moved[of_m]))
     return best
