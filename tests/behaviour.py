@@ -10,7 +10,8 @@ anew when the motion split took policy A's place, the run before being `iss-pred
 again when the defaults kept policy A beside the motion split, the run before being `iss-motion`'s;
 and again when the motion split pooled its reversals over the primitives, added stops and took
 policy A's place in the defaults (`iss-motion`'s run of the rule before was dropped with it; the
-defaults of before, under the new rule, are `iss-prediction-motion`'s).
+defaults of before, under the new rule, are `iss-prediction-motion`'s); and again, both of
+those, when the motion split's cuts came to bind new places (`Segmentation.classify`).
 The test `test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a change that
 is meant to alter behaviour: `python -m tests.behaviour` (and say so in the commit).
 """

@@ -436,9 +436,9 @@ def learned_with_no_settings(env_id, seed, episodes):
 @pytest.mark.slow
 def test_mountain_car_is_learned_with_no_settings():
     # Before the thresholds followed the data, the defaults kept MountainCar in one state and
-    # learned nothing. Seed 5 (measured; README's "The motion split, pooled" has 40 seeds, median
-    # 47 episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 41 and
-    # 98 % over episodes 31-120, with 16 states; the motion split splits and policy A does not.
+    # learned nothing. Seed 5 (measured; README's "The motion split's cuts bind" has 40 seeds,
+    # median 39 episodes to 80 %, tile coding 46) first has 80 % of 20 episodes at episode 25 and
+    # 97 % over episodes 31-120, with 12 states; the motion split splits and policy A does not.
     agent, success = learned_with_no_settings("MountainCar-v0", seed=5, episodes=120)
     assert success[:10].mean() <= 0.3
     assert trials_to_success(success, 0.8) <= 50 and success[30:].mean() >= 0.9 and 1 < agent.n_states <= 30
@@ -448,9 +448,9 @@ def test_mountain_car_is_learned_with_no_settings():
 @pytest.mark.slow
 def test_acrobot_is_learned_with_no_settings():
     # Policy A and B and the value split reached 80 % on 14 of 20 seeds (median 341 episodes); the
-    # defaults, with the motion split in policy A's place, on 20 of 20 (median 52; README, "The
-    # motion split, pooled"). Seed 12 (measured): 80 % of 20 episodes at episode 31, every episode
-    # from 31 to 100 a success.
+    # defaults, with the motion split in policy A's place and its cuts binding, on 40 of 40 (median
+    # 34; README, "The motion split's cuts bind"). Seed 12 (measured): 80 % of 20 episodes at
+    # episode 33, every episode from 31 to 100 a success.
     agent, success = learned_with_no_settings("Acrobot-v1", seed=12, episodes=100)
     assert success[:10].mean() <= 0.3
     assert trials_to_success(success, 0.8) <= 45 and success[50:].mean() >= 0.95
@@ -463,12 +463,12 @@ def test_the_point_task_is_learned_with_no_settings_the_walls_cut_by_the_motion_
     # what the motion split cuts is where a primitive's motion stops, at a wall, which policy A's
     # misfit cut before. Without those stops (reversals only) the defaults scored a mean 0.14 over
     # seeds 0-9 and kept one state on 8; with them 0.68 (policy A's 0.66), but over seeds 0-19
-    # 0.56 against policy A's 0.76, each seed all or nothing (README). Seed 0
-    # (measured): no success in the first 20 trials, every one of the last 50, 5 states.
+    # 0.56 against policy A's 0.76, each seed all or nothing (README). Seed 0 (measured, with
+    # the motion cuts binding): the first success at trial 12, every one of the last 50, 3 states.
     env = PointRobot2D()
     agent = ISSAgent(env.observation_space, env.action_space, seed=0)
     success = np.array(agent.train(env, 300).success, dtype=float)
-    assert success[:20].mean() <= 0.2 and success[-50:].mean() >= 0.9
+    assert success[:10].mean() == 0 and success[-50:].mean() >= 0.9
     assert agent.n_states <= 10 and agent.states_.splits["M"] >= 1 and agent.states_.splits["A"] == 0
 
 

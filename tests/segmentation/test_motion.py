@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.motion import best_axis_cut, best_motion_cut
+from issrl.segmentation.motion import CutSide, best_axis_cut, best_motion_cut
 from issrl.segmentation.segmentation import Segmentation
 
 
@@ -120,3 +120,74 @@ def test_the_axis_cut_is_the_best_axis_threshold(seed, n, dim):
         above = cut.beyond(points)
         assert above.any() and not above.all()
         assert max(np.mean(above == positive), np.mean(above != positive)) == pytest.approx(cut.accuracy)
+
+
+def test_a_motion_cut_binds_places_far_from_the_data_that_made_it():
+    # Data in two blocks: on the left (x0 in [-1, -0.5]) the first output's rate x1 takes both
+    # signs; on the right (x0 in [0.5, 1]) only x1 < 0 was seen. The motion split cuts along x1
+    # between the rates' signs, near 0. The right block's point (1, 0.5), never seen, is nearest
+    # to the right block's data (below the cut, 0.64 away, against 1.5 to the left block's):
+    # by the nearest datum alone it would fall below the cut. The cut binds: it is above.
+    store = DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=10_000)
+    seg = Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
+                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=50, rng=np.random.default_rng(0),
+                       split_by=("motion",), fit_models=False)
+    left = [np.array([a, b]) for a in np.linspace(-1.0, -0.5, 6) for b in np.linspace(-0.95, 0.95, 8)]
+    right = [np.array([a, b]) for a in np.linspace(0.5, 1.0, 6) for b in np.linspace(-0.95, 0.95, 8)[:4]]
+    for s in left + right:
+        seg.add(0, s, np.array([s[1], -0.1]))
+    [split] = seg.motion_resegment(skip=set())
+    [side] = seg.cut_sides(split.child)
+    assert side.axis == 1 and side.beyond and side.threshold == pytest.approx(0.0, abs=1e-12)  # midway, -0.1357 and 0.1357
+    assert seg.cut_sides(split.parent) == (CutSide(1, side.threshold, False),)
+    above, below = seg.classify(np.array([-0.75, 0.5])), seg.classify(np.array([1.0, -0.5]))
+    assert above == split.child and below == split.parent
+    assert seg.classify(np.array([1.0, 0.5])) == above
+    assert seg.classify_many(np.array([[1.0, 0.5], [1.0, -0.5], [3.0, 0.01]])).tolist() == [above, below, above]
+    # A later datum there is stored in the state the cut gives.
+    index, state = seg.add(0, np.array([1.0, 0.5]), np.array([0.5, -0.1]))
+    assert state == above
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_every_place_falls_in_a_state_whose_cut_sides_it_is_on(seed):
+    # sdot = (x1, x0): the first cut is along x1, each half is cut along x0 next. The data leave
+    # most of one quadrant unvisited, so that places there are nearest to data across a cut; the
+    # places asked about reach far outside the data.
+    rng = np.random.default_rng(seed)
+    store = DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=10_000)
+    seg = Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
+                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=50, rng=rng, split_by=("motion",),
+                       fit_models=False)
+    for s in rng.uniform(-1.0, 1.0, size=(300, 2)):
+        if min(s) < 0 or rng.random() < 0.05:
+            seg.add(0, s, np.array([s[1], s[0]]))
+    for _ in range(3):
+        seg.motion_resegment(skip=set())
+    assert seg.n_states >= 3
+    points = rng.uniform(-3.0, 3.0, size=(60, 2))
+    states = seg.classify_many(points)
+    assert states.tolist() == [seg.classify(p) for p in points]
+    for p, state in zip(points, states):
+        assert all(side.holds(seg.store.scaled(p)[None, :])[0] for side in seg.cut_sides(int(state)))
+
+
+def test_the_cut_sides_are_saved_and_restored_as_plain_data():
+    import json
+
+    seg, _ = _motion_segmentation(lambda s: np.array([s[1], s[0]]))
+    for _ in range(2):
+        seg.motion_resegment(skip=set())
+    arrays, values = seg.state_arrays()
+    values = json.loads(json.dumps(values))
+    again = Segmentation(seg.store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4,
+                         min_region_data=5, min_outcome_support=3, min_goal_share_gap=0.3, max_states=50,
+                         rng=np.random.default_rng(0), split_by=("motion",), fit_models=False)
+    again.restore(arrays, values)
+    assert [again.cut_sides(k) for k in range(again.n_states)] == [seg.cut_sides(k) for k in range(seg.n_states)]
+    assert any(seg.cut_sides(k) for k in range(seg.n_states))
+    far = np.random.default_rng(0).uniform(-3.0, 3.0, size=(50, 2))
+    assert again.classify_many(far).tolist() == seg.classify_many(far).tolist()
+    with pytest.raises(ValueError, match="cut sides for 1 states"):
+        again.restore(arrays, {**values, "cut_sides": [[]]})

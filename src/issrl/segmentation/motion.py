@@ -35,7 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MIN_ACCURACY", "MIN_MINORITY", "MOVING_SHARE", "AxisCut", "best_axis_cut", "best_motion_cut", "mixed", "moving"]
+__all__ = ["MIN_ACCURACY", "MIN_MINORITY", "MOVING_SHARE", "AxisCut", "CutSide", "best_axis_cut", "best_motion_cut", "mixed",
+           "moving"]
 
 MOVING_SHARE = 0.1
 MIN_MINORITY = 0.2
@@ -54,6 +55,29 @@ class AxisCut:
     def beyond(self, points: np.ndarray) -> np.ndarray:
         """Whether each row of `points` (scaled) lies beyond the threshold."""
         return np.asarray(points)[:, self.axis] > self.threshold
+
+    def sides(self) -> tuple[CutSide, CutSide]:
+        """The side below the threshold and the side beyond it."""
+        return CutSide(self.axis, self.threshold, False), CutSide(self.axis, self.threshold, True)
+
+
+@dataclass(frozen=True)
+class CutSide:
+    """One side of a motion split's threshold. The cut binds beyond the data that made it: a place
+    belongs to a state on this side only if it is on this side (`Segmentation.classify`), so the
+    cut holds where the robot had not been when it was made.
+
+    >>> CutSide(axis=0, threshold=0.5, beyond=True).holds(np.array([[1.0, 0.0], [0.0, 9.0]])).tolist()
+    [True, False]
+    """
+
+    axis: int
+    threshold: float
+    beyond: bool
+
+    def holds(self, points: np.ndarray) -> np.ndarray:
+        """Whether each row of `points` (scaled) is on this side."""
+        return (np.asarray(points)[:, self.axis] > self.threshold) == self.beyond
 
 
 def moving(sdot: np.ndarray, scale: float) -> np.ndarray:

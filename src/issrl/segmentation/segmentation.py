@@ -35,7 +35,7 @@ from issrl.segmentation.cuts import best_goal_cut
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.halves import best_primitives_differ, goal_counts_differ, goal_shares_differ, returns_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
-from issrl.segmentation.motion import best_motion_cut
+from issrl.segmentation.motion import AxisCut, CutSide, best_motion_cut
 from issrl.segmentation.nearest import IncrementalNearest
 
 __all__ = ["RETURN_POLICIES", "REWARD_CUTS", "SPLIT_POLICIES", "Segmentation", "Split"]
@@ -148,6 +148,7 @@ class Segmentation:
         self._dirty: set[int] = set()
         self._reward_checked: dict[tuple[int, int], int] = {}
         self._centroids: dict[int, np.ndarray] = {}
+        self._sides: list[tuple[CutSide, ...]] = [()]
         self._last_query: tuple[tuple[int, bytes], tuple[tuple[np.ndarray, np.ndarray], int]] | None = None
 
     # ------------------------------------------------------------------ lookups
@@ -165,17 +166,60 @@ class Segmentation:
         return self._last_query[1]
 
     def classify(self, s: np.ndarray) -> int:
-        """The state of a sensor output: the state of its nearest stored representative (NN)."""
+        """The state of a sensor output: the state of its nearest stored representative (NN, as in
+        section 4.1), among the states whose motion cuts it is on (`cut_sides`, beyond the paper).
+
+        A motion split's threshold binds where no datum was when it was made: without it, a place
+        first visited later would take the state of its nearest datum, which can lie across the
+        cut (MountainCar: the velocity's sign cut by the first trial's data, crossed by the
+        faster swings of the next; README, "The motion split's cuts bind"). Every place is on
+        the sides of some state with data: a motion split divides one state's data between its
+        two sides, and every later split divides a state's data between states with its sides.
+        """
         _, nearest = self._neighbours(s)
-        return int(self.labels[nearest]) if nearest >= 0 else 0
+        if nearest < 0:
+            return 0
+        state = int(self.labels[nearest])
+        if not self._sides[state]:
+            return state
+        scaled = self.store.scaled(np.asarray(s, dtype=np.float64))
+        if all(side.holds(scaled[None, :])[0] for side in self._sides[state]):
+            return state
+        return self._nearest_on_sides(scaled)
 
     def classify_many(self, points: np.ndarray) -> np.ndarray:
         """`classify` of each row of `points` at once (one k-d tree over the representatives)."""
         n = self.store.n
         if n == 0:
             return np.zeros(len(points), dtype=np.int64)
-        _, nearest = cKDTree(self.store.scaled(self.store.s[:n])).query(self.store.scaled(points))
-        return self.labels[np.asarray(nearest, dtype=np.int64)].astype(np.int64)
+        scaled = self.store.scaled(np.asarray(points, dtype=np.float64))
+        _, nearest = cKDTree(self.store.scaled(self.store.s[:n])).query(scaled)
+        states = self.labels[np.asarray(nearest, dtype=np.int64)].astype(np.int64)
+        for row in np.flatnonzero(~self._on_sides(states, scaled)):
+            states[row] = self._nearest_on_sides(scaled[row])
+        return states
+
+    def cut_sides(self, state: int) -> tuple[CutSide, ...]:
+        """The sides of the motion cuts that bind a state: its own and its ancestors' (`classify`)."""
+        return self._sides[state]
+
+    def _on_sides(self, states: np.ndarray, scaled: np.ndarray) -> np.ndarray:
+        """Whether each scaled point is on the cut sides of the state beside it."""
+        on = np.ones(len(states), dtype=bool)
+        for state in np.unique(states):
+            if self._sides[state]:
+                rows = states == state
+                for side in self._sides[state]:
+                    on[rows] &= side.holds(scaled[rows])
+        return on
+
+    def _nearest_on_sides(self, scaled: np.ndarray) -> int:
+        """The state of the nearest datum among the states whose cut sides a scaled point is on."""
+        point = scaled[None, :]
+        allowed = np.array([all(side.holds(point)[0] for side in sides) for sides in self._sides])
+        rows = np.flatnonzero(allowed[self.labels[: self.store.n]])
+        distances = np.sum((self.store.scaled(self.store.s[rows]) - scaled) ** 2, axis=1)
+        return int(self.labels[rows[int(np.argmin(distances))]])
 
     def members(self, state: int) -> np.ndarray:
         """Indices of the data that belong to a state."""
@@ -205,7 +249,7 @@ class Segmentation:
         """
         candidates, nearest = self._neighbours(s)
         if state is None:
-            state = int(self.labels[nearest]) if nearest >= 0 else 0
+            state = self.classify(s)
         index, merged = self.store.observe(primitive, s, sdot, candidates)
         if not merged:
             if index >= len(self.labels):
@@ -257,6 +301,7 @@ class Segmentation:
             "reward_checked": [[k[0], k[1], v] for k, v in sorted(self._reward_checked.items())],
             "value_checked": [[k[0], k[1], v] for k, v in sorted(self._value_checked.items())],
             "dirty": sorted(self._dirty),
+            "cut_sides": [[[side.axis, side.threshold, side.beyond] for side in sides] for sides in self._sides],
         }
         return arrays, values
 
@@ -286,6 +331,12 @@ class Segmentation:
         self._reward_checked = {(int(a), int(b)): int(v) for a, b, v in values["reward_checked"]}
         self._value_checked = {(int(a), int(b)): int(v) for a, b, v in values.get("value_checked", [])}
         self._dirty = {int(k) for k in values["dirty"]}
+        # Saved before the motion cuts bound: none binds.
+        saved_sides = values.get("cut_sides", [[] for _ in range(n_states)])
+        if len(saved_sides) != n_states:
+            raise ValueError(f"saved cut sides for {len(saved_sides)} states, not {n_states}")
+        self._sides = [tuple(CutSide(int(axis), float(threshold), bool(beyond)) for axis, threshold, beyond in sides)
+                       for sides in saved_sides]
 
     # ------------------------------------------------------------------ re-segmentation
     def _fit(self, state: int, members: np.ndarray) -> list[LocalModel]:
@@ -439,7 +490,7 @@ class Segmentation:
             beyond = cut.beyond(points)
             halves = self._halves_if_large(members[~beyond], members[beyond])
             if halves is not None:
-                splits.append(self._keep_split(state, halves, "M", split_states))
+                splits.append(self._keep_split(state, halves, "M", split_states, cut))
         return splits
 
     @staticmethod
@@ -477,9 +528,11 @@ class Segmentation:
         beyond = cut.beyond(store.scaled(store.s[members]))
         return self._halves_if_large(members[~beyond], members[beyond])
 
-    def _keep_split(self, state: int, halves: tuple[np.ndarray, np.ndarray], policy: str, split_states: set[int]) -> Split:
-        """Give the second half to a new state; both are refitted at the next `resegment`."""
-        child = self._apply_split(state, halves[1])
+    def _keep_split(self, state: int, halves: tuple[np.ndarray, np.ndarray], policy: str, split_states: set[int],
+                    cut: AxisCut | None = None) -> Split:
+        """Give the second half to a new state (beyond `cut`, if the halves are its sides); both
+        are refitted at the next `resegment`."""
+        child = self._apply_split(state, halves[1], cut)
         split_states.add(state)
         self._dirty.update((state, child))
         return Split(state, child, policy)
@@ -517,11 +570,22 @@ class Segmentation:
             return None
         return first, second
 
-    def _apply_split(self, state: int, moved: np.ndarray) -> int:
-        """Give the `moved` data of a state to a new state; return the new state's id."""
+    def _apply_split(self, state: int, moved: np.ndarray, cut: AxisCut | None = None) -> int:
+        """Give the `moved` data of a state to a new state; return the new state's id.
+
+        The new state keeps the state's cut sides; a motion split's `cut` adds its side below the
+        threshold to the state's and the side beyond it (where `moved` are) to the new state's.
+        """
         child = self.n_states
         self.n_states += 1
         self.labels[moved] = child
+        sides = self._sides[state]
+        if cut is None:
+            self._sides.append(sides)
+        else:
+            below, beyond = cut.sides()
+            self._sides[state] = (*sides, below)
+            self._sides.append((*sides, beyond))
         counts = np.zeros((1, self.store.n_primitives), dtype=np.int64)
         np.add.at(counts[0], self.store.primitive[moved], 1)
         self._model_data = np.vstack([self._model_data, counts])
