@@ -104,13 +104,13 @@ class ISSConfig:
     a primitive's motion of it stops, across a threshold: `issrl.segmentation.motion`). Without
     "prediction" misfits no longer split states; the local models are then fitted only where
     eq. 2 reads them (the "paper" mode). The default is the motion split, policy B and the value
-    split: with backward replay MountainCar-v0 reached 80 % after a median 47 episodes over 40
-    seeds (tile coding 46) and Acrobot-v1 on every seed (52; tile coding 26). Policy A splitting
-    too made both slower (54 and 92 episodes; the defaults before, with the motion split as first
-    built, 57 and 82). The price is the tests' point task, where the motion split's stops cut
-    the walls but less well than policy A: 0.56 against 0.76 over 20 seeds (README, "The motion
-    split, pooled"). The soccer task's learners set their own
-    (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
+    split: with backward replay, and the motion cuts binding new places (`Segmentation.classify`),
+    MountainCar-v0 reached 80 % after a median 39 episodes over 40 seeds (tile coding 46) and
+    Acrobot-v1 on every seed (34; tile coding 26). Policy A splitting too made both slower
+    (session 15, before the cuts bound: 54 and 92 episodes against 40 and 52). The price is the
+    tests' point task, where the motion split's stops cut the walls but less well than policy A:
+    0.615 against 0.76 over 20 seeds (README, "The motion split's cuts bind"). The soccer task's
+    learners set their own (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
     value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
     per datum gives p <= this (the action split uses it too). 0.01 was the best level measured
