@@ -183,6 +183,22 @@ def test_replay_memory_keeps_the_newest_transitions_and_resumes_exactly(tmp_path
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
 
 
+def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
+    # The defaults on MountainCar cut the velocity's sign by motion in the first trial; the cut
+    # sides are saved with the model, so the loaded agent classifies new places as the saved one.
+    env = gym.make("MountainCar-v0")
+    agent = ISSAgent(env.observation_space, env.action_space, seed=3)
+    agent.train(env, 5)
+    sides = [agent.segmentation_.cut_sides(k) for k in range(agent.n_states)]
+    assert any(sides)
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert [loaded.segmentation_.cut_sides(k) for k in range(loaded.n_states)] == sides
+    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 5).rows()]
+    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 5).rows()]
+    assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
+
+
 def test_replay_changes_learning_only_when_asked():
     plain, _ = trained(trials=15)
     replayed, _ = trained(trials=15, replay_backward=True)
