@@ -183,7 +183,7 @@ class Segmentation:
         if not self._sides[state]:
             return state
         scaled = self.store.scaled(np.asarray(s, dtype=np.float64))
-        if all(side.holds(scaled[None, :])[0] for side in self._sides[state]):
+        if self._is_on_sides(state, scaled):
             return state
         return self._nearest_on_sides(scaled)
 
@@ -213,10 +213,14 @@ class Segmentation:
                     on[rows] &= side.holds(scaled[rows])
         return on
 
+    def _is_on_sides(self, state: int, scaled: np.ndarray) -> bool:
+        """Whether one scaled point is on every cut side of `state`."""
+        point = scaled[None, :]
+        return all(side.holds(point)[0] for side in self._sides[state])
+
     def _nearest_on_sides(self, scaled: np.ndarray) -> int:
         """The state of the nearest datum among the states whose cut sides a scaled point is on."""
-        point = scaled[None, :]
-        allowed = np.array([all(side.holds(point)[0] for side in sides) for sides in self._sides])
+        allowed = np.array([self._is_on_sides(state, scaled) for state in range(self.n_states)])
         rows = np.flatnonzero(allowed[self.labels[: self.store.n]])
         distances = np.sum((self.store.scaled(self.store.s[rows]) - scaled) ** 2, axis=1)
         return int(self.labels[rows[int(np.argmin(distances))]])
@@ -317,6 +321,10 @@ class Segmentation:
         primitives = store.primitive[:n]
         if labels.shape != (n,) or (n and (labels.min() < 0 or labels.max() >= n_states)):
             raise ValueError(f"saved labels do not fit {n} data in {n_states} states")
+        # Saved before the motion cuts bound: none binds.
+        saved_sides = values.get("cut_sides", [[] for _ in range(n_states)])
+        if len(saved_sides) != n_states:
+            raise ValueError(f"saved cut sides for {len(saved_sides)} states, not {n_states}")
         self.labels = np.concatenate([labels, np.empty(max(0, len(store.s) - n), dtype=np.int64)])
         for i in range(n):
             self._index.add(store.scaled(store.s[i]), i)
@@ -331,10 +339,6 @@ class Segmentation:
         self._reward_checked = {(int(a), int(b)): int(v) for a, b, v in values["reward_checked"]}
         self._value_checked = {(int(a), int(b)): int(v) for a, b, v in values.get("value_checked", [])}
         self._dirty = {int(k) for k in values["dirty"]}
-        # Saved before the motion cuts bound: none binds.
-        saved_sides = values.get("cut_sides", [[] for _ in range(n_states)])
-        if len(saved_sides) != n_states:
-            raise ValueError(f"saved cut sides for {len(saved_sides)} states, not {n_states}")
         self._sides = [tuple(CutSide(int(axis), float(threshold), bool(beyond)) for axis, threshold, beyond in sides)
                        for sides in saved_sides]
 
