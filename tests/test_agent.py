@@ -19,6 +19,11 @@ POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04, "action_mode": "paper
 actions) at the point task's scale."""
 
 
+def _rows(log) -> list[dict]:
+    """A training log's rows without their wall times (which no two runs share)."""
+    return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in log.rows()]
+
+
 def trained(trials=20, seed=0, **settings) -> tuple[ISSAgent, PointRobot2D]:
     env = PointRobot2D()
     agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**{**POINT_SETTINGS, **settings}), seed=seed)
@@ -87,7 +92,7 @@ def test_same_seed_same_log_and_q_table():
     for _ in range(2):
         env = PointRobot2D()
         agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS), seed=4)
-        logs.append([{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 30).rows()])
+        logs.append(_rows(agent.train(env, 30)))
     assert logs[0] == logs[1]
     a, _ = trained(trials=30, seed=4)
     b, _ = trained(trials=30, seed=4)
@@ -178,8 +183,8 @@ def test_replay_memory_keeps_the_newest_transitions_and_resumes_exactly(tmp_path
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
     assert np.array_equal(loaded.memory_.arrays()["replay_start"], agent.memory_.arrays()["replay_start"])
-    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 10).rows()]
-    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 10).rows()]
+    straight = _rows(agent.train(env, 10))
+    resumed = _rows(loaded.train(env, 10))
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
 
 
@@ -194,8 +199,8 @@ def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
     assert [loaded.segmentation_.cut_sides(k) for k in range(loaded.n_states)] == sides
-    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 5).rows()]
-    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 5).rows()]
+    straight = _rows(agent.train(env, 5))
+    resumed = _rows(loaded.train(env, 5))
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
 
 
@@ -411,8 +416,8 @@ def test_the_value_split_learns_and_resumes_exactly(tmp_path):
     assert agent.store_.return_count[: agent.n_data].sum() > 0
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
-    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 10).rows()]
-    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 10).rows()]
+    straight = _rows(agent.train(env, 10))
+    resumed = _rows(loaded.train(env, 10))
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
 
 
@@ -432,8 +437,8 @@ def test_unset_thresholds_follow_the_first_trial_and_are_saved(tmp_path):
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
     assert loaded.scales_ == agent.scales_ and loaded.store_.eps == agent.store_.eps
-    straight = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in agent.train(env, 5).rows()]
-    resumed = [{k: v for k, v in row.items() if k != "wall_time_s"} for row in loaded.train(env, 5).rows()]
+    straight = _rows(agent.train(env, 5))
+    resumed = _rows(loaded.train(env, 5))
     assert resumed == straight
 
 

@@ -11,12 +11,16 @@ from issrl.segmentation.motion import CutSide, best_axis_cut, best_motion_cut
 from issrl.segmentation.segmentation import Segmentation
 
 
+def _motion_only(store, rng=None):
+    """A segmentation over `store` that splits by the motion split alone (halves of 5 data or more)."""
+    return Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
+                        min_outcome_support=3, min_goal_share_gap=0.3, max_states=50,
+                        rng=np.random.default_rng(0) if rng is None else rng, split_by=("motion",), fit_models=False)
+
+
 def _motion_segmentation(rates, grid=8, n_primitives=1):
     """Primitives over a grid x0, x1 in [-1, 1] (grid x grid data each) with sdot = rates(x, primitive)."""
-    store = DataStore(np.ones(2), n_primitives, eps=1e-6, beta=0.5, max_data=100_000)
-    seg = Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
-                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=50, rng=np.random.default_rng(0),
-                       split_by=("motion",), fit_models=False)
+    seg = _motion_only(DataStore(np.ones(2), n_primitives, eps=1e-6, beta=0.5, max_data=100_000))
     points = [np.array([a, b]) for a in np.linspace(-1.0, 1.0, grid) for b in np.linspace(-0.95, 0.95, grid)]
     for m in range(n_primitives):
         for s in points:
@@ -128,10 +132,7 @@ def test_a_motion_cut_binds_places_far_from_the_data_that_made_it():
     # between the rates' signs, near 0. The right block's point (1, 0.5), never seen, is nearest
     # to the right block's data (below the cut, 0.64 away, against 1.5 to the left block's):
     # by the nearest datum alone it would fall below the cut. The cut binds: it is above.
-    store = DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=10_000)
-    seg = Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
-                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=50, rng=np.random.default_rng(0),
-                       split_by=("motion",), fit_models=False)
+    seg = _motion_only(DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=10_000))
     left = [np.array([a, b]) for a in np.linspace(-1.0, -0.5, 6) for b in np.linspace(-0.95, 0.95, 8)]
     right = [np.array([a, b]) for a in np.linspace(0.5, 1.0, 6) for b in np.linspace(-0.95, 0.95, 8)[:4]]
     for s in left + right:
@@ -156,10 +157,7 @@ def test_every_place_falls_in_a_state_whose_cut_sides_it_is_on(seed):
     # most of one quadrant unvisited, so that places there are nearest to data across a cut; the
     # places asked about reach far outside the data.
     rng = np.random.default_rng(seed)
-    store = DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=10_000)
-    seg = Segmentation(store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4, min_region_data=5,
-                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=50, rng=rng, split_by=("motion",),
-                       fit_models=False)
+    seg = _motion_only(DataStore(np.ones(2), 1, eps=1e-6, beta=0.5, max_data=10_000), rng)
     for s in rng.uniform(-1.0, 1.0, size=(300, 2)):
         if min(s) < 0 or rng.random() < 0.05:
             seg.add(0, s, np.array([s[1], s[0]]))
@@ -181,9 +179,7 @@ def test_the_cut_sides_are_saved_and_restored_as_plain_data():
         seg.motion_resegment(skip=set())
     arrays, values = seg.state_arrays()
     values = json.loads(json.dumps(values))
-    again = Segmentation(seg.store, variance_threshold=1e-4, prediction_threshold=9e-4, min_model_data=4,
-                         min_region_data=5, min_outcome_support=3, min_goal_share_gap=0.3, max_states=50,
-                         rng=np.random.default_rng(0), split_by=("motion",), fit_models=False)
+    again = _motion_only(seg.store)
     again.restore(arrays, values)
     assert [again.cut_sides(k) for k in range(again.n_states)] == [seg.cut_sides(k) for k in range(seg.n_states)]
     assert any(seg.cut_sides(k) for k in range(seg.n_states))
