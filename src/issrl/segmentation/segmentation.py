@@ -149,6 +149,7 @@ class Segmentation:
         self._reward_checked: dict[tuple[int, int], int] = {}
         self._centroids: dict[int, np.ndarray] = {}
         self._sides: list[tuple[CutSide, ...]] = [()]
+        self._side_table: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._last_query: tuple[tuple[int, bytes], tuple[tuple[np.ndarray, np.ndarray], int]] | None = None
 
     # ------------------------------------------------------------------ lookups
@@ -183,9 +184,10 @@ class Segmentation:
         if not self._sides[state]:
             return state
         scaled = self.store.scaled(np.asarray(s, dtype=np.float64))
-        if self._is_on_sides(state, scaled):
+        allowed = self._states_on_sides(scaled)
+        if allowed[state]:
             return state
-        return self._nearest_on_sides(scaled)
+        return self._nearest_allowed(scaled, allowed)
 
     def classify_many(self, points: np.ndarray) -> np.ndarray:
         """`classify` of each row of `points` at once (one k-d tree over the representatives)."""
@@ -196,7 +198,7 @@ class Segmentation:
         _, nearest = cKDTree(self.store.scaled(self.store.s[:n])).query(scaled)
         states = self.labels[np.asarray(nearest, dtype=np.int64)].astype(np.int64)
         for row in np.flatnonzero(~self._on_sides(states, scaled)):
-            states[row] = self._nearest_on_sides(scaled[row])
+            states[row] = self._nearest_allowed(scaled[row], self._states_on_sides(scaled[row]))
         return states
 
     def cut_sides(self, state: int) -> tuple[CutSide, ...]:
@@ -213,14 +215,21 @@ class Segmentation:
                     on[rows] &= side.holds(scaled[rows])
         return on
 
-    def _is_on_sides(self, state: int, scaled: np.ndarray) -> bool:
-        """Whether one scaled point is on every cut side of `state`."""
-        point = scaled[None, :]
-        return all(side.holds(point)[0] for side in self._sides[state])
+    def _states_on_sides(self, scaled: np.ndarray) -> np.ndarray:
+        """Whether one scaled point is on every cut side of each state (all states at once, from
+        every state's sides laid out as flat arrays: a state with no sides allows every point)."""
+        if self._side_table is None:
+            rows = [(state, side.axis, side.threshold, side.beyond) for state, sides in enumerate(self._sides)
+                    for side in sides]
+            states, axes, thresholds, beyond = zip(*rows) if rows else ((), (), (), ())
+            self._side_table = (np.array(states, dtype=np.int64), np.array(axes, dtype=np.int64),
+                                np.array(thresholds, dtype=np.float64), np.array(beyond, dtype=bool))
+        states, axes, thresholds, beyond = self._side_table
+        off = (scaled[axes] > thresholds) != beyond
+        return np.bincount(states[off], minlength=self.n_states) == 0
 
-    def _nearest_on_sides(self, scaled: np.ndarray) -> int:
-        """The state of the nearest datum among the states whose cut sides a scaled point is on."""
-        allowed = np.array([self._is_on_sides(state, scaled) for state in range(self.n_states)])
+    def _nearest_allowed(self, scaled: np.ndarray, allowed: np.ndarray) -> int:
+        """The state of the nearest datum among the `allowed` states (`_states_on_sides`)."""
         rows = np.flatnonzero(allowed[self.labels[: self.store.n]])
         distances = np.sum((self.store.scaled(self.store.s[rows]) - scaled) ** 2, axis=1)
         return int(self.labels[rows[int(np.argmin(distances))]])
@@ -341,6 +350,7 @@ class Segmentation:
         self._dirty = {int(k) for k in values["dirty"]}
         self._sides = [tuple(CutSide(int(axis), float(threshold), bool(beyond)) for axis, threshold, beyond in sides)
                        for sides in saved_sides]
+        self._side_table = None
 
     # ------------------------------------------------------------------ re-segmentation
     def _fit(self, state: int, members: np.ndarray) -> list[LocalModel]:
@@ -584,6 +594,7 @@ class Segmentation:
         self.n_states += 1
         self.labels[moved] = child
         sides = self._sides[state]
+        self._side_table = None
         if cut is None:
             self._sides.append(sides)
         else:
