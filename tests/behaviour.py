@@ -3,7 +3,8 @@
 `tests/data/behaviour.json` holds the per-trial success, steps, return and states of short runs
 of each agent of `issrl compare` (as it builds them) and of `issrl shoot` with a curriculum and
 Fig. 6's ball change, recorded before the learner was restructured (issue 12), and of the
-learner issue's configurations (`iss`, `iss-planned`, `iss-action`) when they were added; the
+learner issue's configurations (`iss`, `iss-planned`, `iss-action`, and on the soccer task
+`iss-motion-b`) when they were added; the
 MountainCar `iss` run was recorded anew when the defaults took the value split and backward
 replay, and the run recorded before is `iss-ab`'s, the same settings under their new name; and
 anew when the motion split took policy A's place, the run before being `iss-prediction`'s, and
@@ -40,6 +41,7 @@ COMPARE_RUNS = (
     ("soccer-paper", "iss", 0, 20),
     ("soccer-easy", "iss-planned", 1, 30),
     ("soccer-easy", "iss-action", 1, 30),
+    ("soccer-easy", "iss-motion-b", 1, 30),
 )
 """(task, agent, seed, trials) of the replayed comparison runs."""
 

@@ -163,6 +163,22 @@ def test_each_ablation_row_of_iss_oblique_drops_one_of_its_two_options():
         assert {k: v for k, v in row.items() if both[k] != v} == dropped, learner
 
 
+def test_iss_motion_b_is_the_default_with_the_motion_split_within_50_states():
+    default = asdict(ShootConfig(learner=DEFAULT_LEARNER).agent_config())
+    row = asdict(ShootConfig(learner="iss-motion-b").agent_config())
+    assert {k: v for k, v in row.items() if default[k] != v} == {"split_by": ("motion", "reward"), "max_states": 50}
+
+
+def test_iss_motion_b_learns_easy_starts_within_50_states(tmp_path):
+    # Seed 0 of the README's 10 `easy` seeds: no goal in its first 12 trials, a goal in each of trials
+    # 13-40 with 10 states (80 % of the last 20 after 28 trials; 20 states at 1,500).
+    config = ShootConfig(learner="iss-motion-b", start="easy", trials=40, snapshot_trials=())
+    rows = run_shoot(config, 0, tmp_path).metrics
+    success = [row["success"] for row in rows]
+    assert sum(success[-10:]) >= 8 and sum(success[:10]) < sum(success[-10:])
+    assert 1 < rows[-1]["states"] <= 50
+
+
 def test_each_trial_resets_with_its_start_and_ball():
     config = ShootConfig(start="wide", curriculum_trials=10, ball_change_trial=12)
     assert config.reset_options(0) == {"start": "easy"}

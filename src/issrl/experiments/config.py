@@ -76,6 +76,11 @@ _ISS_PERSIST_TIME: dict[str, Any] = {
 # it ran to 300 and scored less; README, "Policy B along the alignment of ball and goal").
 _ISS_OBLIQUE: dict[str, Any] = {**_ISS_PERSIST_TIME, "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50}
 
+# The default with the motion split beside policy B, its cuts binding new places, within the
+# learner issue's 50 states: level with iss-oblique on `paper` and whole on `easy`, where
+# iss-oblique over-splits (README, "The motion split on the soccer task").
+_ISS_MOTION_B: dict[str, Any] = {**_ISS_PERSIST_TIME, "split_by": ("motion", "reward"), "max_states": 50}
+
 LEARNERS: dict[str, dict[str, Any]] = {
     "iss": _ISS,
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
@@ -102,6 +107,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     # alignment of ball and goal" (README).
     "iss-trial-credit": {**_ISS_OBLIQUE, "reward_cut": "two_means"},
     "iss-oblique-cut": {**_ISS_OBLIQUE, "reward_credit": "action"},
+    "iss-motion-b": _ISS_MOTION_B,
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
