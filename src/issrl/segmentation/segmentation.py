@@ -149,7 +149,7 @@ class Segmentation:
         self._reward_checked: dict[tuple[int, int], int] = {}
         self._centroids: dict[int, np.ndarray] = {}
         self._sides: list[tuple[CutSide, ...]] = [()]
-        self._side_table: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._sides_flat: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._last_query: tuple[tuple[int, bytes], tuple[tuple[np.ndarray, np.ndarray], int]] | None = None
 
     # ------------------------------------------------------------------ lookups
@@ -207,26 +207,32 @@ class Segmentation:
 
     def _on_sides(self, states: np.ndarray, scaled: np.ndarray) -> np.ndarray:
         """Whether each scaled point is on the cut sides of the state beside it."""
+        side_states, axes, thresholds, beyond = self._side_table()
         on = np.ones(len(states), dtype=bool)
-        for state in np.unique(states):
-            if self._sides[state]:
-                rows = states == state
-                for side in self._sides[state]:
-                    on[rows] &= side.holds(scaled[rows])
+        for state in np.unique(side_states):
+            rows = states == state
+            if rows.any():
+                of_state = side_states == state
+                on[rows] = np.all((scaled[rows][:, axes[of_state]] > thresholds[of_state]) == beyond[of_state], axis=1)
         return on
 
     def _states_on_sides(self, scaled: np.ndarray) -> np.ndarray:
-        """Whether one scaled point is on every cut side of each state (all states at once, from
-        every state's sides laid out as flat arrays: a state with no sides allows every point)."""
-        if self._side_table is None:
+        """Whether one scaled point is on every cut side of each state, all states at once (a state
+        with no sides allows every point)."""
+        side_states, axes, thresholds, beyond = self._side_table()
+        off = (scaled[axes] > thresholds) != beyond
+        return np.bincount(side_states[off], minlength=self.n_states) == 0
+
+    def _side_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Every state's cut sides as flat arrays (state, axis, threshold, beyond), laid out again
+        after a split or a restore."""
+        if self._sides_flat is None:
             rows = [(state, side.axis, side.threshold, side.beyond) for state, sides in enumerate(self._sides)
                     for side in sides]
             states, axes, thresholds, beyond = zip(*rows) if rows else ((), (), (), ())
-            self._side_table = (np.array(states, dtype=np.int64), np.array(axes, dtype=np.int64),
+            self._sides_flat = (np.array(states, dtype=np.int64), np.array(axes, dtype=np.int64),
                                 np.array(thresholds, dtype=np.float64), np.array(beyond, dtype=bool))
-        states, axes, thresholds, beyond = self._side_table
-        off = (scaled[axes] > thresholds) != beyond
-        return np.bincount(states[off], minlength=self.n_states) == 0
+        return self._sides_flat
 
     def _nearest_allowed(self, scaled: np.ndarray, allowed: np.ndarray) -> int:
         """The state of the nearest datum among the `allowed` states (`_states_on_sides`)."""
@@ -350,7 +356,7 @@ class Segmentation:
         self._dirty = {int(k) for k in values["dirty"]}
         self._sides = [tuple(CutSide(int(axis), float(threshold), bool(beyond)) for axis, threshold, beyond in sides)
                        for sides in saved_sides]
-        self._side_table = None
+        self._sides_flat = None
 
     # ------------------------------------------------------------------ re-segmentation
     def _fit(self, state: int, members: np.ndarray) -> list[LocalModel]:
@@ -594,7 +600,7 @@ class Segmentation:
         self.n_states += 1
         self.labels[moved] = child
         sides = self._sides[state]
-        self._side_table = None
+        self._sides_flat = None
         if cut is None:
             self._sides.append(sides)
         else:
