@@ -103,32 +103,50 @@ def mixed(labels: np.ndarray) -> bool:
 def best_axis_cut(points: np.ndarray, labels: np.ndarray) -> AxisCut | None:
     """The threshold along one axis whose sides best give the boolean `labels` of the data at
     `points` (n, d): the largest share of data on their label's side, either side true; the
-    threshold midway between the two projections it falls between. None if no axis has two
-    distinct values.
+    threshold midway between the two projections it falls between; of equals, the lowest axis and
+    the lowest threshold. None if no axis has two distinct values.
 
     >>> x = np.array([[0.0, 3.0], [1.0, 1.0], [2.0, 2.0], [3.0, 0.0]])
     >>> best_axis_cut(x, np.array([False, False, True, True]))   # along x0, between 1 and 2: all right
     AxisCut(axis=0, threshold=1.5, accuracy=1.0)
     """
     points = np.asarray(points, dtype=np.float64)
-    y = np.asarray(labels, dtype=np.float64)
-    n = len(y)
+    return _best_cut_among(points, _axis_orders(points), np.ones(len(points), dtype=bool), np.asarray(labels, dtype=bool))
+
+
+def _axis_orders(points: np.ndarray) -> np.ndarray:
+    """Each axis's stable sort order of the rows of `points` (n, d), as (d, n): sorted once per
+    state, read for every candidate of `best_motion_cut`."""
+    return np.argsort(points, axis=0, kind="stable").T
+
+
+def _best_cut_among(points: np.ndarray, orders: np.ndarray, among: np.ndarray, labels: np.ndarray) -> AxisCut | None:
+    """`best_axis_cut` of the rows `among` (a mask) with their `labels` (indexed like `points`),
+    every axis at once, from `_axis_orders(points)`: filtering an axis's stable order of all rows
+    to `among` gives the stable order of those rows, so nothing is sorted again."""
+    n = int(among.sum())
+    d = orders.shape[0]
+    if n < 2:
+        return None
+    order = orders[among[orders]].reshape(d, n)   # every axis keeps the same n rows
+    projected = np.take_along_axis(points.T, order, axis=1)
+    true_below = np.cumsum(labels[order], axis=1, dtype=np.float64)
     below = np.arange(1, n + 1)
-    best: AxisCut | None = None
-    for axis in range(points.shape[1]):
-        order = np.argsort(points[:, axis], kind="stable")
-        projected = points[order, axis]
-        true_below = np.cumsum(y[order])
-        false_below = below - true_below
-        true_above = true_below[-1] - true_below
-        false_above = (n - below) - true_above
-        right = np.maximum(false_below + true_above, true_below + false_above) / n
-        # A threshold can only fall between two distinct projections.
-        right = np.where(np.append(np.diff(projected) > 0, False), right, -1.0)
-        i = int(np.argmax(right))
-        if right[i] >= 0 and (best is None or right[i] > best.accuracy):
-            best = AxisCut(axis, float(0.5 * (projected[i] + projected[i + 1])), float(right[i]))
-    return best
+    false_below = below - true_below
+    true_above = true_below[:, -1:] - true_below
+    false_above = (n - below) - true_above
+    right = np.maximum(false_below + true_above, true_below + false_above) / n
+    # A threshold can only fall between two distinct projections.
+    distinct = np.zeros((d, n), dtype=bool)
+    distinct[:, :-1] = np.diff(projected, axis=1) > 0
+    right = np.where(distinct, right, -1.0)
+    at = np.argmax(right, axis=1)
+    best_of_axis = right[np.arange(d), at]
+    axis = int(np.argmax(best_of_axis))
+    if best_of_axis[axis] < 0:
+        return None
+    i = int(at[axis])
+    return AxisCut(axis, float(0.5 * (projected[axis, i] + projected[axis, i + 1])), float(best_of_axis[axis]))
 
 
 def best_motion_cut(points: np.ndarray, sdot: np.ndarray, primitives: np.ndarray, n_primitives: int,
@@ -158,14 +176,16 @@ def best_motion_cut(points: np.ndarray, sdot: np.ndarray, primitives: np.ndarray
         if cut is not None and cut.accuracy >= MIN_ACCURACY and (best is None or cut.accuracy > best.accuracy):
             best = cut
 
+    points = np.asarray(points, dtype=np.float64)
+    orders = _axis_orders(points)
     # The primitives with enough data for a stop, in order; the same for every component.
     with_data = [of_m for of_m in (primitives == m for m in range(n_primitives)) if of_m.sum() >= least]
     for i in range(points.shape[1]):
         moved = moving(sdot[:, i], float(scale[i]))
-        positive = sdot[moved, i] > 0
-        if len(positive) >= least and mixed(positive):
-            consider(best_axis_cut(points[moved], positive))
+        positive = sdot[:, i] > 0
+        if moved.sum() >= least and mixed(positive[moved]):
+            consider(_best_cut_among(points, orders, moved, positive))
         for of_m in with_data:
             if mixed(moved[of_m]):
-                consider(best_axis_cut(points[of_m], moved[of_m]))
+                consider(_best_cut_among(points, orders, of_m, moved))
     return best
