@@ -126,6 +126,61 @@ def test_the_axis_cut_is_the_best_axis_threshold(seed, n, dim):
         assert max(np.mean(above == positive), np.mean(above != positive)) == pytest.approx(cut.accuracy)
 
 
+def _axis_cut_by_hand(points, labels):
+    """Every threshold midway between two distinct neighbouring values of every axis, scored one
+    by one; of equals, the lowest axis and threshold (as `best_axis_cut` states)."""
+    from issrl.segmentation.motion import AxisCut
+    best = None
+    for axis in range(points.shape[1]):
+        values = np.unique(points[:, axis])
+        for low, high in zip(values[:-1], values[1:]):
+            above = points[:, axis] > low
+            right = max(np.mean(above == labels), np.mean(above != labels))
+            if best is None or right > best.accuracy + 1e-12:
+                best = AxisCut(axis, 0.5 * (low + high), right)
+    return best
+
+
+def _motion_cut_by_hand(points, sdot, primitives, n_primitives, scale, least):
+    """`best_motion_cut` as its docstring reads, each candidate's data scored afresh."""
+    from issrl.segmentation.motion import MIN_ACCURACY, mixed, moving
+    best = None
+    for i in range(points.shape[1]):
+        moved = moving(sdot[:, i], float(scale[i]))
+        candidates = []
+        if moved.sum() >= least and mixed(sdot[moved, i] > 0):
+            candidates.append(_axis_cut_by_hand(points[moved], sdot[moved, i] > 0))
+        for m in range(n_primitives):
+            of_m = primitives == m
+            if of_m.sum() >= least and mixed(moved[of_m]):
+                candidates.append(_axis_cut_by_hand(points[of_m], moved[of_m]))
+        for cut in candidates:
+            if cut is not None and cut.accuracy >= MIN_ACCURACY - 1e-12 and (best is None or cut.accuracy > best.accuracy + 1e-12):
+                best = cut
+    return best
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(4, 60), dim=st.integers(1, 3), n_primitives=st.integers(1, 3))
+def test_the_motion_cut_is_the_best_cut_of_each_candidate_s_own_data(seed, n, dim, n_primitives):
+    # best_motion_cut sorts each axis once and filters that order for every candidate; the cut
+    # must be the one found by scoring every threshold of each candidate's own data by hand. Rates that reverse or stop
+    # at a random threshold, with noise, so that some candidates pass MIN_ACCURACY; coarse
+    # coordinates, so that projections tie.
+    rng = np.random.default_rng(seed)
+    points = np.round(rng.uniform(-1.0, 1.0, size=(n, dim)), 1)
+    primitives = rng.integers(0, n_primitives, size=n)
+    edge = rng.uniform(-0.5, 0.5, size=dim)
+    sdot = np.where(points > edge, 1.0, rng.choice([-1.0, 0.0], size=dim)) * (rng.random((n, dim)) > 0.05)
+    scale = np.median(np.abs(sdot), axis=0) + 1e-9
+    least = int(rng.integers(2, 8))
+    cut = best_motion_cut(points, sdot, primitives, n_primitives, scale, least)
+    by_hand = _motion_cut_by_hand(points, sdot, primitives, n_primitives, scale, least)
+    assert (cut is None) == (by_hand is None)
+    if cut is not None:
+        assert (cut.axis, cut.threshold, cut.accuracy) == pytest.approx((by_hand.axis, by_hand.threshold, by_hand.accuracy))
+
+
 def test_a_motion_cut_binds_places_far_from_the_data_that_made_it():
     # Data in two blocks: on the left (x0 in [-1, -0.5]) the first output's rate x1 takes both
     # signs; on the right (x0 in [0.5, 1]) only x1 < 0 was seen. The motion split cuts along x1
