@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.motion import CutSide, best_axis_cut, best_motion_cut
+from issrl.segmentation.motion import MIN_ACCURACY, AxisCut, CutSide, best_axis_cut, best_motion_cut, mixed, moving
 from issrl.segmentation.segmentation import Segmentation
 
 
@@ -129,7 +129,6 @@ def test_the_axis_cut_is_the_best_axis_threshold(seed, n, dim):
 def _axis_cut_by_hand(points, labels):
     """Every threshold midway between two distinct neighbouring values of every axis, scored one
     by one; of equals, the lowest axis and threshold (as `best_axis_cut` states)."""
-    from issrl.segmentation.motion import AxisCut
     best = None
     for axis in range(points.shape[1]):
         values = np.unique(points[:, axis])
@@ -143,7 +142,6 @@ def _axis_cut_by_hand(points, labels):
 
 def _motion_cut_by_hand(points, sdot, primitives, n_primitives, scale, least):
     """`best_motion_cut` as its docstring reads, each candidate's data scored afresh."""
-    from issrl.segmentation.motion import MIN_ACCURACY, mixed, moving
     best = None
     for i in range(points.shape[1]):
         moved = moving(sdot[:, i], float(scale[i]))
@@ -155,7 +153,8 @@ def _motion_cut_by_hand(points, sdot, primitives, n_primitives, scale, least):
             if of_m.sum() >= least and mixed(moved[of_m]):
                 candidates.append(_axis_cut_by_hand(points[of_m], moved[of_m]))
         for cut in candidates:
-            if cut is not None and cut.accuracy >= MIN_ACCURACY - 1e-12 and (best is None or cut.accuracy > best.accuracy + 1e-12):
+            passes = cut is not None and cut.accuracy >= MIN_ACCURACY - 1e-12
+            if passes and (best is None or cut.accuracy > best.accuracy + 1e-12):
                 best = cut
     return best
 
@@ -164,9 +163,9 @@ def _motion_cut_by_hand(points, sdot, primitives, n_primitives, scale, least):
 @given(seed=st.integers(0, 10_000), n=st.integers(4, 60), dim=st.integers(1, 3), n_primitives=st.integers(1, 3))
 def test_the_motion_cut_is_the_best_cut_of_each_candidate_s_own_data(seed, n, dim, n_primitives):
     # best_motion_cut sorts each axis once and filters that order for every candidate; the cut
-    # must be the one found by scoring every threshold of each candidate's own data by hand. Rates that reverse or stop
-    # at a random threshold, with noise, so that some candidates pass MIN_ACCURACY; coarse
-    # coordinates, so that projections tie.
+    # must be the one found by scoring every threshold of each candidate's own data by hand.
+    # Rates that reverse or stop at a random threshold, with noise, so that some candidates pass
+    # MIN_ACCURACY (286 of 300 seeds give a cut); coarse coordinates, so that projections tie.
     rng = np.random.default_rng(seed)
     points = np.round(rng.uniform(-1.0, 1.0, size=(n, dim)), 1)
     primitives = rng.integers(0, n_primitives, size=n)
