@@ -99,33 +99,6 @@ def test_skipped_states_and_the_state_cap_are_respected():
     assert seg.motion_resegment(skip=set()) == []
 
 
-def _brute_force_accuracy(points, positive):
-    best = -1.0
-    for axis in range(points.shape[1]):
-        for threshold in np.unique(points[:, axis])[:-1]:
-            above = points[:, axis] > threshold
-            right = max(np.mean(above == positive), np.mean(above != positive))
-            best = max(best, right)
-    return best
-
-
-@settings(max_examples=50, deadline=None)
-@given(seed=st.integers(0, 10_000), n=st.integers(2, 30), dim=st.integers(1, 3))
-def test_the_axis_cut_is_the_best_axis_threshold(seed, n, dim):
-    rng = np.random.default_rng(seed)
-    points = rng.integers(0, 4, size=(n, dim)).astype(float)  # ties on purpose
-    positive = rng.random(n) < 0.5
-    cut = best_axis_cut(points, positive)
-    best = _brute_force_accuracy(points, positive)
-    if cut is None:
-        assert best == -1.0
-    else:
-        assert cut.accuracy == pytest.approx(best)
-        above = cut.beyond(points)
-        assert above.any() and not above.all()
-        assert max(np.mean(above == positive), np.mean(above != positive)) == pytest.approx(cut.accuracy)
-
-
 def _axis_cut_by_hand(points, labels):
     """Every threshold midway between two distinct neighbouring values of every axis, scored one
     by one; of equals, the lowest axis and threshold (as `best_axis_cut` states)."""
@@ -138,6 +111,24 @@ def _axis_cut_by_hand(points, labels):
             if best is None or right > best.accuracy + 1e-12:
                 best = AxisCut(axis, 0.5 * (low + high), right)
     return best
+
+
+@settings(max_examples=50, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(2, 30), dim=st.integers(1, 3))
+def test_the_axis_cut_is_the_best_axis_threshold(seed, n, dim):
+    rng = np.random.default_rng(seed)
+    points = rng.integers(0, 4, size=(n, dim)).astype(float)  # ties on purpose
+    positive = rng.random(n) < 0.5
+    cut = best_axis_cut(points, positive)
+    by_hand = _axis_cut_by_hand(points, positive)
+    best = -1.0 if by_hand is None else by_hand.accuracy
+    if cut is None:
+        assert best == -1.0
+    else:
+        assert cut.accuracy == pytest.approx(best)
+        above = cut.beyond(points)
+        assert above.any() and not above.all()
+        assert max(np.mean(above == positive), np.mean(above != positive)) == pytest.approx(cut.accuracy)
 
 
 def _motion_cut_by_hand(points, sdot, primitives, n_primitives, scale, least):
