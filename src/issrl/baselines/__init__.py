@@ -9,7 +9,9 @@
   batch-mode peer that reuses every stored transition at every refit;
 - `DQNAgent`: Stable-Baselines3's DQN (importable always; making one needs `pip install "issrl[dqn]"`);
 - `ScriptedAgent`: the ground-truth scripted shooter, the ceiling;
-- `ReactiveAgent`: the hand-written shooter on the five features, the reactive ceiling.
+- `ReactiveAgent`: the hand-written shooter on the five features, the reactive ceiling;
+- `RacingSearch`: a racing coordinate search over a fixed partition's policies, the instrument that
+  asks what comparing whole policies reaches where Q-learning over aliased states settles lower.
 
 `issrl.experiments.compare` runs them side by side with `issrl.agent.ISSAgent` on the same seeds.
 """
@@ -17,8 +19,9 @@
 from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, ControllerPartition, Grid319, UniformGrid
 from issrl.baselines.dqn import DQNAgent  # needs the DQN extra only when one is made
 from issrl.baselines.fitted_q import FittedQAgent
+from issrl.baselines.policy_search import RacingSearch
 from issrl.baselines.sarsa_lambda import SarsaLambdaAgent
 from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
 
-__all__ = ["ControllerPartition", "DQNAgent", "FittedQAgent", "Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]
+__all__ = ["ControllerPartition", "DQNAgent", "FittedQAgent", "Grid319", "RacingSearch", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]
