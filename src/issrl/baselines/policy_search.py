@@ -1,10 +1,11 @@
 """Racing coordinate search over the deterministic policies of a fixed state space (beyond the paper).
 
-An instrument beside Q-learning over fixed states (`issrl.experiments.diagnosis`): over aliased states
-Q-learning need not settle on the best memoryless policy even where that policy is one of the states'
-(Singh, Jaakkola and Jordan, 1994), and over the reactive shooter's states on `paper` starts it settles
-near 0.6 of the ceiling (README, "Over the reactive states the values settle below the reactive
-policy"). This search compares whole policies by their trials' successes instead of learning values.
+An instrument beside the swap experiments of `issrl.experiments.diagnosis`, which run Q-learning over
+fixed states. Over aliased states Q-learning need not settle on the best memoryless policy, even where
+the states can express it (Singh, Jaakkola and Jordan, 1994); over the reactive shooter's states on
+`paper` starts it settles near 0.6 of the ceiling (README, "Over the reactive states the values settle
+below the reactive policy"). This search compares whole policies by their trials' successes instead of
+learning values.
 
 A policy holds one action per state, taken for as long as the state lasts (the learner's macro action
 over a fixed partition). It starts with action 0 everywhere. Each round takes the next state seen so far
