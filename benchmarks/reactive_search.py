@@ -26,6 +26,7 @@ from issrl.baselines.discretisers import ControllerPartition
 from issrl.baselines.policy_search import RacingSearch
 from issrl.envs.car import Primitive
 from issrl.envs.reactive import FeatureController
+from issrl.experiments.calibration import success_rate
 
 GREEDY_FIRST_SEED, GREEDY_TRIALS, WINDOW = 10_000, 100, 200
 
@@ -42,17 +43,6 @@ def search(seed: int, start: str, trials: int, search_trials: int, batch: int) -
     return float(np.mean(outcomes[-WINDOW:])), float(np.mean(greedy)), racing.policy_.tolist()
 
 
-def shooter(start: str) -> float:
-    """The reactive shooter's own success on the greedy starts (the identity policy of its states)."""
-    env = gym.make(issrl.SOCCER_ENV_ID, start=start)
-    partition = ControllerPartition(FeatureController(), n_states=len(Primitive))
-    racing = RacingSearch(partition.state, partition.n_states, len(Primitive))
-    identity = np.arange(len(Primitive))
-    score = float(np.mean([racing.run_trial(env, identity, GREEDY_FIRST_SEED + k) for k in range(GREEDY_TRIALS)]))
-    env.close()
-    return score
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--start", default="paper")
@@ -67,7 +57,7 @@ def main() -> None:
     )
     for seed, (last, greedy, policy) in zip(args.seeds, runs):
         print(f"seed {seed}: last {WINDOW} {100 * last:.1f} %, kept policy {100 * greedy:.0f} % on the greedy starts, policy {policy}")
-    own = shooter(args.start)
+    own = success_rate("reactive", args.start, GREEDY_TRIALS, seed=GREEDY_FIRST_SEED).successes / GREEDY_TRIALS
     last_median = statistics.median(r[0] for r in runs)
     greedy_median = statistics.median(r[1] for r in runs)
     print(f"median: last {WINDOW} {100 * last_median:.2f} %, kept policy {100 * greedy_median:.1f} %; "
