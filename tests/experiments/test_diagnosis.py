@@ -8,12 +8,13 @@ from issrl.experiments.diagnosis import SWAPS, swap_run, swap_table
 def test_each_swap_runs_and_counts_what_split():
     results = [swap_run(swap, seed=0, trials=6, freeze_after=4, window=3, greedy_trials=2) for swap in SWAPS]
     by_swap = {r.swap: r for r in results}
-    learned, grid, frozen, only_b, reactive = (by_swap[s] for s in SWAPS)
+    learned, grid, frozen, only_b, reactive, positions = (by_swap[s] for s in SWAPS)
     assert learned.splits_a > 0 and learned.states == 1 + learned.splits_a + learned.splits_b
     assert grid.splits_a == grid.splits_b == 0 and grid.states > 1  # states visited of the 319
     assert frozen.splits_a == frozen.splits_b == 0  # the frozen partition never splits
     assert only_b.splits_a == 0  # policy A is off
     assert reactive.splits_a == reactive.splits_b == 0 and 1 <= reactive.states <= 7  # one per primitive chosen
+    assert positions.splits_a == positions.splits_b == 0 and 1 <= positions.states <= 20  # visited of the 20
     assert all(0.0 <= r.success <= 1.0 and sum(r.greedy.end_reasons.values()) == 2 for r in results)
     rows = swap_table(results)
     assert [row["swap"] for row in rows] == list(SWAPS)

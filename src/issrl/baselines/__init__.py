@@ -16,7 +16,7 @@
 `issrl.experiments.compare` runs them side by side with `issrl.agent.ISSAgent` on the same seeds.
 """
 
-from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, ControllerPartition, Grid319, UniformGrid
+from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, ControllerPartition, Grid319, PositionGrid, UniformGrid
 from issrl.baselines.dqn import DQNAgent  # needs the DQN extra only when one is made
 from issrl.baselines.fitted_q import FittedQAgent
 from issrl.baselines.policy_search import RacingSearch
@@ -24,4 +24,4 @@ from issrl.baselines.sarsa_lambda import SarsaLambdaAgent
 from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
 
-__all__ = ["ControllerPartition", "DQNAgent", "FittedQAgent", "Grid319", "RacingSearch", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]
+__all__ = ["ControllerPartition", "DQNAgent", "FittedQAgent", "Grid319", "PositionGrid", "RacingSearch", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent", "TileCoder", "UniformGrid"]

@@ -1,7 +1,7 @@
 """Swap experiments: which part of the learner fails (docs/design.md, the learner issue's first step).
 
 The learner's macro actions and values (a named learner of `issrl.experiments.config.LEARNERS`,
-`iss-primitive` unless told) are run on soccer starts (`easy` unless told) over five state
+`iss-primitive` unless told) are run on soccer starts (`easy` unless told) over six state
 spaces, each a constructor argument of `ISSAgent`:
 
 - `learned`: the paper's segmentation, growing as it learns (policies A and B);
@@ -12,7 +12,10 @@ spaces, each a constructor argument of `ISSAgent`:
   states split only where one primitive led both to the goal and elsewhere;
 - `reactive`: the reactive shooter's choices as the states (`FixedStates(ControllerPartition(
   FeatureController(), 7))`): seven states that cut exactly where that controller's action
-  changes, so the values have only to learn which primitive each state names.
+  changes, so the values have only to learn which primitive each state names;
+- `positions`: 20 hand-chosen axis-aligned states, the ball's and the goal's image x in three bins
+  each and the ball near or far (`FixedStates(PositionGrid())`): a coarse grid of the features
+  those choices turn on, without the controller's rule.
 
 If the values over a fixed or frozen partition learn where the growing one does not, the
 partition's growth is what fails; if they learn over the reactive states and not over any
@@ -31,7 +34,7 @@ import numpy as np
 
 import issrl
 from issrl.agent import ISSAgent
-from issrl.baselines import ControllerPartition, Grid319
+from issrl.baselines import ControllerPartition, Grid319, PositionGrid
 from issrl.envs.car import Primitive
 from issrl.envs.reactive import FeatureController
 from issrl.envs.soccer import START_PRESETS
@@ -40,7 +43,7 @@ from issrl.learner import FixedStates, FrozenStates, SegmentedStates
 
 __all__ = ["SWAPS", "GreedyTrace", "SwapResult", "greedy_trace", "swap_agent", "swap_run", "swap_table"]
 
-SWAPS = ("learned", "grid319", "frozen", "policy B only", "reactive")
+SWAPS = ("learned", "grid319", "frozen", "policy B only", "reactive", "positions")
 
 
 @dataclass(frozen=True)
@@ -102,6 +105,8 @@ def swap_agent(swap: str, env: gym.Env, seed: int, start: str = "easy", learner:
         states = FixedStates(Grid319())
     elif swap == "reactive":
         states = FixedStates(ControllerPartition(FeatureController(), n_states=len(Primitive)))
+    elif swap == "positions":
+        states = FixedStates(PositionGrid())
     elif swap == "frozen":
         partition = ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
         partition.train(env, freeze_after)
