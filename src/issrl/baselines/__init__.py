@@ -1,8 +1,8 @@
 """What users would pick instead of the paper's learner, each trained trial by trial like it.
 
 - `Grid319` (the predecessor's hand-designed 319 states, Asada et al. 1995) and `UniformGrid`:
-  fixed partitions (and `ControllerPartition`, a controller's choices as states, for swap
-  experiments); the tabular baselines are the learner's own macro-action Q-learning over them
+  fixed partitions (and, for swap experiments, `ControllerPartition`, a controller's choices as
+  states, and `PositionGrid`, 20 hand-chosen cells of three features); the tabular baselines are the learner's own macro-action Q-learning over them
   (`ISSAgent(..., states=issrl.learner.FixedStates(Grid319()))`), so that only the states differ;
 - `SarsaLambdaAgent` over a `TileCoder`: linear Sarsa(lambda) on tile-coded features (CMAC);
 - `FittedQAgent`: fitted Q iteration with extremely randomised trees (Ernst et al. 2005), the
