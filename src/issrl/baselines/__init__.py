@@ -2,7 +2,8 @@
 
 - `Grid319` (the predecessor's hand-designed 319 states, Asada et al. 1995) and `UniformGrid`:
   fixed partitions (and, for swap experiments, `ControllerPartition`, a controller's choices as
-  states, and `PositionGrid`, 20 hand-chosen cells of three features); the tabular baselines are the learner's own macro-action Q-learning over them
+  states, and `PositionGrid`, 20 hand-chosen cells of three features); the tabular baselines are
+  the learner's own macro-action Q-learning over them
   (`ISSAgent(..., states=issrl.learner.FixedStates(Grid319()))`), so that only the states differ;
 - `SarsaLambdaAgent` over a `TileCoder`: linear Sarsa(lambda) on tile-coded features (CMAC);
 - `FittedQAgent`: fitted Q iteration with extremely randomised trees (Ernst et al. 2005), the
