@@ -77,6 +77,18 @@ def test_diagnose_runs_the_chosen_swaps_with_the_learners_settings(capsys):
         assert message in capsys.readouterr().err
 
 
+def test_diagnose_reports_the_cuts_each_runs_returns_support(capsys):
+    run = ["diagnose", "--seeds", "0", "--trials", "4", "--window", "2", "--jobs", "1", "--greedy-trials", "1",
+           "--start", "paper", "--swaps", "positions"]
+    assert main([*run, "--learner", "iss-persist-time", "--cut-support", "fit", "--cut-cells", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "returns support (fit, up to 3 cells)" in out and "positions seed 0:" in out
+    assert main([*run, "--learner", "iss-persist-time", "--cut-support", "fit", "--cut-cells", "0"]) == 2
+    assert "--cut-cells=0" in capsys.readouterr().err
+    assert main([*run, "--learner", "iss", "--cut-support", "gain"]) == 2
+    assert "discount='per_step'" in capsys.readouterr().err
+
+
 def test_a_negative_seed_is_refused_before_anything_runs(tmp_path, capsys):
     out = tmp_path / "runs"
     with pytest.raises(SystemExit) as exit_info:

@@ -31,6 +31,7 @@ from issrl import __version__ as issrl_version
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
+from issrl.experiments.cut_support import CRITERIA as CUT_CRITERIA
 from issrl.experiments.demo import run_scripted_demo
 from issrl.experiments.diagnosis import SWAPS
 from issrl.experiments.pace import Pace
@@ -101,6 +102,8 @@ def _diagnose(args: argparse.Namespace, console: Console) -> int:
 
     if min(args.seeds) < 0 or args.freeze_after < 1:
         raise ValueError(f"--seeds {args.seeds} must be non-negative and --freeze-after={args.freeze_after} positive")
+    if args.cut_cells < 1:
+        raise ValueError(f"--cut-cells={args.cut_cells} must be positive")
     settings = _parse_settings(args.set)
     if any(not name.startswith("agent.") for name in settings):
         raise ValueError(f"--set {sorted(settings)}: diagnose takes only the learner's settings, agent.NAME=VALUE")
@@ -110,7 +113,7 @@ def _diagnose(args: argparse.Namespace, console: Console) -> int:
         results = joblib.Parallel(n_jobs=args.jobs)(
             joblib.delayed(swap_run)(
                 swap, seed, args.trials, args.freeze_after, args.window, args.greedy_trials, args.start, args.learner,
-                settings,
+                settings, args.cut_support, args.cut_cells,
             )
             for swap, seed in jobs
         )
@@ -129,7 +132,20 @@ def _diagnose(args: argparse.Namespace, console: Console) -> int:
                   "seeds, its state changes and changes back into the state just left per trial, and the best minus "
                   "the second-best Q at its decisions (medians over seeds), and how its trials ended (over all seeds)")
     console.print(table)
+    if args.cut_support is not None:
+        _print_cut_support(results, args.cut_support, args.cut_cells, console)
     return 0
+
+
+def _print_cut_support(results: list[Any], criterion: str, cells: int, console: Console) -> None:
+    """Per run, the axis cuts its own returns support (`issrl.experiments.cut_support`), best first."""
+    from issrl.envs.features import FEATURE_NAMES
+
+    console.print(f"cuts each run's own returns support ({criterion}, up to {cells} cells), best first, "
+                  "with the cross-validated improvement and the cells after it:")
+    for result in results:
+        cuts = "; ".join(f"{FEATURE_NAMES[c.feature]} {c.threshold:.3f} (+{c.improvement:.0f}, {c.cells})" for c in result.cuts)
+        console.print(f"  {result.swap} seed {result.seed}: {cuts or 'none'}")
 
 
 def _agreement(args: argparse.Namespace, console: Console) -> int:
@@ -475,6 +491,11 @@ def build_parser() -> argparse.ArgumentParser:
                           help="greedy trials traced after training (default: 100)")
     diagnose.add_argument("--set", action="append", default=[], metavar="agent.NAME=VALUE",
                           help="a setting of the learner over the named one's, e.g. --set agent.alpha=0.1")
+    diagnose.add_argument("--cut-support", dest="cut_support", choices=CUT_CRITERIA, default=None,
+                          help="also grow, from each run's own control steps, the axis cuts its returns support: "
+                               "'fit' (the returns differ) or 'gain' (the best primitives differ)")
+    diagnose.add_argument("--cut-cells", dest="cut_cells", type=int, default=20,
+                          help="cells the supported cuts may make at most (default: 20, PositionGrid's states)")
     diagnose.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
     diagnose.set_defaults(handler=_diagnose)
 

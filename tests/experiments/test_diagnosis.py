@@ -83,3 +83,29 @@ def test_the_table_gives_how_the_greedy_trials_ended_over_all_seeds_by_hand():
     # 3 + 1 goals, 1 out of play, 0 + 3 time limits over 8 greedy trials of two seeds.
     rows = swap_table([run(0, {"goal": 3, "out_of_play": 1}), run(1, {"goal": 1, "time limit": 3})])
     assert rows[0]["ends"] == {"goal": 0.5, "time limit": 0.375, "out_of_play": 0.125}
+
+
+def test_a_run_reports_the_cuts_its_returns_support_within_its_cells():
+    result = swap_run("positions", seed=0, trials=6, window=3, greedy_trials=1, start="paper",
+                      learner="iss-persist-time", cut_support="fit", cut_cells=4)
+    assert all(cut.cells <= 4 and cut.improvement > 0 for cut in result.cuts)
+    with pytest.raises(ValueError, match="discount='per_action'"):
+        swap_run("positions", seed=0, trials=1, start="paper", learner="iss", cut_support="gain")
+    with pytest.raises(ValueError, match="'best'"):
+        swap_run("positions", seed=0, trials=1, start="paper", learner="iss-persist-time", cut_support="best")
+
+
+@pytest.mark.slow
+def test_the_positions_runs_own_returns_support_the_positions_cuts():
+    # The values over PositionGrid act differently in its 20 states, so the primitive that their
+    # returns rate best changes across its five cuts: the gain rating finds those five and no more
+    # within 20 cells (about a minute).
+    from issrl.baselines import PositionGrid
+
+    result = swap_run("positions", seed=0, trials=1500, greedy_trials=1, start="paper", learner="iss-persist-time",
+                      cut_support="gain", cut_cells=20)
+    edges = {0: PositionGrid.BALL_EDGES, 1: (PositionGrid.NEAR_SIZE,), 2: PositionGrid.GOAL_EDGES}
+    assert len(result.cuts) == 5
+    for cut in result.cuts:
+        assert min(abs(cut.threshold - edge) for edge in edges[cut.feature]) < 0.1
+    assert sorted(cut.feature for cut in result.cuts) == [0, 0, 1, 2, 2]

@@ -15,7 +15,10 @@ import numpy as np
 
 from issrl.envs.camera import ObjectView
 
-__all__ = ["FeatureReader", "LOST_POSITION"]
+__all__ = ["FEATURE_NAMES", "FeatureReader", "LOST_POSITION"]
+
+FEATURE_NAMES = ("ball x", "ball size", "goal x", "goal size", "goal orientation")
+"""The observation's five features, in order."""
 
 LOST_POSITION = 2.0
 """The constant L of a lost object's position feature: +L if last seen on the right, -L on the left.

@@ -17,10 +17,11 @@ import gymnasium as gym
 import numpy as np
 
 import issrl
+from issrl.envs.features import FEATURE_NAMES
 
 __all__ = ["FeatureAgreement", "feature_agreement", "FEATURE_RANGES"]
 
-FEATURE_RANGES = {"ball x": 2.0, "ball size": 1.0, "goal x": 2.0, "goal size": 1.0, "goal orientation": math.pi / 2.0}
+FEATURE_RANGES = dict(zip(FEATURE_NAMES, (2.0, 1.0, 2.0, 1.0, math.pi / 2.0), strict=True))
 """Visible range of each feature: positions [-1, 1], sizes [0, 1], orientation (-pi/4, pi/4]."""
 
 CLEARLY_TURNED_RAD = 0.02

@@ -17,6 +17,10 @@ spaces, each a constructor argument of `ISSAgent`:
   each and the ball near or far (`FixedStates(PositionGrid())`): a coarse grid of the features
   those choices turn on, without the controller's rule.
 
+With `cut_support`, each run also records its control steps and reports the axis cuts that its
+own returns support (`issrl.experiments.cut_support`): which states the experience of that
+run's policy points to.
+
 If the values over a fixed or frozen partition learn where the growing one does not, the
 partition's growth is what fails; if they learn over the reactive states and not over any
 other, states that cut where the action changes are what the learner lacks; if they fail there
@@ -39,9 +43,12 @@ from issrl.envs.car import Primitive
 from issrl.envs.reactive import FeatureController
 from issrl.envs.soccer import START_PRESETS
 from issrl.experiments.config import LEARNERS, ShootConfig
+from issrl.experiments.cut_support import CRITERIA, StepRecorder, SupportedCut, supported_cuts
+from issrl.learner import ISSConfig
 from issrl.learner import FixedStates, FrozenStates, SegmentedStates
 
-__all__ = ["SWAPS", "GreedyTrace", "SwapResult", "greedy_trace", "swap_agent", "swap_run", "swap_table"]
+__all__ = ["SWAPS", "GreedyTrace", "SwapResult", "cut_support_returns", "greedy_trace", "swap_agent", "swap_run",
+           "swap_table"]
 
 SWAPS = ("learned", "grid319", "frozen", "policy B only", "reactive", "positions")
 
@@ -79,6 +86,8 @@ class SwapResult:
     splits_a: int
     splits_b: int
     greedy: GreedyTrace
+    cuts: tuple[SupportedCut, ...] = ()
+    """The axis cuts the run's own returns support, best first (only with `cut_support`)."""
 
 
 def _check_names(swap: str, start: str, learner: str) -> None:
@@ -117,25 +126,53 @@ def swap_agent(swap: str, env: gym.Env, seed: int, start: str = "easy", learner:
 def swap_run(
     swap: str, seed: int, trials: int, freeze_after: int = 100, window: int = 200, greedy_trials: int = 100,
     start: str = "easy", learner: str = "iss-primitive", settings: Mapping[str, Any] | None = None,
+    cut_support: str | None = None, cut_cells: int = 20,
 ) -> SwapResult:
     """Train the named `learner` (with `settings` over its own, as in `swap_agent`) on `start`
     starts over the state space named `swap` (one of `SWAPS`), then trace its greedy policy over
-    `greedy_trials` other seeded trials."""
+    `greedy_trials` other seeded trials. With `cut_support` ("fit" or "gain"), the training
+    trials' control steps are recorded and the axis cuts their returns support are grown, up to
+    `cut_cells` cells (`issrl.experiments.cut_support.supported_cuts`), under the learner's own
+    rewards per control step (`cut_support_returns`)."""
     if trials < 1 or freeze_after < 1 or window < 1:
         raise ValueError(f"trials={trials}, freeze_after={freeze_after} and window={window} must be positive")
     _check_names(swap, start, learner)
+    if cut_support is not None and cut_support not in CRITERIA:
+        raise ValueError(f"cut_support={cut_support!r} is not one of {list(CRITERIA)}")
     env = gym.make(issrl.SOCCER_ENV_ID, start=start)
     try:
         agent = swap_agent(swap, env, seed, start, learner, freeze_after, settings)
-        log = agent.train(env, trials)
+        recorder = StepRecorder(env) if cut_support is not None else None
+        if recorder is not None:
+            returns = cut_support_returns(agent.config)  # a learner without them fails before training
+        log = agent.train(env if recorder is None else recorder, trials)
         greedy = greedy_trace(agent, env, greedy_trials)
     finally:
         env.close()
+    cuts: tuple[SupportedCut, ...] = ()
+    if recorder is not None:
+        steps = recorder.steps(**returns)
+        cuts = tuple(supported_cuts(steps, agent.n_primitives, cut_cells, cut_support))
     # A frozen partition counts its own splits too: none.
     splits = agent.states_.splits if isinstance(agent.states_, SegmentedStates) else {"A": 0, "B": 0}
     return SwapResult(
-        swap, seed, trials, float(np.mean(log.success[-window:])), int(log.n_states[-1]), splits["A"], splits["B"], greedy
+        swap, seed, trials, float(np.mean(log.success[-window:])), int(log.n_states[-1]), splits["A"], splits["B"], greedy,
+        cuts,
     )
+
+
+def cut_support_returns(config: ISSConfig) -> dict[str, float]:
+    """The learner's rewards per control step, for `StepRecorder.steps`: its discount, time cost
+    and goal and failure rewards. Only a learner whose values are per control step has them (a
+    reward per action depends on the states that cut the actions)."""
+    if config.discount != "per_step" or config.action_reward != 0.0:
+        raise ValueError(
+            f"cut support needs a learner valued per control step (discount='per_step', action_reward=0, as "
+            f"iss-persist-time), not discount={config.discount!r}, action_reward={config.action_reward}"
+        )
+    failure = config.action_reward if config.failure_reward is None else config.failure_reward
+    return {"gamma": config.gamma, "step_cost": config.time_cost, "goal_reward": config.goal_reward,
+            "failure_reward": failure}
 
 
 def greedy_trace(agent: ISSAgent, env: gym.Env, trials: int, first_seed: int = 10_000) -> GreedyTrace:

@@ -1,0 +1,275 @@
+"""Which axis cuts does a run's own experience support? (a diagnosis beyond the paper; README,
+"Cuts that a run's returns support").
+
+The learner issue asks for states that cut where the action or the value differs. This module
+reads that off recorded control steps without any learner's partition: every step's return to
+the end of its trial (`returns_to_go`: the default learner's rewards per control step) is a target
+that does not depend on the states, and a product grid of thresholds on the sensor outputs is
+grown one cut at a time (`supported_cuts`), each cut the one that a cross-validation over whole
+trials (`FOLDS` folds, trial k in fold k mod `FOLDS`) rates best among those it rates clearly
+helpful (mean improvement over the folds at least `MIN_T` standard errors above 0), until none
+is or the grid would exceed a number of cells. Two ratings of a cut, on each held-out fold:
+
+- "fit" (the value differs): how much better the mean return of each (cell, primitive) in the
+  other folds predicts the held-out fold's returns, as a reduction of their squared error;
+- "gain" (the action differs): how much more return the held-out fold's steps saw with the
+  primitive that the other folds rate best in each refined cell than with the one they rate best
+  in its parent cell, summed over the held-out steps (U-Tree's question, asked of the returns).
+
+Means are shrunk towards the cell's mean by `prior` pseudo-steps, the cell's towards the fold's,
+so a primitive tried a few times does not decide a cell.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+__all__ = ["CRITERIA", "RecordedSteps", "StepRecorder", "SupportedCut", "returns_to_go", "supported_cuts"]
+
+CRITERIA = ("fit", "gain")
+"""The ratings of a cut: "fit" (its halves' returns differ) or "gain" (their best primitives do)."""
+
+FOLDS = 10
+"""Folds of whole trials in the cross-validation (a trial's steps are never split between folds)."""
+
+MIN_T = 4.0
+"""A cut is kept only if its improvement's mean over the folds is this many standard errors above
+0. Up to 20 candidates per feature are tried at each round, so the level guards against the best of
+many: with a plain "better than without", and with 2 standard errors over 5 folds, a test whose
+returns no primitive changes still found cuts that gain (`tests/experiments/test_cut_support.py`)."""
+
+_QUANTILES = np.linspace(0.0, 1.0, 21)
+"""A feature's candidate thresholds are the midpoints between consecutive distinct values among
+these quantiles of its recorded outputs (up to 20 per feature)."""
+
+
+@dataclass(frozen=True)
+class RecordedSteps:
+    """Control steps of whole trials, oldest first: the sensor output before each step, the
+    primitive taken, the trial's index, and the step's return to the end of its trial."""
+
+    points: np.ndarray
+    primitives: np.ndarray
+    trials: np.ndarray
+    returns: np.ndarray
+
+
+@dataclass(frozen=True)
+class SupportedCut:
+    """One cut of the grown grid, in the order found: threshold on feature `feature`, the
+    cross-validated improvement it brought (`criterion`'s units) and the grid's cells after it."""
+
+    feature: int
+    threshold: float
+    improvement: float
+    cells: int
+
+
+def returns_to_go(rewards: np.ndarray, ends: np.ndarray, gamma: float, tail: np.ndarray) -> np.ndarray:
+    """G_t = r_t + gamma G_(t+1) within a trial; at a trial's last step (`ends`) G = r_t + gamma
+    tail_t, where `tail` is what the trial was worth past its end (0 after a termination, the value
+    of endless acting after a time limit).
+
+    >>> returns_to_go(np.array([-1.0, 1.0, -1.0]), np.array([False, True, True]), 0.5, np.array([0.0, 0.0, -2.0])).tolist()
+    [-0.5, 1.0, -2.0]
+    """
+    rewards, ends, tail = (np.asarray(x) for x in (rewards, ends, tail))
+    if not (rewards.shape == ends.shape == tail.shape) or rewards.ndim != 1:
+        raise ValueError(f"rewards, ends and tail must be 1-D of one length, got {rewards.shape}, {ends.shape}, {tail.shape}")
+    if len(ends) and not ends[-1]:
+        raise ValueError("the last step must end a trial: returns to go need whole trials")
+    out = np.empty(len(rewards))
+    following = 0.0
+    for t in range(len(rewards) - 1, -1, -1):
+        following = rewards[t] + gamma * (tail[t] if ends[t] else following)
+        out[t] = following
+    return out
+
+
+class StepRecorder(gym.Wrapper):
+    """Keeps every control step taken through it: the observation it started from, the action,
+    the reward and how it ended (`steps` turns them into `RecordedSteps`)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self._rows: list[tuple[np.ndarray, int, float, bool, bool]] = []
+        self._last: np.ndarray | None = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._last = np.array(obs, dtype=np.float64)
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if self._last is None:
+            raise RuntimeError("step() before reset()")
+        self._rows.append((self._last, int(action), float(reward), bool(terminated), bool(truncated)))
+        self._last = np.array(obs, dtype=np.float64)
+        return obs, reward, terminated, truncated, info
+
+    def steps(self, gamma: float, step_cost: float, goal_reward: float, failure_reward: float) -> RecordedSteps:
+        """The recorded whole trials (an unfinished last one is left out) with their returns to go
+        under rewards per control step: -`step_cost` every step, plus `goal_reward` on a step that
+        terminates with a positive reward and `failure_reward` on one that terminates otherwise; a
+        trial cut by the time limit is worth endless acting past its end, -step_cost / (1 - gamma)."""
+        rows = self._rows
+        ends = np.array([terminated or truncated for *_, terminated, truncated in rows], dtype=bool)
+        whole = int(np.flatnonzero(ends)[-1]) + 1 if ends.any() else 0
+        rows, ends = rows[:whole], ends[:whole]
+        dim = self.observation_space.shape[0]
+        points = np.array([row[0] for row in rows], dtype=np.float64).reshape(whole, dim)
+        reward = np.array([row[2] for row in rows], dtype=np.float64)
+        terminated = np.array([row[3] for row in rows], dtype=bool)
+        rewards = -step_cost + np.where(terminated, np.where(reward > 0, goal_reward, failure_reward), 0.0)
+        endless = -step_cost / (1.0 - gamma) if gamma < 1.0 else 0.0
+        tail = np.where(ends & ~terminated, endless, 0.0)
+        trials = np.concatenate([[0], np.cumsum(ends[:-1])]).astype(np.int64) if whole else np.zeros(0, np.int64)
+        return RecordedSteps(points, np.array([row[1] for row in rows], dtype=np.int64), trials,
+                             returns_to_go(rewards, ends, gamma, tail))
+
+
+def supported_cuts(
+    steps: RecordedSteps, n_primitives: int, max_cells: int, criterion: str = "gain", prior: float = 5.0,
+) -> list[SupportedCut]:
+    """Grow a product grid of axis cuts on `steps`, best cross-validated cut first (module docstring).
+
+    Each round tries every candidate threshold of every feature (`_QUANTILES`) and keeps, among
+    those whose `criterion` improvement passes the `MIN_T` test over the folds and which keep the
+    grid within `max_cells` cells, the one whose improvement summed over the folds is largest;
+    the grid's cells are the products of every feature's bins.
+    """
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion={criterion!r} is not one of {list(CRITERIA)}")
+    if not isinstance(max_cells, int) or max_cells < 1:
+        raise ValueError(f"max_cells={max_cells!r} must be a positive integer")
+    if not prior >= 0:
+        raise ValueError(f"prior={prior!r} must be non-negative")
+    points = np.asarray(steps.points, dtype=np.float64)
+    if len(points) == 0:
+        return []
+    folds = np.asarray(steps.trials) % FOLDS
+    rate = _Rating(np.asarray(steps.primitives), np.asarray(steps.returns, dtype=np.float64), folds, n_primitives, prior)
+    candidates = [_candidates(points[:, k]) for k in range(points.shape[1])]
+    cuts: list[list[float]] = [[] for _ in range(points.shape[1])]
+    cells, n_cells = _cells(points, cuts), 1
+    found: list[SupportedCut] = []
+    while True:
+        best: tuple[float, int, float, np.ndarray, int] | None = None
+        for k, thresholds in enumerate(candidates):
+            grown = n_cells // (len(cuts[k]) + 1) * (len(cuts[k]) + 2)
+            if grown > max_cells:
+                continue
+            for threshold in thresholds:
+                if threshold in cuts[k]:
+                    continue
+                trial_cuts = [*cuts[:k], sorted([*cuts[k], threshold]), *cuts[k + 1:]]
+                refined = _cells(points, trial_cuts)
+                per_fold = rate(criterion, cells, n_cells, refined, grown)
+                improvement = float(per_fold.sum())
+                if not _clearly_positive(per_fold):
+                    continue
+                if best is None or improvement > best[0]:
+                    best = (improvement, k, float(threshold), refined, grown)
+        if best is None:
+            return found
+        improvement, k, threshold, cells, n_cells = best
+        cuts[k] = sorted([*cuts[k], threshold])
+        found.append(SupportedCut(k, threshold, improvement, n_cells))
+
+
+def _clearly_positive(per_fold: np.ndarray) -> bool:
+    """Whether the folds' mean improvement is at least `MIN_T` standard errors above 0."""
+    mean = float(per_fold.mean())
+    if mean <= 0.0:
+        return False
+    spread = float(per_fold.std(ddof=1)) if len(per_fold) > 1 else 0.0
+    return spread == 0.0 or mean >= MIN_T * spread / np.sqrt(len(per_fold))
+
+
+def _candidates(values: np.ndarray) -> np.ndarray:
+    marks = np.unique(np.quantile(values, _QUANTILES, method="lower"))  # recorded values
+    return (marks[:-1] + marks[1:]) / 2.0
+
+
+def _cells(points: np.ndarray, cuts: list[list[float]]) -> np.ndarray:
+    """Each point's cell of the product grid: features' bin indices in mixed radix."""
+    index = np.zeros(len(points), dtype=np.int64)
+    for k, thresholds in enumerate(cuts):
+        index = index * (len(thresholds) + 1) + np.searchsorted(np.asarray(thresholds), points[:, k])
+    return index
+
+
+class _Rating:
+    """The cross-validated ratings of refining a grid (`supported_cuts`), over fixed steps: one
+    improvement per fold that holds steps, that fold held out and the others trained on.
+
+    Everything is read from per (fold, cell, primitive) counts, sums and sums of squares of the
+    returns, so a candidate costs three passes over the steps whatever the number of folds.
+    """
+
+    def __init__(self, primitives: np.ndarray, returns: np.ndarray, folds: np.ndarray, n_primitives: int,
+                 prior: float) -> None:
+        self.primitives, self.returns, self.n_primitives, self.prior = primitives, returns, n_primitives, prior
+        kept, self.folds = np.unique(folds, return_inverse=True)
+        self.n_folds = len(kept)
+        self._parent: tuple[np.ndarray, tuple[np.ndarray, ...]] | None = None
+
+    def tables(self, cells: np.ndarray, n_cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Counts, sums and sums of squares of the returns, shaped (fold, cell, primitive)."""
+        m = self.n_primitives
+        key = (self.folds * n_cells + cells) * m + self.primitives
+        size, shape = self.n_folds * n_cells * m, (self.n_folds, n_cells, m)
+        return (np.bincount(key, minlength=size).reshape(shape).astype(np.float64),
+                np.bincount(key, weights=self.returns, minlength=size).reshape(shape),
+                np.bincount(key, weights=self.returns**2, minlength=size).reshape(shape))
+
+    def values(self, count: np.ndarray, total: np.ndarray) -> np.ndarray:
+        """(cell, primitive) mean returns, shrunk to the cell's mean, the cell's to the mean of all."""
+        k = self.prior
+        n_all = count.sum()
+        overall = float(total.sum() / n_all) if n_all else 0.0
+        cell_mean = _shrunk(total.sum(axis=1), count.sum(axis=1), k, overall)
+        return _shrunk(total, count, k, cell_mean[:, None])
+
+    def _fold_values(self, count: np.ndarray, total: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Per fold: the values trained on the other folds, and the values of the fold itself."""
+        training = [self.values(count.sum(axis=0) - count[f], total.sum(axis=0) - total[f]) for f in range(self.n_folds)]
+        return training, [self.values(count[f], total[f]) for f in range(self.n_folds)]
+
+    def __call__(self, criterion: str, cells: np.ndarray, n_cells: int, refined: np.ndarray, n_refined: int) -> np.ndarray:
+        if self._parent is None or self._parent[0] is not cells:
+            parent_tables = self.tables(cells, n_cells)
+            self._parent = (cells, (*parent_tables, *self._fold_values(*parent_tables[:2])))
+        count_p, total_p, squares_p, trained_p, _ = self._parent[1]
+        count, total, squares = self.tables(refined, n_refined)
+        trained, tested = self._fold_values(count, total)
+        if criterion == "fit":
+            return np.array([_squared_error(count_p[f], total_p[f], squares_p[f], trained_p[f])
+                             - _squared_error(count[f], total[f], squares[f], trained[f]) for f in range(self.n_folds)])
+        parent = np.zeros(n_refined, dtype=np.int64)
+        parent[refined] = cells  # a refined cell lies in one parent cell
+        rows = np.arange(n_refined)
+        gains = []
+        for f in range(self.n_folds):
+            best_refined = trained[f].argmax(axis=1)
+            best_parent = trained_p[f].argmax(axis=1)[parent]
+            per_step = tested[f][rows, best_refined] - tested[f][rows, best_parent]
+            gains.append(float(count[f].sum(axis=1) @ per_step))
+        return np.array(gains)
+
+
+def _squared_error(count: np.ndarray, total: np.ndarray, squares: np.ndarray, predicted: np.ndarray) -> float:
+    """Sum over the steps of (return - predicted value of its cell and primitive) squared."""
+    return float(np.sum(squares - 2.0 * predicted * total + count * predicted**2))
+
+
+def _shrunk(total: np.ndarray, count: np.ndarray, prior: float, towards: Any) -> np.ndarray:
+    """(total + prior * towards) / (count + prior); `towards` where there is nothing at all."""
+    towards = np.broadcast_to(towards, np.shape(total)).astype(np.float64)
+    denominator = count + prior
+    return np.divide(total + prior * towards, denominator, out=towards.copy(), where=denominator > 0)

@@ -1,0 +1,117 @@
+"""The axis cuts a run's returns support: returns to go, recording, and the two cross-validated ratings."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from issrl.experiments.cut_support import RecordedSteps, StepRecorder, SupportedCut, returns_to_go, supported_cuts
+
+
+def test_returns_to_go_by_hand_over_two_trials():
+    # Trial 0: two steps of cost 0.1, the second scores 1; trial 1: one step cut by the time limit,
+    # worth endless acting (-2) past its end.
+    rewards = np.array([-0.1, 0.9, -0.1])
+    ends = np.array([False, True, True])
+    tail = np.array([0.0, 0.0, -2.0])
+    assert returns_to_go(rewards, ends, 0.5, tail) == pytest.approx([-0.1 + 0.5 * 0.9, 0.9, -0.1 + 0.5 * -2.0])
+    with pytest.raises(ValueError, match="whole trials"):
+        returns_to_go(rewards, np.array([False, True, False]), 0.5, tail)
+    with pytest.raises(ValueError, match="one length"):
+        returns_to_go(rewards, ends[:2], 0.5, tail)
+
+
+class _Scripted(gym.Env):
+    """Observation = the step's index in the trial; each trial's (reward, terminated, truncated) are scripted."""
+
+    observation_space = spaces.Box(0.0, 10.0, shape=(1,), dtype=np.float64)
+    action_space = spaces.Discrete(2)
+
+    def __init__(self, trials):
+        self.trials, self.trial, self.t = trials, -1, 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.trial, self.t = self.trial + 1, 0
+        return np.array([0.0]), {}
+
+    def step(self, action):
+        reward, terminated, truncated = self.trials[self.trial][self.t]
+        self.t += 1
+        return np.array([float(self.t)]), reward, terminated, truncated, {}
+
+
+def test_the_recorder_values_goals_failures_and_time_limits_and_drops_an_unfinished_trial():
+    goal = [(0.0, False, False), (1.0, True, False)]
+    failure = [(0.0, True, False)]
+    cut = [(0.0, False, True)]
+    unfinished = [(0.0, False, False), (0.0, False, False)]
+    env = StepRecorder(_Scripted([goal, failure, cut, unfinished]))
+    for trial in range(4):
+        env.reset()
+        for _ in range(2 if trial in (0, 3) else 1):
+            env.step(trial % 2)
+    steps = env.steps(gamma=0.5, step_cost=0.1, goal_reward=1.0, failure_reward=-1.0)
+    assert steps.points[:, 0].tolist() == [0.0, 1.0, 0.0, 0.0]  # the output each step started from
+    assert steps.primitives.tolist() == [0, 0, 1, 0] and steps.trials.tolist() == [0, 0, 1, 2]
+    endless = -0.1 / (1 - 0.5)
+    assert steps.returns == pytest.approx([-0.1 + 0.5 * 0.9, 0.9, -1.1, -0.1 + 0.5 * endless])
+
+
+def _grid_steps(returns_of, n=4000, seed=0):
+    """Steps at uniform points of the unit square, primitives 0/1 at random, trials of 10 steps."""
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(size=(n, 2))
+    primitives = rng.integers(2, size=n)
+    returns = returns_of(points, primitives) + rng.normal(0.0, 0.1, size=n)
+    return RecordedSteps(points, primitives, np.arange(n) // 10, returns)
+
+
+def test_a_cut_where_the_best_primitive_changes_is_found_by_both_ratings():
+    steps = _grid_steps(lambda x, m: ((x[:, 0] > 0.5) == (m == 1)).astype(float))
+    for criterion in ("gain", "fit"):
+        first = supported_cuts(steps, 2, max_cells=4, criterion=criterion)[0]
+        assert first.feature == 0 and abs(first.threshold - 0.5) < 0.03 and first.cells == 2
+
+
+def test_a_cut_where_only_the_value_changes_is_fit_but_gains_nothing():
+    steps = _grid_steps(lambda x, m: (x[:, 1] > 0.5).astype(float))
+    fit = supported_cuts(steps, 2, max_cells=4, criterion="fit")
+    assert fit[0].feature == 1 and abs(fit[0].threshold - 0.5) < 0.03
+    assert supported_cuts(steps, 2, max_cells=4, criterion="gain") == []  # the same primitive is best on both sides
+
+
+def test_both_ratings_by_hand_on_four_steps_per_trial():
+    # Two identical trials (one per fold): at x = 0.2 primitive 0 returns 1 and primitive 1 returns
+    # 0; at x = 0.8 the reverse. One cell rates both primitives 0.5 (argmax: primitive 0).
+    points = np.array([[0.2], [0.2], [0.8], [0.8]] * 2)
+    steps = RecordedSteps(points, np.array([0, 1, 0, 1] * 2), np.repeat([0, 1], 4), np.array([1.0, 0.0, 0.0, 1.0] * 2))
+    # gain: per held-out fold, the two steps at 0.8 see 1 with primitive 1 instead of 0 with primitive 0.
+    assert supported_cuts(steps, 2, max_cells=8, criterion="gain", prior=0.0) == [SupportedCut(0, 0.5, 4.0, 2)]
+    # fit: per held-out fold, four squared errors of 0.5 become 0.
+    assert supported_cuts(steps, 2, max_cells=8, criterion="fit", prior=0.0) == [SupportedCut(0, 0.5, 2.0, 2)]
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), max_cells=st.integers(1, 12), criterion=st.sampled_from(["fit", "gain"]))
+def test_the_grown_grid_stays_within_its_cells_and_every_cut_helped(seed, max_cells, criterion):
+    rng = np.random.default_rng(seed)
+    n = 300
+    steps = RecordedSteps(rng.uniform(-1, 1, size=(n, 3)), rng.integers(3, size=n), np.arange(n) // 7, rng.normal(size=n))
+    cuts = supported_cuts(steps, 3, max_cells, criterion)
+    assert all(cut.improvement > 0 and cut.cells <= max_cells for cut in cuts)
+    assert [cut.cells for cut in cuts] == sorted({cut.cells for cut in cuts})  # each cut adds cells
+    assert all(steps.points[:, cut.feature].min() < cut.threshold < steps.points[:, cut.feature].max() for cut in cuts)
+    assert supported_cuts(steps, 3, max_cells, criterion) == cuts  # no randomness
+
+
+def test_bad_settings_are_named():
+    steps = _grid_steps(lambda x, m: x[:, 0], n=20)
+    with pytest.raises(ValueError, match="'best'"):
+        supported_cuts(steps, 2, 4, criterion="best")
+    with pytest.raises(ValueError, match="max_cells=0"):
+        supported_cuts(steps, 2, 0)
+    with pytest.raises(ValueError, match="prior=-1"):
+        supported_cuts(steps, 2, 4, prior=-1.0)
