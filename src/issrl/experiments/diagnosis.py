@@ -44,8 +44,7 @@ from issrl.envs.reactive import FeatureController
 from issrl.envs.soccer import START_PRESETS
 from issrl.experiments.config import LEARNERS, ShootConfig
 from issrl.experiments.cut_support import CRITERIA, StepRecorder, SupportedCut, supported_cuts
-from issrl.learner import ISSConfig
-from issrl.learner import FixedStates, FrozenStates, SegmentedStates
+from issrl.learner import FixedStates, FrozenStates, ISSConfig, SegmentedStates
 
 __all__ = ["SWAPS", "GreedyTrace", "SwapResult", "cut_support_returns", "greedy_trace", "swap_agent", "swap_run",
            "swap_table"]
@@ -143,8 +142,8 @@ def swap_run(
     try:
         agent = swap_agent(swap, env, seed, start, learner, freeze_after, settings)
         recorder = StepRecorder(env) if cut_support is not None else None
-        if recorder is not None:
-            returns = cut_support_returns(agent.config)  # a learner without them fails before training
+        # A learner without rewards per control step fails here, before its training.
+        returns = cut_support_returns(agent.config) if recorder is not None else {}
         log = agent.train(env if recorder is None else recorder, trials)
         greedy = greedy_trace(agent, env, greedy_trials)
     finally:
