@@ -3,7 +3,7 @@
 
 The learner issue asks for states that cut where the action or the value differs. This module
 reads that off recorded control steps without any learner's partition: every step's return to
-the end of its trial (`returns_to_go`: the default learner's rewards per control step) is a target
+the end of its trial (`returns_to_go`, under a learner's rewards per control step) is a target
 that does not depend on the states, and a product grid of thresholds on the sensor outputs is
 grown one cut at a time (`supported_cuts`), each cut the one that a cross-validation over whole
 trials (`FOLDS` folds, trial k in fold k mod `FOLDS`) rates best among those it rates clearly
@@ -39,8 +39,9 @@ FOLDS = 10
 MIN_T = 4.0
 """A cut is kept only if its improvement's mean over the folds is this many standard errors above
 0. Up to 20 candidates per feature are tried at each round, so the level guards against the best of
-many: with a plain "better than without", and with 2 standard errors over 5 folds, a test whose
-returns no primitive changes still found cuts that gain (`tests/experiments/test_cut_support.py`)."""
+many: on the value-only case of `tests/experiments/test_cut_support.py`, whose returns no primitive
+changes, "gain" found two cuts when any improvement over 2 folds counted, and still cuts with 2
+standard errors over 5 folds."""
 
 _QUANTILES = np.linspace(0.0, 1.0, 21)
 """A feature's candidate thresholds are the midpoints between consecutive distinct values among
