@@ -328,8 +328,7 @@ class ISSAgent(TrialLearner):
         """Beyond the paper (`issrl.learner.planning`): value iteration over every remembered step,
         re-cut into macro actions under the current states; the planned pairs replace eq. 1's values."""
         cfg = self.config
-        failure = cfg.action_reward if cfg.failure_reward is None else cfg.failure_reward
-        rewards = Rewards(goal=cfg.goal_reward, failure=failure, action=cfg.action_reward)
+        rewards = Rewards(goal=cfg.goal_reward, failure=cfg.failure, action=cfg.action_reward)
         macros = self.trajectories_.macro_actions(self.states_, rewards, cfg.max_macro_steps)
         self.values_.q, _ = plan_values(macros, self.values_.q, self.n_primitives, cfg.action_discount(macros.steps))
 
@@ -347,8 +346,8 @@ class ISSAgent(TrialLearner):
         cfg = self.config
         if success:
             reward = cfg.goal_reward
-        elif terminated and cfg.failure_reward is not None:
-            reward = cfg.failure_reward
+        elif terminated:
+            reward = cfg.failure
         else:
             reward = cfg.action_reward
         if cfg.time_cost:

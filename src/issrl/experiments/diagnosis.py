@@ -169,9 +169,8 @@ def cut_support_returns(config: ISSConfig) -> dict[str, float]:
             f"cut support needs a learner valued per control step (discount='per_step', action_reward=0, as "
             f"iss-persist-time), not discount={config.discount!r}, action_reward={config.action_reward}"
         )
-    failure = config.action_reward if config.failure_reward is None else config.failure_reward
     return {"gamma": config.gamma, "step_cost": config.time_cost, "goal_reward": config.goal_reward,
-            "failure_reward": failure}
+            "failure_reward": config.failure}
 
 
 def greedy_trace(agent: ISSAgent, env: gym.Env, trials: int, first_seed: int = 10_000) -> GreedyTrace:

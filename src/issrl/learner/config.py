@@ -236,6 +236,16 @@ class ISSConfig:
             return self.gamma**steps
         return self.gamma if np.isscalar(steps) else np.full(np.shape(steps), self.gamma)
 
+    @property
+    def failure(self) -> float:
+        """The reward of an action that ends the trial without the goal: `failure_reward`, or the
+        paper's `action_reward` when that is None.
+
+        >>> ISSConfig().failure, ISSConfig(failure_reward=-1.0).failure
+        (-0.1, -1.0)
+        """
+        return self.action_reward if self.failure_reward is None else self.failure_reward
+
     def model_data(self, dim: int) -> int:
         """Data of one primitive in one region that its local model needs, for `dim` features."""
         return max(self.min_model_data or 2 * (dim + 1), dim + 2)
