@@ -157,30 +157,30 @@ def supported_cuts(
     rate = _Rating(np.asarray(steps.primitives), np.asarray(steps.returns, dtype=np.float64), folds, n_primitives, prior)
     candidates = [_candidates(points[:, k]) for k in range(points.shape[1])]
     cuts: list[list[float]] = [[] for _ in range(points.shape[1])]
-    cells, n_cells = _cells(points, cuts), 1
+    grid = rate.grid(_cells(points, cuts), 1)
     found: list[SupportedCut] = []
     while True:
-        best: tuple[float, int, float, np.ndarray, int] | None = None
+        best: tuple[float, int, float, _Rated] | None = None
         for k, thresholds in enumerate(candidates):
-            grown = n_cells // (len(cuts[k]) + 1) * (len(cuts[k]) + 2)
+            grown = grid.n_cells // (len(cuts[k]) + 1) * (len(cuts[k]) + 2)
             if grown > max_cells:
                 continue
             for threshold in thresholds:
                 if threshold in cuts[k]:
                     continue
                 trial_cuts = [*cuts[:k], sorted([*cuts[k], threshold]), *cuts[k + 1:]]
-                refined = _cells(points, trial_cuts)
-                per_fold = rate(criterion, cells, n_cells, refined, grown)
+                refined = rate.grid(_cells(points, trial_cuts), grown)
+                per_fold = rate(criterion, grid, refined)
                 improvement = float(per_fold.sum())
                 if not _clearly_positive(per_fold):
                     continue
                 if best is None or improvement > best[0]:
-                    best = (improvement, k, float(threshold), refined, grown)
+                    best = (improvement, k, float(threshold), refined)
         if best is None:
             return found
-        improvement, k, threshold, cells, n_cells = best
+        improvement, k, threshold, grid = best
         cuts[k] = sorted([*cuts[k], threshold])
-        found.append(SupportedCut(k, threshold, improvement, n_cells))
+        found.append(SupportedCut(k, threshold, improvement, grid.n_cells))
 
 
 def _clearly_positive(per_fold: np.ndarray) -> bool:
@@ -205,6 +205,19 @@ def _cells(points: np.ndarray, cuts: list[list[float]]) -> np.ndarray:
     return index
 
 
+@dataclass(frozen=True)
+class _Rated:
+    """A grid as the ratings read it: each step's cell, the (fold, cell, primitive) tables of the
+    returns, the values trained on the other folds for each fold, and each held-out fold's squared
+    error under them."""
+
+    cells: np.ndarray
+    n_cells: int
+    tables: tuple[np.ndarray, np.ndarray, np.ndarray]
+    trained: list[np.ndarray]
+    errors: np.ndarray
+
+
 class _Rating:
     """The cross-validated ratings of refining a grid (`supported_cuts`), over fixed steps: one
     improvement per fold that holds steps, that fold held out and the others trained on.
@@ -218,16 +231,18 @@ class _Rating:
         self.primitives, self.returns, self.n_primitives, self.prior = primitives, returns, n_primitives, prior
         kept, self.folds = np.unique(folds, return_inverse=True)
         self.n_folds = len(kept)
-        self._parent: tuple[np.ndarray, tuple[np.ndarray, ...]] | None = None
 
-    def tables(self, cells: np.ndarray, n_cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Counts, sums and sums of squares of the returns, shaped (fold, cell, primitive)."""
+    def grid(self, cells: np.ndarray, n_cells: int) -> _Rated:
+        """Read the grid whose cell each step is in is `cells`."""
         m = self.n_primitives
         key = (self.folds * n_cells + cells) * m + self.primitives
         size, shape = self.n_folds * n_cells * m, (self.n_folds, n_cells, m)
-        return (np.bincount(key, minlength=size).reshape(shape).astype(np.float64),
-                np.bincount(key, weights=self.returns, minlength=size).reshape(shape),
-                np.bincount(key, weights=self.returns**2, minlength=size).reshape(shape))
+        count = np.bincount(key, minlength=size).reshape(shape).astype(np.float64)
+        total = np.bincount(key, weights=self.returns, minlength=size).reshape(shape)
+        squares = np.bincount(key, weights=self.returns**2, minlength=size).reshape(shape)
+        trained = [self.values(count.sum(axis=0) - count[f], total.sum(axis=0) - total[f]) for f in range(self.n_folds)]
+        errors = np.array([_squared_error(count[f], total[f], squares[f], trained[f]) for f in range(self.n_folds)])
+        return _Rated(cells, n_cells, (count, total, squares), trained, errors)
 
     def values(self, count: np.ndarray, total: np.ndarray) -> np.ndarray:
         """(cell, primitive) mean returns, shrunk to the cell's mean, the cell's to the mean of all."""
@@ -237,29 +252,20 @@ class _Rating:
         cell_mean = _shrunk(total.sum(axis=1), count.sum(axis=1), k, overall)
         return _shrunk(total, count, k, cell_mean[:, None])
 
-    def _fold_values(self, count: np.ndarray, total: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        """Per fold: the values trained on the other folds, and the values of the fold itself."""
-        training = [self.values(count.sum(axis=0) - count[f], total.sum(axis=0) - total[f]) for f in range(self.n_folds)]
-        return training, [self.values(count[f], total[f]) for f in range(self.n_folds)]
-
-    def __call__(self, criterion: str, cells: np.ndarray, n_cells: int, refined: np.ndarray, n_refined: int) -> np.ndarray:
-        if self._parent is None or self._parent[0] is not cells:
-            parent_tables = self.tables(cells, n_cells)
-            self._parent = (cells, (*parent_tables, *self._fold_values(*parent_tables[:2])))
-        count_p, total_p, squares_p, trained_p, _ = self._parent[1]
-        count, total, squares = self.tables(refined, n_refined)
-        trained, tested = self._fold_values(count, total)
+    def __call__(self, criterion: str, parent: _Rated, refined: _Rated) -> np.ndarray:
+        """Per fold, how much `refined` improves on `parent` by `criterion`."""
         if criterion == "fit":
-            return np.array([_squared_error(count_p[f], total_p[f], squares_p[f], trained_p[f])
-                             - _squared_error(count[f], total[f], squares[f], trained[f]) for f in range(self.n_folds)])
-        parent = np.zeros(n_refined, dtype=np.int64)
-        parent[refined] = cells  # a refined cell lies in one parent cell
-        rows = np.arange(n_refined)
+            return parent.errors - refined.errors
+        count, total, _ = refined.tables
+        up = np.zeros(refined.n_cells, dtype=np.int64)
+        up[refined.cells] = parent.cells  # a refined cell lies in one parent cell
+        rows = np.arange(refined.n_cells)
         gains = []
         for f in range(self.n_folds):
-            best_refined = trained[f].argmax(axis=1)
-            best_parent = trained_p[f].argmax(axis=1)[parent]
-            per_step = tested[f][rows, best_refined] - tested[f][rows, best_parent]
+            tested = self.values(count[f], total[f])
+            best_refined = refined.trained[f].argmax(axis=1)
+            best_parent = parent.trained[f].argmax(axis=1)[up]
+            per_step = tested[rows, best_refined] - tested[rows, best_parent]
             gains.append(float(count[f].sum(axis=1) @ per_step))
         return np.array(gains)
 

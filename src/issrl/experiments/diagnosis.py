@@ -142,7 +142,7 @@ def swap_run(
     try:
         agent = swap_agent(swap, env, seed, start, learner, freeze_after, settings)
         recorder = StepRecorder(env) if cut_support is not None else None
-        # A learner without rewards per control step fails here, before its training.
+        # A learner without rewards per control step fails here, before the measured training.
         returns = cut_support_returns(agent.config) if recorder is not None else {}
         log = agent.train(env if recorder is None else recorder, trials)
         greedy = greedy_trace(agent, env, greedy_trials)
