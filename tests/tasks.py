@@ -91,3 +91,30 @@ class Corridor(gym.Env):
         self._steps += 1
         goal = self._x >= self.length - 1.0
         return np.array([self._x], dtype=np.float32), float(goal), goal, self._steps >= self.max_steps and not goal, {}
+
+
+class TwoExits(gym.Env):
+    """A position on [0, 1] moved by +0.05 (action 0) or -0.05 (action 1); both ends are goals
+    (reward 1, terminated). Trials start uniformly in [0.05, 0.95] and are truncated after 12
+    steps, so one action everywhere scores only from the starts within 0.6 of its end, and both
+    ends are reached from every start only by an action that depends on the side."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self) -> None:
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
+        self.action_space = spaces.Discrete(2)
+        self._x = 0.0
+        self._steps = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._x = float(self.np_random.uniform(0.05, 0.95))
+        self._steps = 0
+        return np.array([self._x], dtype=np.float32), {}
+
+    def step(self, action):
+        self._x = float(np.clip(self._x + (0.05 if int(action) == 0 else -0.05), 0.0, 1.0))
+        self._steps += 1
+        goal = self._x >= 1.0 or self._x <= 0.0
+        return np.array([self._x], dtype=np.float32), float(goal), goal, self._steps >= 12 and not goal, {}

@@ -43,6 +43,7 @@ from issrl.learner.noise import noisy_thresholds, sensor_noise
 from issrl.learner.planning import Rewards, TrajectoryMemory, plan_values
 from issrl.learner.replay import MacroMemory, MacroTransition, replay
 from issrl.learner.scales import Scales, scales_from_steps
+from issrl.learner.return_grid import ReturnGrid
 from issrl.learner.state_space import LostObjects, SegmentedStates, StateSpace
 from issrl.learner.values import QValues, q_learning_update
 from issrl.persistence import read_json, read_npz, write_json, write_npz
@@ -66,7 +67,8 @@ class ISSAgent(TrialLearner):
         config: the settings (`ISSConfig`; None: its defaults).
         seed: seed of the agent's one random generator (and of each trial's environment reset).
         states: the state space to learn over (None: the paper's segmentation, built at the first
-            `train`; or a `FixedStates` / `FrozenStates` for swap experiments).
+            `train`, or with `config.grid_after` a `ReturnGrid`; or a `FixedStates` / `FrozenStates`
+            for swap experiments).
 
     Learned state (set by `train`): `states_`, `values_` (`q_`: columns 0..n_primitives-1 are
     primitives, column n_primitives + j the target state j; `targets_`: which targets each state
@@ -202,12 +204,20 @@ class ISSAgent(TrialLearner):
         )
         return SegmentedStates(store, segmentation, self._lost(), GradientWindow(cfg.gradient_window, cfg.dt_s))
 
+    def _return_grid(self) -> ReturnGrid:
+        cfg = self.config
+        assert cfg.grid_after is not None
+        return ReturnGrid(self.observation_space.shape[0], self.n_primitives, cfg.grid_after, cfg.grid_cells,
+                          **cfg.step_rewards())
+
     def _initialise(self) -> None:
         cfg = self.config
         self.rng_ = np.random.default_rng(self.seed)
-        if self.states is None:
+        if self.states is None and cfg.grid_after is not None:
+            self.states_: StateSpace = self._return_grid()
+        elif self.states is None:
             store = DataStore(self._weights(), self.n_primitives, self._in_use().eps, cfg.beta, cfg.max_data)
-            self.states_: StateSpace = self._segmented_states(store, self.rng_)
+            self.states_ = self._segmented_states(store, self.rng_)
         else:
             self.states_ = self.states
         self.values_ = QValues(self.states_.n_states, self.n_primitives, cfg.initial_q, cfg.action_mode == "paper")
@@ -426,6 +436,8 @@ class ISSAgent(TrialLearner):
                     self._resolve_scales(moves)
                 if done and unnoised:
                     self._resolve_noise(outputs, changed)
+                if done and isinstance(states, ReturnGrid):
+                    states.end_trial(terminated, success)
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)
@@ -467,13 +479,15 @@ class ISSAgent(TrialLearner):
     # ------------------------------------------------------------------ persistence
     @property
     def resumable(self) -> bool:  # type: ignore[override]
-        """Over the paper's segmentation (not a given `states`): what `save` and checkpoints hold."""
+        """Over its own state space (the paper's segmentation or a `ReturnGrid`, not a given
+        `states`): what `save` and checkpoints hold."""
         return self.states is None
 
     def save(self, path: str | Path) -> Path:
         """Save as plain data: `path/agent.json` (configuration, spaces, scalars) and `path/agent.npz`.
 
-        Only an agent over the paper's (learning) segmentation is saved: a model file rebuilds that.
+        Only an agent over its own state space (the paper's segmentation, or the `ReturnGrid` of
+        `grid_after`) is saved: a model file rebuilds that.
         """
         arrays, document = self.learned_state()
         folder = Path(path)
@@ -483,11 +497,16 @@ class ISSAgent(TrialLearner):
 
     def learned_state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """What `save` writes: the arrays of `agent.npz` and the document of `agent.json`."""
-        states = self._segmented()
-        if type(states) is not SegmentedStates:
-            raise TypeError(f"an ISSAgent over {type(states).__name__} is not saved: only the paper's segmentation is")
-        segmentation_arrays, segmentation_values = states.segmentation.state_arrays()
-        arrays = {**states.store.arrays(), **segmentation_arrays, "q": self.values_.q, "targets": self.values_.targets}
+        self._require_fitted()
+        states = self.states_
+        if isinstance(states, ReturnGrid) and self.states is None:
+            arrays, segmentation_values = {**states.arrays(), "q": self.values_.q, "targets": self.values_.targets}, states.document()
+        else:
+            states = self._segmented()
+            if type(states) is not SegmentedStates:
+                raise TypeError(f"an ISSAgent over {type(states).__name__} is not saved: only its own state space is")
+            segmentation_arrays, segmentation_values = states.segmentation.state_arrays()
+            arrays = {**states.store.arrays(), **segmentation_arrays, "q": self.values_.q, "targets": self.values_.targets}
         if self.memory_ is not None:
             arrays.update(self.memory_.arrays())
         if self.trajectories_ is not None:
@@ -544,11 +563,16 @@ class ISSAgent(TrialLearner):
             self.scales_ = Scales(**document["scales"])
         if document.get("noise") is not None:
             self.noise_ = np.array(document["noise"], dtype=np.float64)
-        store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, self._in_use().eps, cfg.beta,
-                                      cfg.max_data)
-        states = self._segmented_states(store, self.rng_)
-        states.segmentation.restore(arrays, document["segmentation"])
-        self.states_ = states
+        if cfg.grid_after is not None:
+            grid = self._return_grid()
+            grid.restore(arrays, document["segmentation"])
+            self.states_ = grid
+        else:
+            store = DataStore.from_arrays(arrays, self._weights(), self.n_primitives, self._in_use().eps, cfg.beta,
+                                          cfg.max_data)
+            states = self._segmented_states(store, self.rng_)
+            states.segmentation.restore(arrays, document["segmentation"])
+            self.states_ = states
         self.values_ = QValues.from_arrays(
             arrays["q"], arrays["targets"], self.n_primitives, cfg.initial_q, n_states, cfg.action_mode == "paper"
         )

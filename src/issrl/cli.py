@@ -31,7 +31,7 @@ from issrl import __version__ as issrl_version
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
-from issrl.experiments.cut_support import CRITERIA as CUT_CRITERIA
+from issrl.segmentation.cut_support import CRITERIA as CUT_CRITERIA
 from issrl.experiments.demo import run_scripted_demo
 from issrl.experiments.diagnosis import SWAPS
 from issrl.experiments.pace import Pace
@@ -138,7 +138,7 @@ def _diagnose(args: argparse.Namespace, console: Console) -> int:
 
 
 def _print_cut_support(results: list[Any], criterion: str, cells: int, console: Console) -> None:
-    """Per run, the axis cuts its own returns support (`issrl.experiments.cut_support`), best first."""
+    """Per run, the axis cuts its own returns support (`issrl.segmentation.cut_support`), best first."""
     from issrl.envs.features import FEATURE_NAMES
 
     console.print(f"cuts each run's own returns support ({criterion}, up to {cells} cells), best first, "

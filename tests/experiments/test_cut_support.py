@@ -7,7 +7,8 @@ from gymnasium import spaces
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from issrl.experiments.cut_support import RecordedSteps, StepRecorder, SupportedCut, returns_to_go, supported_cuts
+from issrl.experiments.cut_support import StepRecorder
+from issrl.segmentation.cut_support import RecordedSteps, SupportedCut, returns_to_go, supported_cuts
 
 
 def test_returns_to_go_by_hand_over_two_trials():

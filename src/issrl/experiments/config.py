@@ -81,6 +81,10 @@ _ISS_OBLIQUE: dict[str, Any] = {**_ISS_PERSIST_TIME, "reward_credit": "trial", "
 # iss-oblique over-splits (README, "The motion split on the soccer task").
 _ISS_MOTION_B: dict[str, Any] = {**_ISS_PERSIST_TIME, "split_by": ("motion", "reward"), "max_states": 50}
 
+# The default's values over states from the returns: one cell for 300 trials, then the grid of axis
+# cuts their returns support, the values started afresh (README, "States from the returns").
+_ISS_RETURN_GRID: dict[str, Any] = {**_ISS_PERSIST_TIME, "grid_after": 300}
+
 LEARNERS: dict[str, dict[str, Any]] = {
     "iss": _ISS,
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
@@ -108,6 +112,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "iss-trial-credit": {**_ISS_OBLIQUE, "reward_cut": "two_means"},
     "iss-oblique-cut": {**_ISS_OBLIQUE, "reward_credit": "action"},
     "iss-motion-b": _ISS_MOTION_B,
+    "iss-return-grid": _ISS_RETURN_GRID,
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""

@@ -18,7 +18,7 @@ spaces, each a constructor argument of `ISSAgent`:
   those choices turn on, without the controller's rule.
 
 With `cut_support`, each run also records its control steps and reports the axis cuts that its
-own returns support (`issrl.experiments.cut_support`): which states the experience of that
+own returns support (`issrl.segmentation.cut_support`): which states the experience of that
 run's policy points to.
 
 If the values over a fixed or frozen partition learn where the growing one does not, the
@@ -43,10 +43,11 @@ from issrl.envs.car import Primitive
 from issrl.envs.reactive import FeatureController
 from issrl.envs.soccer import START_PRESETS
 from issrl.experiments.config import LEARNERS, ShootConfig
-from issrl.experiments.cut_support import CRITERIA, StepRecorder, SupportedCut, supported_cuts
-from issrl.learner import FixedStates, FrozenStates, ISSConfig, SegmentedStates
+from issrl.experiments.cut_support import StepRecorder
+from issrl.learner import FixedStates, FrozenStates, SegmentedStates
+from issrl.segmentation.cut_support import CRITERIA, SupportedCut, supported_cuts
 
-__all__ = ["SWAPS", "GreedyTrace", "SwapResult", "cut_support_returns", "greedy_trace", "swap_agent", "swap_run",
+__all__ = ["SWAPS", "GreedyTrace", "SwapResult", "greedy_trace", "swap_agent", "swap_run",
            "swap_table"]
 
 SWAPS = ("learned", "grid319", "frozen", "policy B only", "reactive", "positions")
@@ -131,8 +132,8 @@ def swap_run(
     starts over the state space named `swap` (one of `SWAPS`), then trace its greedy policy over
     `greedy_trials` other seeded trials. With `cut_support` ("fit" or "gain"), the training
     trials' control steps are recorded and the axis cuts their returns support are grown, up to
-    `cut_cells` cells (`issrl.experiments.cut_support.supported_cuts`), under the learner's own
-    rewards per control step (`cut_support_returns`)."""
+    `cut_cells` cells (`issrl.segmentation.cut_support.supported_cuts`), under the learner's own
+    rewards per control step (`ISSConfig.step_rewards`)."""
     if trials < 1 or freeze_after < 1 or window < 1:
         raise ValueError(f"trials={trials}, freeze_after={freeze_after} and window={window} must be positive")
     _check_names(swap, start, learner)
@@ -143,7 +144,7 @@ def swap_run(
         agent = swap_agent(swap, env, seed, start, learner, freeze_after, settings)
         recorder = StepRecorder(env) if cut_support is not None else None
         # A learner without rewards per control step fails here, before the measured training.
-        returns = cut_support_returns(agent.config) if recorder is not None else {}
+        returns = agent.config.step_rewards() if recorder is not None else {}
         log = agent.train(env if recorder is None else recorder, trials)
         greedy = greedy_trace(agent, env, greedy_trials)
     finally:
@@ -158,19 +159,6 @@ def swap_run(
         swap, seed, trials, float(np.mean(log.success[-window:])), int(log.n_states[-1]), splits["A"], splits["B"], greedy,
         cuts,
     )
-
-
-def cut_support_returns(config: ISSConfig) -> dict[str, float]:
-    """The learner's rewards per control step, for `StepRecorder.steps`: its discount, time cost
-    and goal and failure rewards. Only a learner whose values are per control step has them (a
-    reward per action depends on the states that cut the actions)."""
-    if config.discount != "per_step" or config.action_reward != 0.0:
-        raise ValueError(
-            f"cut support needs a learner valued per control step (discount='per_step', action_reward=0, as "
-            f"iss-persist-time), not discount={config.discount!r}, action_reward={config.action_reward}"
-        )
-    return {"gamma": config.gamma, "step_cost": config.time_cost, "goal_reward": config.goal_reward,
-            "failure_reward": config.failure}
 
 
 def greedy_trace(agent: ISSAgent, env: gym.Env, trials: int, first_seed: int = 10_000) -> GreedyTrace:

@@ -163,6 +163,17 @@ class ISSConfig:
     with the model) and, after each trial, re-cut into macro actions under the current states and
     planned by value iteration. 0: no planning, the paper's eq. 1 alone. Needs the "primitive"
     action mode (a target-state action is not a run of one primitive)."""
+    grid_after: int | None = None
+    """Beyond the paper (`issrl.learner.return_grid`): the states are one cell for this many trials,
+    whose control steps are recorded with their returns, then the product grid of the axis cuts
+    those returns support (the value differs), with the values started afresh; the segmentation
+    (`split_by`, policies A and B) is then not used. Needs rewards per control step (`step_rewards`)
+    and the "primitive" action mode. None: the paper's segmentation. 300 was the one value measured
+    (README, "States from the returns": `paper` starts, a median 20.25 % over 10 seeds against
+    12.25 % for `iss-oblique`; rebuilding the grid again at trial 700 from all trials did worse)."""
+    grid_cells: int = 20
+    """The grid's cells at most (`grid_after`); the number `PositionGrid` has and the diagnosis's
+    `--cut-cells` default."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
@@ -206,6 +217,14 @@ class ISSConfig:
             raise ValueError(f"time_cost={self.time_cost} is not charged by planning; set plan_memory=0")
         if self.plan_memory and self.action_mode != "primitive":
             raise ValueError(f"plan_memory={self.plan_memory} needs action_mode='primitive', not {self.action_mode!r}")
+        if not _is_count(self.grid_cells) or self.grid_cells < 1:
+            raise ValueError(f"grid_cells={self.grid_cells!r} must be a positive integer")
+        if self.grid_after is not None:
+            if not _is_count(self.grid_after) or self.grid_after < 1:
+                raise ValueError(f"grid_after={self.grid_after!r} must be a positive integer or None")
+            if self.action_mode != "primitive" or self.plan_memory:
+                raise ValueError(f"grid_after={self.grid_after} needs action_mode='primitive' and plan_memory=0")
+            self.step_rewards()
         split_by = tuple(self.split_by) if isinstance(self.split_by, list | tuple) else (self.split_by,)
         unknown = [p for p in split_by if p not in SPLIT_POLICIES]
         if unknown or len(set(split_by)) != len(split_by):
@@ -245,6 +264,23 @@ class ISSConfig:
         (-0.1, -1.0)
         """
         return self.action_reward if self.failure_reward is None else self.failure_reward
+
+    def step_rewards(self) -> dict[str, float]:
+        """The rewards per control step whose returns rate a grid's cuts (`grid_after`, and the
+        diagnosis's cut support): the discount, the cost of a step, and the goal and failure
+        rewards. Only values per control step have them: a reward per action depends on the
+        states that cut the actions.
+
+        >>> ISSConfig(discount="per_step", gamma=0.99, action_reward=0.0, time_cost=0.01).step_rewards()
+        {'gamma': 0.99, 'step_cost': 0.01, 'goal_reward': 1.0, 'failure_reward': 0.0}
+        """
+        if self.discount != "per_step" or self.action_reward != 0.0:
+            raise ValueError(
+                f"returns per control step need discount='per_step' and action_reward=0 (as iss-persist-time), "
+                f"not discount={self.discount!r}, action_reward={self.action_reward}"
+            )
+        return {"gamma": self.gamma, "step_cost": self.time_cost, "goal_reward": self.goal_reward,
+                "failure_reward": self.failure}
 
     def model_data(self, dim: int) -> int:
         """Data of one primitive in one region that its local model needs, for `dim` features."""

@@ -1,0 +1,174 @@
+"""States from the returns: a product grid of axis cuts built once from the first trials' returns
+(beyond the paper; README, "States from the returns").
+
+The paper grows its states from the local models' prediction errors (policy A) and the reward
+outcomes (policy B). On `paper` starts neither finds the cuts a shot needs: the learner pushes
+forward from one to three states. This state space instead records every control step of the first
+`after` trials, in one cell, with its return to the end of its trial under the learner's own
+rewards per control step (`issrl.segmentation.cut_support.returns_to_go`). After trial `after` it
+becomes the product grid of the axis cuts those returns support by the "fit" rating (the value
+differs; `supported_cuts`, at most `max_cells` cells, `GRID_MIN_T` standard errors), and the
+record is dropped. The count matrix it hands the learner is all zeros: the new states inherit
+nothing of the one cell, so eq. 3 gives every (state, primitive) `initial_q` and the values start
+afresh, each state trying every primitive by optimism (with them carried over by eq. 3-4 the same
+grids ended at 6 % where restarted they reached 17 %, README "Cuts that a run's returns support").
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from issrl.learner.state_space import LocalModels
+from issrl.segmentation.cut_support import RecordedSteps, grid_cells, returns_to_go, supported_cuts
+
+__all__ = ["GRID_MIN_T", "ReturnGrid"]
+
+GRID_MIN_T = 2.0
+"""Standard errors over the folds a cut's fit improvement must reach to enter the grid. On `paper`
+starts (1,500 trials, the grid after 300, 20 cells; seeds 0-4) the diagnosis's 4 kept one to three
+cuts, mostly the ball's size, and the learner ended at 6.0, 30.0, 8.0, 6.0 and 5.5 %; at 2 the
+grids took ball x near +-0.45 on four seeds of five too, and it ended at 20.5, 19.0, 24.5, 20.0 and
+7.5 % (README, "States from the returns")."""
+
+
+class ReturnGrid:
+    """One cell while recording the first `after` trials, then the grid their returns support.
+
+    Args:
+        dim: sensor outputs.
+        n_primitives: primitives (the record's actions).
+        after: trials recorded before the grid is built.
+        max_cells: cells the grid may have.
+        gamma, step_cost, goal_reward, failure_reward: the learner's rewards per control step
+            (`ISSConfig.step_rewards`): each step's return to the end of its trial.
+    """
+
+    def __init__(self, dim: int, n_primitives: int, after: int, max_cells: int, *, gamma: float, step_cost: float,
+                 goal_reward: float, failure_reward: float) -> None:
+        self.dim, self.n_primitives, self.after, self.max_cells = dim, n_primitives, after, max_cells
+        self.gamma, self.step_cost, self.goal_reward, self.failure_reward = gamma, step_cost, goal_reward, failure_reward
+        self.cuts: list[list[float]] = [[] for _ in range(dim)]
+        self.visited = np.zeros(1, dtype=bool)
+        self.trials = 0
+        """Trials recorded so far (`after` once the grid is built)."""
+        self._points: list[np.ndarray] = []
+        self._primitives: list[int] = []
+        self._trial_of: list[int] = []
+        self._returns: list[float] = []
+        self._open = 0
+        """Steps of the trial in progress (the record's last ones, their returns not yet known)."""
+        self._built = False
+
+    # ------------------------------------------------------------------ the StateSpace protocol
+    @property
+    def n_states(self) -> int:
+        return int(np.prod([len(c) + 1 for c in self.cuts]))
+
+    @property
+    def size(self) -> int:
+        return int(self.visited.sum())
+
+    @property
+    def n_data(self) -> int:
+        return 0
+
+    @property
+    def built(self) -> bool:
+        """Whether the grid has replaced the one cell."""
+        return self._built
+
+    def classify(self, s: np.ndarray) -> int:
+        return int(grid_cells(np.asarray(s, dtype=np.float64)[None, :], self.cuts)[0])
+
+    def classify_many(self, points: np.ndarray) -> np.ndarray:
+        return grid_cells(np.asarray(points, dtype=np.float64).reshape(-1, self.dim), self.cuts)
+
+    def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
+        self.visited[state] = True
+        if not self._built:
+            self._points.append(np.array(s, dtype=np.float64))
+            self._primitives.append(int(primitive))
+            self._trial_of.append(self.trials)
+            self._open += 1
+        return None
+
+    def end_action(self, data: list[int], success: bool) -> None:
+        return None
+
+    def record_return(self, data: list[int], value: float) -> None:
+        return None
+
+    def local_models(self, state: int) -> LocalModels | None:
+        return None
+
+    def representative(self, state: int) -> np.ndarray:
+        raise ValueError("a grid of cuts has no representatives: use the primitive action mode")
+
+    # ------------------------------------------------------------------ recording and building
+    def end_trial(self, terminated: bool, success: bool) -> None:
+        """The trial in progress ended (a termination, with the goal or not, or a time limit): its
+        steps' returns to the end of the trial (`StepRecorder.steps`' rewards)."""
+        if self._built or self._open == 0:
+            return
+        rewards = np.full(self._open, -self.step_cost)
+        rewards[-1] += (self.goal_reward if success else self.failure_reward) if terminated else 0.0
+        ends = np.zeros(self._open, dtype=bool)
+        ends[-1] = True
+        endless = -self.step_cost / (1.0 - self.gamma) if self.gamma < 1.0 else 0.0
+        tail = np.zeros(self._open)
+        tail[-1] = 0.0 if terminated else endless
+        self._returns.extend(returns_to_go(rewards, ends, self.gamma, tail).tolist())
+        self._open = 0
+        self.trials += 1
+
+    def resegment(self, end_of_trial: bool) -> np.ndarray | None:
+        """After the `after`-th recorded trial: the grid, and an all-zero count matrix (the
+        values start afresh); else None."""
+        if self._built or not end_of_trial or self.trials < self.after or self._open:
+            return None
+        steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
+                              np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
+        found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T)
+        old = self.n_states
+        self.cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
+        self.visited = np.zeros(self.n_states, dtype=bool)
+        self.visited[np.unique(self.classify_many(steps.points))] = True
+        self._points, self._primitives, self._trial_of, self._returns = [], [], [], []
+        self._built = True
+        return np.zeros((old, self.n_states))
+
+    # ------------------------------------------------------------------ persistence
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The record (empty once built) and the visited cells, for the agent's `.npz`."""
+        return {
+            "grid_points": np.array(self._points, dtype=np.float64).reshape(-1, self.dim),
+            "grid_primitives": np.array(self._primitives, dtype=np.int64),
+            "grid_trial_of": np.array(self._trial_of, dtype=np.int64),
+            "grid_returns": np.array(self._returns, dtype=np.float64),
+            "grid_visited": self.visited.copy(),
+        }
+
+    def document(self) -> dict[str, Any]:
+        """The cuts and counters, for the agent's JSON."""
+        return {"n_states": self.n_states, "cuts": [list(c) for c in self.cuts], "trials": self.trials,
+                "open": self._open, "built": self._built}
+
+    def restore(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        """Take up what `arrays` and `document` saved; arrays that do not fit raise."""
+        cuts = [sorted(float(x) for x in c) for c in document["cuts"]]
+        if len(cuts) != self.dim:
+            raise ValueError(f"saved grid has cuts on {len(cuts)} features, expected {self.dim}")
+        self.cuts, self.trials, self._open, self._built = cuts, int(document["trials"]), int(document["open"]), bool(document["built"])
+        points = arrays["grid_points"]
+        n = len(points)
+        if points.shape != (n, self.dim) or not (len(arrays["grid_primitives"]) == len(arrays["grid_trial_of"]) == n):
+            raise ValueError(f"saved grid record has inconsistent shapes {points.shape}, {arrays['grid_primitives'].shape}")
+        if len(arrays["grid_returns"]) != n - self._open or arrays["grid_visited"].shape != (self.n_states,):
+            raise ValueError("saved grid record does not fit its returns or its cells")
+        self._points = [row.copy() for row in points]
+        self._primitives = arrays["grid_primitives"].astype(np.int64).tolist()
+        self._trial_of = arrays["grid_trial_of"].astype(np.int64).tolist()
+        self._returns = arrays["grid_returns"].astype(np.float64).tolist()
+        self.visited = arrays["grid_visited"].astype(bool).copy()

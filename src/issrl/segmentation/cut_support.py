@@ -1,0 +1,246 @@
+"""Which axis cuts does a run's own experience support? (beyond the paper; README, "Cuts that a
+run's returns support", and the learner's `grid_after`, "States from the returns").
+
+The learner issue asks for states that cut where the action or the value differs. This module
+reads that off recorded control steps without any learner's partition: every step's return to
+the end of its trial (`returns_to_go`, under a learner's rewards per control step) is a target
+that does not depend on the states, and a product grid of thresholds on the sensor outputs is
+grown one cut at a time (`supported_cuts`), each cut the one that a cross-validation over whole
+trials (`FOLDS` folds, trial k in fold k mod `FOLDS`) rates best among those it rates clearly
+helpful (mean improvement over the folds at least `MIN_T` standard errors above 0), until none
+is or the grid would exceed a number of cells. Two ratings of a cut, on each held-out fold:
+
+- "fit" (the value differs): how much better the mean return of each (cell, primitive) in the
+  other folds predicts the held-out fold's returns, as a reduction of their squared error;
+- "gain" (the action differs): how much more return the held-out fold's steps saw with the
+  primitive that the other folds rate best in each refined cell than with the one they rate best
+  in its parent cell, summed over the held-out steps (U-Tree's question, asked of the returns).
+
+Means are shrunk towards the cell's mean by `prior` pseudo-steps, the cell's towards the fold's,
+so a primitive tried a few times does not decide a cell.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["CRITERIA", "MIN_T", "RecordedSteps", "SupportedCut", "grid_cells", "returns_to_go", "supported_cuts"]
+
+CRITERIA = ("fit", "gain")
+"""The ratings of a cut: "fit" (its halves' returns differ) or "gain" (their best primitives do)."""
+
+FOLDS = 10
+"""Folds of whole trials in the cross-validation (a trial's steps are never split between folds)."""
+
+MIN_T = 4.0
+"""A cut is kept only if its improvement's mean over the folds is this many standard errors above
+0. Up to 20 candidates per feature are tried at each round, so the level guards against the best of
+many: on the value-only case of `tests/experiments/test_cut_support.py`, whose returns no primitive
+changes, "gain" found two cuts when any improvement over 2 folds counted, and still cuts with 2
+standard errors over 5 folds. The learner's grid (`issrl.learner.return_grid`) asks for less."""
+
+_QUANTILES = np.linspace(0.0, 1.0, 21)
+"""A feature's candidate thresholds are the midpoints between consecutive distinct values among
+these quantiles of its recorded outputs (up to 20 per feature)."""
+
+
+@dataclass(frozen=True)
+class RecordedSteps:
+    """Control steps of whole trials, oldest first: the sensor output before each step, the
+    primitive taken, the trial's index, and the step's return to the end of its trial."""
+
+    points: np.ndarray
+    primitives: np.ndarray
+    trials: np.ndarray
+    returns: np.ndarray
+
+
+@dataclass(frozen=True)
+class SupportedCut:
+    """One cut of the grown grid, in the order found: threshold on feature `feature`, the
+    cross-validated improvement it brought (`criterion`'s units) and the grid's cells after it."""
+
+    feature: int
+    threshold: float
+    improvement: float
+    cells: int
+
+
+def returns_to_go(rewards: np.ndarray, ends: np.ndarray, gamma: float, tail: np.ndarray) -> np.ndarray:
+    """G_t = r_t + gamma G_(t+1) within a trial; at a trial's last step (`ends`) G = r_t + gamma
+    tail_t, where `tail` is what the trial was worth past its end (0 after a termination, the value
+    of endless acting after a time limit).
+
+    >>> returns_to_go(np.array([-1.0, 1.0, -1.0]), np.array([False, True, True]), 0.5, np.array([0.0, 0.0, -2.0])).tolist()
+    [-0.5, 1.0, -2.0]
+    """
+    rewards, ends, tail = (np.asarray(x) for x in (rewards, ends, tail))
+    if not (rewards.shape == ends.shape == tail.shape) or rewards.ndim != 1:
+        raise ValueError(f"rewards, ends and tail must be 1-D of one length, got {rewards.shape}, {ends.shape}, {tail.shape}")
+    if len(ends) and not ends[-1]:
+        raise ValueError("the last step must end a trial: returns to go need whole trials")
+    out = np.empty(len(rewards))
+    following = 0.0
+    for t in range(len(rewards) - 1, -1, -1):
+        following = rewards[t] + gamma * (tail[t] if ends[t] else following)
+        out[t] = following
+    return out
+
+
+def supported_cuts(
+    steps: RecordedSteps, n_primitives: int, max_cells: int, criterion: str = "gain", prior: float = 5.0,
+    min_t: float = MIN_T,
+) -> list[SupportedCut]:
+    """Grow a product grid of axis cuts on `steps`, best cross-validated cut first (module docstring).
+
+    Each round tries every candidate threshold of every feature (`_QUANTILES`) and keeps, among
+    those whose `criterion` improvement is at least `min_t` standard errors above 0 over the folds
+    and which keep the grid within `max_cells` cells, the one whose improvement summed over the
+    folds is largest; the grid's cells are the products of every feature's bins (`grid_cells`).
+    """
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion={criterion!r} is not one of {list(CRITERIA)}")
+    if not isinstance(max_cells, int) or max_cells < 1:
+        raise ValueError(f"max_cells={max_cells!r} must be a positive integer")
+    if not prior >= 0:
+        raise ValueError(f"prior={prior!r} must be non-negative")
+    if not min_t >= 0:
+        raise ValueError(f"min_t={min_t!r} must be non-negative")
+    points = np.asarray(steps.points, dtype=np.float64)
+    if len(points) == 0:
+        return []
+    folds = np.asarray(steps.trials) % FOLDS
+    rate = _Rating(np.asarray(steps.primitives), np.asarray(steps.returns, dtype=np.float64), folds, n_primitives, prior)
+    candidates = [_candidates(points[:, k]) for k in range(points.shape[1])]
+    cuts: list[list[float]] = [[] for _ in range(points.shape[1])]
+    grid = rate.grid(grid_cells(points, cuts), 1)
+    found: list[SupportedCut] = []
+    while True:
+        best: tuple[float, int, float, _Rated] | None = None
+        for k, thresholds in enumerate(candidates):
+            grown = grid.n_cells // (len(cuts[k]) + 1) * (len(cuts[k]) + 2)
+            if grown > max_cells:
+                continue
+            for threshold in thresholds:
+                if threshold in cuts[k]:
+                    continue
+                trial_cuts = [*cuts[:k], sorted([*cuts[k], threshold]), *cuts[k + 1:]]
+                refined = rate.grid(grid_cells(points, trial_cuts), grown)
+                per_fold = rate(criterion, grid, refined)
+                improvement = float(per_fold.sum())
+                if not _clearly_positive(per_fold, min_t):
+                    continue
+                if best is None or improvement > best[0]:
+                    best = (improvement, k, float(threshold), refined)
+        if best is None:
+            return found
+        improvement, k, threshold, grid = best
+        cuts[k] = sorted([*cuts[k], threshold])
+        found.append(SupportedCut(k, threshold, improvement, grid.n_cells))
+
+
+def _clearly_positive(per_fold: np.ndarray, min_t: float) -> bool:
+    """Whether the folds' mean improvement is at least `min_t` standard errors above 0."""
+    mean = float(per_fold.mean())
+    if mean <= 0.0:
+        return False
+    spread = float(per_fold.std(ddof=1)) if len(per_fold) > 1 else 0.0
+    return spread == 0.0 or mean >= min_t * spread / np.sqrt(len(per_fold))
+
+
+def _candidates(values: np.ndarray) -> np.ndarray:
+    marks = np.unique(np.quantile(values, _QUANTILES, method="lower"))  # recorded values
+    return (marks[:-1] + marks[1:]) / 2.0
+
+
+def grid_cells(points: np.ndarray, cuts: list[list[float]]) -> np.ndarray:
+    """Each point's cell of the product grid of `cuts` (one sorted list of thresholds per
+    feature): the features' bin indices in mixed radix, the first feature's the most significant.
+
+    >>> grid_cells(np.array([[0.0, 5.0], [2.0, 1.0]]), [[1.0], [2.0, 4.0]]).tolist()  # 2 x 3 cells
+    [2, 3]
+    """
+    index = np.zeros(len(points), dtype=np.int64)
+    for k, thresholds in enumerate(cuts):
+        index = index * (len(thresholds) + 1) + np.searchsorted(np.asarray(thresholds), points[:, k])
+    return index
+
+
+@dataclass(frozen=True)
+class _Rated:
+    """A grid as the ratings read it: each step's cell, the (fold, cell, primitive) tables of the
+    returns, the values trained on the other folds for each fold, and each held-out fold's squared
+    error under them."""
+
+    cells: np.ndarray
+    n_cells: int
+    tables: tuple[np.ndarray, np.ndarray, np.ndarray]
+    trained: list[np.ndarray]
+    errors: np.ndarray
+
+
+class _Rating:
+    """The cross-validated ratings of refining a grid (`supported_cuts`), over fixed steps: one
+    improvement per fold that holds steps, that fold held out and the others trained on.
+
+    Everything is read from per (fold, cell, primitive) counts, sums and sums of squares of the
+    returns, so a candidate costs three passes over the steps whatever the number of folds.
+    """
+
+    def __init__(self, primitives: np.ndarray, returns: np.ndarray, folds: np.ndarray, n_primitives: int,
+                 prior: float) -> None:
+        self.primitives, self.returns, self.n_primitives, self.prior = primitives, returns, n_primitives, prior
+        kept, self.folds = np.unique(folds, return_inverse=True)
+        self.n_folds = len(kept)
+
+    def grid(self, cells: np.ndarray, n_cells: int) -> _Rated:
+        """Read the grid whose cell each step is in is `cells`."""
+        m = self.n_primitives
+        key = (self.folds * n_cells + cells) * m + self.primitives
+        size, shape = self.n_folds * n_cells * m, (self.n_folds, n_cells, m)
+        count = np.bincount(key, minlength=size).reshape(shape).astype(np.float64)
+        total = np.bincount(key, weights=self.returns, minlength=size).reshape(shape)
+        squares = np.bincount(key, weights=self.returns**2, minlength=size).reshape(shape)
+        trained = [self.values(count.sum(axis=0) - count[f], total.sum(axis=0) - total[f]) for f in range(self.n_folds)]
+        errors = np.array([_squared_error(count[f], total[f], squares[f], trained[f]) for f in range(self.n_folds)])
+        return _Rated(cells, n_cells, (count, total, squares), trained, errors)
+
+    def values(self, count: np.ndarray, total: np.ndarray) -> np.ndarray:
+        """(cell, primitive) mean returns, shrunk to the cell's mean, the cell's to the mean of all."""
+        k = self.prior
+        n_all = count.sum()
+        overall = float(total.sum() / n_all) if n_all else 0.0
+        cell_mean = _shrunk(total.sum(axis=1), count.sum(axis=1), k, overall)
+        return _shrunk(total, count, k, cell_mean[:, None])
+
+    def __call__(self, criterion: str, parent: _Rated, refined: _Rated) -> np.ndarray:
+        """Per fold, how much `refined` improves on `parent` by `criterion`."""
+        if criterion == "fit":
+            return parent.errors - refined.errors
+        count, total, _ = refined.tables
+        up = np.zeros(refined.n_cells, dtype=np.int64)
+        up[refined.cells] = parent.cells  # a refined cell lies in one parent cell
+        rows = np.arange(refined.n_cells)
+        gains = []
+        for f in range(self.n_folds):
+            tested = self.values(count[f], total[f])
+            best_refined = refined.trained[f].argmax(axis=1)
+            best_parent = parent.trained[f].argmax(axis=1)[up]
+            per_step = tested[rows, best_refined] - tested[rows, best_parent]
+            gains.append(float(count[f].sum(axis=1) @ per_step))
+        return np.array(gains)
+
+
+def _squared_error(count: np.ndarray, total: np.ndarray, squares: np.ndarray, predicted: np.ndarray) -> float:
+    """Sum over the steps of (return - predicted value of its cell and primitive) squared."""
+    return float(np.sum(squares - 2.0 * predicted * total + count * predicted**2))
+
+
+def _shrunk(total: np.ndarray, count: np.ndarray, prior: float, towards: Any) -> np.ndarray:
+    """(total + prior * towards) / (count + prior); `towards` where there is nothing at all."""
+    towards = np.broadcast_to(towards, np.shape(total)).astype(np.float64)
+    denominator = count + prior
+    return np.divide(total + prior * towards, denominator, out=towards.copy(), where=denominator > 0)

@@ -1,0 +1,101 @@
+"""States from the returns (`issrl.learner.return_grid`, `ISSConfig.grid_after`): the record's
+returns by hand, the grid a known case gives, the values afresh, resume, a short run that learns."""
+
+import numpy as np
+import pytest
+
+from issrl.agent import ISSAgent, ISSConfig
+from issrl.learner.return_grid import ReturnGrid
+from tests.tasks import TwoExits
+
+REWARDS = {"gamma": 0.5, "step_cost": 0.1, "goal_reward": 1.0, "failure_reward": -1.0}
+
+TWO_EXITS = {"action_mode": "primitive", "discount": "per_step", "gamma": 0.95, "action_reward": 0.0,
+             "goal_reward": 0.0, "time_cost": 0.1, "split_by": ("reward",)}
+"""Costs per step and nothing at the goal: every return is negative, so an untried primitive's
+`initial_q` of 0 is optimistic in every cell of the grid."""
+
+
+def _trial(grid: ReturnGrid, xs: list[float], primitive: int, terminated: bool, success: bool) -> None:
+    for x in xs:
+        grid.observe(primitive, np.array([x]), np.array([x]), 0)
+    grid.end_trial(terminated, success)
+
+
+def test_each_recorded_step_gets_its_return_to_the_trial_s_end_by_hand():
+    grid = ReturnGrid(1, 2, after=5, max_cells=4, **REWARDS)
+    _trial(grid, [0.1, 0.2, 0.3], 0, terminated=True, success=True)
+    # A goal: rewards -0.1, -0.1, -0.1 + 1; G2 = 0.9, G1 = -0.1 + 0.5 * 0.9, G0 = -0.1 + 0.5 * 0.35.
+    _trial(grid, [0.4, 0.5], 1, terminated=True, success=False)
+    # Out of play: G1 = -0.1 - 1, G0 = -0.1 + 0.5 * -1.1.
+    _trial(grid, [0.6, 0.7], 0, terminated=False, success=False)
+    # A time limit: endless acting, -0.1 / (1 - 0.5) = -0.2 past the end, so -0.2 at every step.
+    saved = grid.arrays()
+    assert np.allclose(saved["grid_returns"], [0.075, 0.35, 0.9, -0.65, -1.1, -0.2, -0.2])
+    assert saved["grid_trial_of"].tolist() == [0, 0, 0, 1, 1, 2, 2]
+    assert saved["grid_primitives"].tolist() == [0, 0, 0, 1, 1, 0, 0]
+    assert grid.trials == 3 and grid.resegment(end_of_trial=True) is None  # 3 of 5 trials recorded
+
+
+def test_the_grid_cuts_where_the_returns_differ_and_inherits_nothing():
+    # Trials on the left (x < 0) reach the goal, those on the right go out of play: the returns
+    # differ across x = 0 and nowhere else, so the grid is that one cut.
+    grid = ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS)
+    rng = np.random.default_rng(0)
+    for k in range(40):
+        side = -1.0 if k % 2 else 1.0
+        xs = side * rng.uniform(0.1, 1.0, size=5)
+        for x, y in zip(xs, rng.uniform(-1.0, 1.0, size=5)):
+            grid.observe(int(rng.integers(2)), np.array([x, y]), np.array([x, y]), 0)
+        grid.end_trial(terminated=True, success=side < 0)
+        t = grid.resegment(end_of_trial=True)
+        assert (t is None) == (k < 39)
+    assert not grid.cuts[1] and len(grid.cuts[0]) == 1 and -0.1 < grid.cuts[0][0] < 0.1
+    assert t is not None and t.shape == (1, 2) and not t.any()  # the values start afresh (eq. 3)
+    assert grid.built and grid.n_states == 2 and grid.size == 2
+    assert grid.classify(np.array([-0.5, 0.0])) == 0 and grid.classify(np.array([0.5, 0.0])) == 1
+    grid.observe(0, np.array([0.5, 0.0]), np.array([0.5, 0.0]), 1)
+    assert len(grid.arrays()["grid_points"]) == 0  # nothing is recorded once the grid is built
+
+
+def test_a_short_run_learns_the_side_only_the_grid_can_tell():
+    # One primitive everywhere scores only from the starts within 0.6 of its end: after 20 trials
+    # in one cell the grid cuts the line, each cell tries both primitives afresh, and the learner
+    # scores from nearly every start where the paper's one cell (no goal-share gap) does not.
+    for seed in range(3):
+        env = TwoExits()
+        grid = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**TWO_EXITS, grid_after=20), seed=seed)
+        one = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**TWO_EXITS), seed=seed)
+        with_grid, without = grid.train(env, 80).success, one.train(env, 80).success
+        assert isinstance(grid.states_, ReturnGrid) and grid.states_.built and grid.n_states >= 2
+        assert np.mean(with_grid[-30:]) >= 0.85 > 0.75 >= np.mean(without[-30:])
+
+
+def test_a_run_resumes_exactly_across_the_grid_s_build(tmp_path):
+    env = TwoExits()
+    config = ISSConfig(**TWO_EXITS, grid_after=20)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=1)
+    agent.train(env, 12)  # the record is saved half full
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert not loaded.states_.built and loaded.states_.trials == 12
+    straight, resumed = agent.train(env, 20), loaded.train(env, 20)
+    assert straight.rows()[-1]["n_states"] == resumed.rows()[-1]["n_states"] and straight.success == resumed.success
+    assert loaded.states_.cuts == agent.states_.cuts and np.array_equal(loaded.q_, agent.q_)
+    agent.save(tmp_path / "built")
+    again = ISSAgent.load(tmp_path / "built")
+    assert again.states_.built and again.states_.cuts == agent.states_.cuts and np.array_equal(again.q_, agent.q_)
+
+
+@pytest.mark.parametrize(
+    "settings, message",
+    [
+        ({"grid_after": 0}, "grid_after=0"),
+        ({"grid_after": 10}, "discount='per_step'"),
+        ({**TWO_EXITS, "grid_after": 10, "action_mode": "paper"}, "action_mode='primitive'"),
+        ({**TWO_EXITS, "grid_after": 10, "grid_cells": 0}, "grid_cells=0"),
+    ],
+)
+def test_bad_grid_settings_are_named(settings, message):
+    with pytest.raises(ValueError, match=message):
+        ISSConfig(**settings)
