@@ -95,6 +95,23 @@ def test_both_ratings_by_hand_on_four_steps_per_trial():
     assert supported_cuts(steps, 2, max_cells=8, criterion="fit", prior=0.0) == [SupportedCut(0, 0.5, 2.0, 2)]
 
 
+def test_a_feature_s_cuts_stop_at_its_bound_and_a_lower_level_keeps_weaker_cuts():
+    # The return rises in steps along x (0, 1, 2, 3 at 0.25, 0.5, 0.75): fit cuts x again and again
+    # (the candidates are quantile midpoints, so it refines near each step); with at most one cut
+    # a feature it cuts x once, and nothing on y, whose returns are flat.
+    steps = _grid_steps(lambda x, m: np.floor(4 * x[:, 0]))
+    unbounded = supported_cuts(steps, 2, max_cells=16, criterion="fit")
+    assert len(unbounded) >= 3 and {cut.feature for cut in unbounded} == {0}
+    bounded = supported_cuts(steps, 2, max_cells=16, criterion="fit", max_per_feature=1)
+    assert bounded == unbounded[:1]
+    # A weak value step on y (0.01 against noise of 0.1, 20,000 steps) passes 2 standard errors
+    # over the folds and not 4.
+    weak = _grid_steps(lambda x, m: 0.01 * (x[:, 1] > 0.5), n=20_000, seed=1)
+    assert supported_cuts(weak, 2, max_cells=4, criterion="fit") == []
+    loose = supported_cuts(weak, 2, max_cells=4, criterion="fit", min_t=2.0)
+    assert [cut.feature for cut in loose] == [1] and abs(loose[0].threshold - 0.5) < 0.05
+
+
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 10_000), max_cells=st.integers(1, 12), criterion=st.sampled_from(["fit", "gain"]))
 def test_the_grown_grid_stays_within_its_cells_and_every_cut_helped(seed, max_cells, criterion):
@@ -116,3 +133,7 @@ def test_bad_settings_are_named():
         supported_cuts(steps, 2, 0)
     with pytest.raises(ValueError, match="prior=-1"):
         supported_cuts(steps, 2, 4, prior=-1.0)
+    with pytest.raises(ValueError, match="min_t=-1"):
+        supported_cuts(steps, 2, 4, min_t=-1.0)
+    with pytest.raises(ValueError, match="max_per_feature=0"):
+        supported_cuts(steps, 2, 4, max_per_feature=0)

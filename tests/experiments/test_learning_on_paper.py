@@ -4,8 +4,10 @@ The default preset's short seeded run of the learner issue. The default learner 
 ends with one state pushing forward, what forward alone scores (README, "The default learner").
 `iss-oblique` (policy B crediting whole trials and cutting along the alignment, at most 50 states)
 does, modestly: 13.2 % over the last 200 trials, the mean of seeds 0-9, against the reactive
-ceiling's 84.7 % (README, "Policy B along the alignment of ball and goal"). Seed 0 is the first
-seed, not a chosen one: it ends at 13.5 %, near the seeds' median of 12.2 %.
+ceiling's 84.7 % (README, "Policy B along the alignment of ball and goal"). `iss-return-grid` (one
+cell for 300 trials, then the grid of axis cuts their returns support, values afresh) does more:
+20.0 % (README, "States from the returns"). Seed 0 is the first seed, not a chosen one: it ends at
+13.5 % and 20.5 %, near the seeds' medians of 12.2 % and 20.25 %.
 """
 
 import numpy as np
@@ -18,10 +20,11 @@ TRIALS, HELD, BLOCK = 1500, 500, 100
 
 
 @pytest.mark.slow
-def test_iss_oblique_rises_well_past_random_and_forward_on_paper_starts_and_holds():
+@pytest.mark.parametrize("learner", ["iss-oblique", "iss-return-grid"])
+def test_a_learner_of_its_states_rises_well_past_random_and_forward_on_paper_starts_and_holds(learner):
     task = TASKS["soccer-paper"]
     env = task.make_env()
-    agent = build_learner("iss-oblique", task, env, seed=0)
+    agent = build_learner(learner, task, env, seed=0)
     success = np.array(agent.train(env, TRIALS).success, dtype=float)
     env.close()
     # The two policies that learn nothing, on as many seeded `paper` starts.

@@ -168,9 +168,10 @@ class ISSConfig:
     whose control steps are recorded with their returns, then the product grid of the axis cuts
     those returns support (the value differs), with the values started afresh; the segmentation
     (`split_by`, policies A and B) is then not used. Needs rewards per control step (`step_rewards`)
-    and the "primitive" action mode. None: the paper's segmentation. 300 was the one value measured
-    (README, "States from the returns": `paper` starts, a median 20.25 % over 10 seeds against
-    12.25 % for `iss-oblique`; rebuilding the grid again at trial 700 from all trials did worse)."""
+    and the "primitive" action mode. None: the paper's segmentation. `iss-return-grid` sets 300:
+    on `paper` starts (10 seeds, 1,500 trials) the medians over the last 200 were 11.75 %, 20.25 %
+    and 15.5 % after 150, 300 and 500 trials (`iss-oblique`: 12.25 %); rebuilding the grid again
+    later did worse (README, "States from the returns")."""
     grid_cells: int = 20
     """The grid's cells at most (`grid_after`); the number `PositionGrid` has and the diagnosis's
     `--cut-cells` default."""

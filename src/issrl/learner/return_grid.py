@@ -7,8 +7,8 @@ forward from one to three states. This state space instead records every control
 `after` trials, in one cell, with its return to the end of its trial under the learner's own
 rewards per control step (`issrl.segmentation.cut_support.returns_to_go`). After trial `after` it
 becomes the product grid of the axis cuts those returns support by the "fit" rating (the value
-differs; `supported_cuts`, at most `max_cells` cells, `GRID_MIN_T` standard errors), and the
-record is dropped. The count matrix it hands the learner is all zeros: the new states inherit
+differs; `supported_cuts`, at most `max_cells` cells and `GRID_CUTS_PER_FEATURE` cuts a feature,
+`GRID_MIN_T` standard errors), and the record is dropped. The count matrix it hands the learner is all zeros: the new states inherit
 nothing of the one cell, so eq. 3 gives every (state, primitive) `initial_q` and the values start
 afresh, each state trying every primitive by optimism (with them carried over by eq. 3-4 the same
 grids ended at 6 % where restarted they reached 17 %, README "Cuts that a run's returns support").
@@ -23,7 +23,7 @@ import numpy as np
 from issrl.learner.state_space import LocalModels
 from issrl.segmentation.cut_support import RecordedSteps, grid_cells, returns_to_go, supported_cuts
 
-__all__ = ["GRID_MIN_T", "ReturnGrid"]
+__all__ = ["GRID_CUTS_PER_FEATURE", "GRID_MIN_T", "ReturnGrid"]
 
 GRID_MIN_T = 2.0
 """Standard errors over the folds a cut's fit improvement must reach to enter the grid. On `paper`
@@ -31,6 +31,12 @@ starts (1,500 trials, the grid after 300, 20 cells; seeds 0-4) the diagnosis's 4
 cuts, mostly the ball's size, and the learner ended at 6.0, 30.0, 8.0, 6.0 and 5.5 %; at 2 the
 grids took ball x near +-0.45 on four seeds of five too, and it ended at 20.5, 19.0, 24.5, 20.0 and
 7.5 % (README, "States from the returns")."""
+
+GRID_CUTS_PER_FEATURE = 2
+"""Cuts one feature may take, as many as `PositionGrid` has on each. Without the bound, `easy`
+starts (seeds 0-4, 1,500 trials) gave 12-20 cells and 94.0, 100, 94.0, 100 and 22.0 % over the
+last 200 (seed 4: nine cuts on the goal's size); with it 3-12 cells and 100, 100, 100, 64.5 and
+100 %. On `paper` starts (seeds 0-9) it changed one grid of ten (seed 1: 19.0 % to 20.0 %)."""
 
 
 class ReturnGrid:
@@ -130,7 +136,8 @@ class ReturnGrid:
             return None
         steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
                               np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
-        found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T)
+        found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
+                               max_per_feature=GRID_CUTS_PER_FEATURE)
         old = self.n_states
         self.cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
         self.visited = np.zeros(self.n_states, dtype=bool)

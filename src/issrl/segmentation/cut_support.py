@@ -92,14 +92,15 @@ def returns_to_go(rewards: np.ndarray, ends: np.ndarray, gamma: float, tail: np.
 
 def supported_cuts(
     steps: RecordedSteps, n_primitives: int, max_cells: int, criterion: str = "gain", prior: float = 5.0,
-    min_t: float = MIN_T,
+    min_t: float = MIN_T, max_per_feature: int | None = None,
 ) -> list[SupportedCut]:
     """Grow a product grid of axis cuts on `steps`, best cross-validated cut first (module docstring).
 
     Each round tries every candidate threshold of every feature (`_QUANTILES`) and keeps, among
     those whose `criterion` improvement is at least `min_t` standard errors above 0 over the folds
-    and which keep the grid within `max_cells` cells, the one whose improvement summed over the
-    folds is largest; the grid's cells are the products of every feature's bins (`grid_cells`).
+    and which keep the grid within `max_cells` cells (and each feature within `max_per_feature`
+    cuts, if given), the one whose improvement summed over the folds is largest; the grid's cells
+    are the products of every feature's bins (`grid_cells`).
     """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion={criterion!r} is not one of {list(CRITERIA)}")
@@ -109,6 +110,8 @@ def supported_cuts(
         raise ValueError(f"prior={prior!r} must be non-negative")
     if not min_t >= 0:
         raise ValueError(f"min_t={min_t!r} must be non-negative")
+    if max_per_feature is not None and (not isinstance(max_per_feature, int) or max_per_feature < 1):
+        raise ValueError(f"max_per_feature={max_per_feature!r} must be a positive integer or None")
     points = np.asarray(steps.points, dtype=np.float64)
     if len(points) == 0:
         return []
@@ -122,7 +125,7 @@ def supported_cuts(
         best: tuple[float, int, float, _Rated] | None = None
         for k, thresholds in enumerate(candidates):
             grown = grid.n_cells // (len(cuts[k]) + 1) * (len(cuts[k]) + 2)
-            if grown > max_cells:
+            if grown > max_cells or (max_per_feature is not None and len(cuts[k]) >= max_per_feature):
                 continue
             for threshold in thresholds:
                 if threshold in cuts[k]:
