@@ -43,7 +43,7 @@ from issrl.learner.noise import noisy_thresholds, sensor_noise
 from issrl.learner.planning import Rewards, TrajectoryMemory, plan_values
 from issrl.learner.replay import MacroMemory, MacroTransition, replay
 from issrl.learner.scales import Scales, scales_from_steps
-from issrl.learner.return_grid import ReturnGrid
+from issrl.learner.return_grid import GRID_CELLS, ReturnGrid
 from issrl.learner.state_space import LostObjects, SegmentedStates, StateSpace
 from issrl.learner.values import QValues, q_learning_update
 from issrl.persistence import read_json, read_npz, write_json, write_npz
@@ -207,7 +207,7 @@ class ISSAgent(TrialLearner):
     def _return_grid(self) -> ReturnGrid:
         cfg = self.config
         assert cfg.grid_after is not None
-        return ReturnGrid(self.observation_space.shape[0], self.n_primitives, cfg.grid_after, cfg.grid_cells,
+        return ReturnGrid(self.observation_space.shape[0], self.n_primitives, cfg.grid_after, GRID_CELLS,
                           **cfg.step_rewards())
 
     def _initialise(self) -> None:

@@ -93,7 +93,6 @@ def test_a_run_resumes_exactly_across_the_grid_s_build(tmp_path):
         ({"grid_after": 0}, "grid_after=0"),
         ({"grid_after": 10}, "discount='per_step'"),
         ({**TWO_EXITS, "grid_after": 10, "action_mode": "paper"}, "action_mode='primitive'"),
-        ({**TWO_EXITS, "grid_after": 10, "grid_cells": 0}, "grid_cells=0"),
     ],
 )
 def test_bad_grid_settings_are_named(settings, message):

@@ -170,11 +170,8 @@ class ISSConfig:
     (`split_by`, policies A and B) is then not used. Needs rewards per control step (`step_rewards`)
     and the "primitive" action mode. None: the paper's segmentation. `iss-return-grid` sets 300:
     on `paper` starts (10 seeds, 1,500 trials) the medians over the last 200 were 11.75 %, 20.25 %
-    and 15.5 % after 150, 300 and 500 trials (`iss-oblique`: 12.25 %); rebuilding the grid again
-    later did worse (README, "States from the returns")."""
-    grid_cells: int = 20
-    """The grid's cells at most (`grid_after`); the number `PositionGrid` has and the diagnosis's
-    `--cut-cells` default."""
+    and 15.5 % after 150, 300 and 500 trials (before the bound of two cuts a feature; `iss-oblique`:
+    12.25 %); rebuilding the grid again later did worse (README, "States from the returns")."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
@@ -218,8 +215,6 @@ class ISSConfig:
             raise ValueError(f"time_cost={self.time_cost} is not charged by planning; set plan_memory=0")
         if self.plan_memory and self.action_mode != "primitive":
             raise ValueError(f"plan_memory={self.plan_memory} needs action_mode='primitive', not {self.action_mode!r}")
-        if not _is_count(self.grid_cells) or self.grid_cells < 1:
-            raise ValueError(f"grid_cells={self.grid_cells!r} must be a positive integer")
         if self.grid_after is not None:
             if not _is_count(self.grid_after) or self.grid_after < 1:
                 raise ValueError(f"grid_after={self.grid_after!r} must be a positive integer or None")

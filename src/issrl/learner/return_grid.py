@@ -7,9 +7,10 @@ forward from one to three states. This state space instead records every control
 `after` trials, in one cell, with its return to the end of its trial under the learner's own
 rewards per control step (`issrl.segmentation.cut_support.returns_to_go`). After trial `after` it
 becomes the product grid of the axis cuts those returns support by the "fit" rating (the value
-differs; `supported_cuts`, at most `max_cells` cells and `GRID_CUTS_PER_FEATURE` cuts a feature,
-`GRID_MIN_T` standard errors), and the record is dropped. The count matrix it hands the learner is all zeros: the new states inherit
-nothing of the one cell, so eq. 3 gives every (state, primitive) `initial_q` and the values start
+differs; `supported_cuts`, at most `max_cells` cells, `GRID_CELLS` for the learner, and
+`GRID_CUTS_PER_FEATURE` cuts a feature, each at `GRID_MIN_T` standard errors), and the record is
+dropped. The count matrix it hands the learner is all zeros: the new states inherit nothing of the
+one cell, so eq. 3 gives every (state, primitive) `initial_q` and the values start
 afresh, each state trying every primitive by optimism (with them carried over by eq. 3-4 the same
 grids ended at 6 % where restarted they reached 17 %, README "Cuts that a run's returns support").
 """
@@ -23,14 +24,18 @@ import numpy as np
 from issrl.learner.state_space import LocalModels
 from issrl.segmentation.cut_support import RecordedSteps, grid_cells, returns_to_go, supported_cuts
 
-__all__ = ["GRID_CUTS_PER_FEATURE", "GRID_MIN_T", "ReturnGrid"]
+__all__ = ["GRID_CELLS", "GRID_CUTS_PER_FEATURE", "GRID_MIN_T", "ReturnGrid"]
+
+GRID_CELLS = 20
+"""Cells the learner's grid may have (`ISSConfig.grid_after`): as many as `PositionGrid` has, and
+the diagnosis's `--cut-cells` default; the one number measured."""
 
 GRID_MIN_T = 2.0
 """Standard errors over the folds a cut's fit improvement must reach to enter the grid. On `paper`
 starts (1,500 trials, the grid after 300, 20 cells; seeds 0-4) the diagnosis's 4 kept one to three
 cuts, mostly the ball's size, and the learner ended at 6.0, 30.0, 8.0, 6.0 and 5.5 %; at 2 the
 grids took ball x near +-0.45 on four seeds of five too, and it ended at 20.5, 19.0, 24.5, 20.0 and
-7.5 % (README, "States from the returns")."""
+7.5 % (both before the bound below; README, "States from the returns")."""
 
 GRID_CUTS_PER_FEATURE = 2
 """Cuts one feature may take, as many as `PositionGrid` has on each. Without the bound, `easy`
