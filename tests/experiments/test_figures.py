@@ -1,5 +1,7 @@
 """The paper's figures through their real entry points, with tiny budgets."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -35,6 +37,10 @@ def test_figures_4_5_6_and_10_from_tiny_runs(tmp_path):
     assert five["trial"] == 3 and png_size(five["png"])[0] > 400
     ten = figure_10(out, seed=0, config=TINY, runs_dir=runs, candidates=2)
     assert png_size(ten["png"])[0] > 400 and ten["gif"].exists()
+    # The plane of a grid from the returns, which stores no data, is drawn without them.
+    grid = replace(TINY, learner="iss-return-grid", agent={"grid_after": 2})
+    grid_five = figure_5(out, seed=0, config=grid, runs_dir=runs, trial=3, resolution=20)
+    assert grid_five["trial"] == 3 and png_size(grid_five["png"])[0] > 400
 
 
 def test_figure_8_shows_the_input_and_the_detected_image(tmp_path):
