@@ -11,7 +11,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from issrl.segmentation.cut_support import RecordedSteps, returns_to_go
+from issrl.segmentation.cut_support import RecordedSteps, step_returns
 
 __all__ = ["StepRecorder"]
 
@@ -40,9 +40,8 @@ class StepRecorder(gym.Wrapper):
 
     def steps(self, gamma: float, step_cost: float, goal_reward: float, failure_reward: float) -> RecordedSteps:
         """The recorded whole trials (an unfinished last one is left out) with their returns to go
-        under rewards per control step: -`step_cost` every step, plus `goal_reward` on a step that
-        terminates with a positive reward and `failure_reward` on one that terminates otherwise; a
-        trial cut by the time limit is worth endless acting past its end, -step_cost / (1 - gamma)."""
+        under rewards per control step (`step_returns`; a goal is a termination with a positive
+        reward)."""
         rows = self._rows
         ends = np.array([terminated or truncated for *_, terminated, truncated in rows], dtype=bool)
         whole = int(np.flatnonzero(ends)[-1]) + 1 if ends.any() else 0
@@ -51,9 +50,6 @@ class StepRecorder(gym.Wrapper):
         points = np.array([row[0] for row in rows], dtype=np.float64).reshape(whole, dim)
         reward = np.array([row[2] for row in rows], dtype=np.float64)
         terminated = np.array([row[3] for row in rows], dtype=bool)
-        rewards = -step_cost + np.where(terminated, np.where(reward > 0, goal_reward, failure_reward), 0.0)
-        endless = -step_cost / (1.0 - gamma) if gamma < 1.0 else 0.0
-        tail = np.where(ends & ~terminated, endless, 0.0)
         trials = np.concatenate([[0], np.cumsum(ends[:-1])]).astype(np.int64) if whole else np.zeros(0, np.int64)
-        return RecordedSteps(points, np.array([row[1] for row in rows], dtype=np.int64), trials,
-                             returns_to_go(rewards, ends, gamma, tail))
+        returns = step_returns(terminated, terminated & (reward > 0), ends, gamma, step_cost, goal_reward, failure_reward)
+        return RecordedSteps(points, np.array([row[1] for row in rows], dtype=np.int64), trials, returns)

@@ -5,7 +5,7 @@ The paper grows its states from the local models' prediction errors (policy A) a
 outcomes (policy B). On `paper` starts neither finds the cuts a shot needs: the learner pushes
 forward from one to three states. This state space instead records every control step of the first
 `after` trials, in one cell, with its return to the end of its trial under the learner's own
-rewards per control step (`issrl.segmentation.cut_support.returns_to_go`). After trial `after` it
+rewards per control step (`issrl.segmentation.cut_support.step_returns`). After trial `after` it
 becomes the product grid of the axis cuts those returns support by the "fit" rating (the value
 differs; `supported_cuts`, at most `max_cells` cells, `GRID_CELLS` for the learner, and
 `GRID_CUTS_PER_FEATURE` cuts a feature, each at `GRID_MIN_T` standard errors), and the record is
@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from issrl.learner.state_space import LocalModels
-from issrl.segmentation.cut_support import RecordedSteps, grid_cells, returns_to_go, supported_cuts
+from issrl.segmentation.cut_support import RecordedSteps, grid_cells, step_returns, supported_cuts
 
 __all__ = ["GRID_CELLS", "GRID_CUTS_PER_FEATURE", "GRID_MIN_T", "ReturnGrid"]
 
@@ -120,17 +120,13 @@ class ReturnGrid:
     # ------------------------------------------------------------------ recording and building
     def end_trial(self, terminated: bool, success: bool) -> None:
         """The trial in progress ended (a termination, with the goal or not, or a time limit): its
-        steps' returns to the end of the trial (`StepRecorder.steps`' rewards)."""
+        steps' returns to the end of the trial (`step_returns`)."""
         if self._built or self._open == 0:
             return
-        rewards = np.full(self._open, -self.step_cost)
-        rewards[-1] += (self.goal_reward if success else self.failure_reward) if terminated else 0.0
-        ends = np.zeros(self._open, dtype=bool)
-        ends[-1] = True
-        endless = -self.step_cost / (1.0 - self.gamma) if self.gamma < 1.0 else 0.0
-        tail = np.zeros(self._open)
-        tail[-1] = 0.0 if terminated else endless
-        self._returns.extend(returns_to_go(rewards, ends, self.gamma, tail).tolist())
+        last = np.arange(self._open) == self._open - 1
+        returns = step_returns(last & terminated, last & success, last, self.gamma, self.step_cost, self.goal_reward,
+                               self.failure_reward)
+        self._returns.extend(returns.tolist())
         self._open = 0
         self.trials += 1
 

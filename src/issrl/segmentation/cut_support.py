@@ -27,7 +27,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CRITERIA", "MIN_T", "RecordedSteps", "SupportedCut", "grid_cells", "returns_to_go", "supported_cuts"]
+__all__ = ["CRITERIA", "MIN_T", "RecordedSteps", "SupportedCut", "grid_cells", "returns_to_go", "step_returns",
+           "supported_cuts"]
 
 CRITERIA = ("fit", "gain")
 """The ratings of a cut: "fit" (its halves' returns differ) or "gain" (their best primitives do)."""
@@ -88,6 +89,26 @@ def returns_to_go(rewards: np.ndarray, ends: np.ndarray, gamma: float, tail: np.
         following = rewards[t] + gamma * (tail[t] if ends[t] else following)
         out[t] = following
     return out
+
+
+def step_returns(
+    terminated: np.ndarray, success: np.ndarray, ends: np.ndarray, gamma: float, step_cost: float, goal_reward: float,
+    failure_reward: float,
+) -> np.ndarray:
+    """Each step's return to the end of its trial (`returns_to_go`) under rewards per control step
+    (`ISSConfig.step_rewards`): -`step_cost` every step, plus `goal_reward` on a step that
+    terminates with the goal (`success`) and `failure_reward` on one that terminates otherwise; a
+    trial cut by the time limit (it `ends` without terminating) is worth endless acting past its
+    end, -step_cost / (1 - gamma).
+
+    >>> step_returns(np.array([False, True, False]), np.array([False, True, False]), np.array([False, True, True]),
+    ...              0.5, 0.1, 1.0, -1.0).tolist()  # a goal on the second step, then a trial cut at once
+    [0.35, 0.9, -0.2]
+    """
+    terminated, success, ends = (np.asarray(x, dtype=bool) for x in (terminated, success, ends))
+    rewards = -step_cost + np.where(terminated, np.where(success, goal_reward, failure_reward), 0.0)
+    endless = -step_cost / (1.0 - gamma) if gamma < 1.0 else 0.0
+    return returns_to_go(rewards, ends, gamma, np.where(ends & ~terminated, endless, 0.0))
 
 
 def supported_cuts(
