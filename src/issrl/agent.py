@@ -207,8 +207,9 @@ class ISSAgent(TrialLearner):
     def _return_grid(self) -> ReturnGrid:
         cfg = self.config
         assert cfg.grid_after is not None
+        sides = tuple(cfg.lost_position_features) if cfg.grid_lost_sides else ()
         return ReturnGrid(self.observation_space.shape[0], self.n_primitives, cfg.grid_after, GRID_CELLS,
-                          **cfg.step_rewards())
+                          **cfg.step_rewards(), sides=sides)
 
     def _initialise(self) -> None:
         cfg = self.config

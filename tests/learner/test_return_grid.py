@@ -1,10 +1,15 @@
 """States from the returns (`issrl.learner.return_grid`, `ISSConfig.grid_after`): the record's
 returns by hand, the grid a known case gives, the values afresh, resume, a short run that learns."""
 
+from dataclasses import replace
+
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import issrl
 from issrl.agent import ISSAgent, ISSConfig
+from issrl.experiments.config import ShootConfig
 from issrl.learner.return_grid import ReturnGrid
 from tests.tasks import TwoExits
 
@@ -58,6 +63,30 @@ def test_the_grid_cuts_where_the_returns_differ_and_inherits_nothing():
     assert len(grid.arrays()["grid_points"]) == 0  # nothing is recorded once the grid is built
 
 
+def test_the_lost_objects_sides_are_cut_at_0_where_the_returns_leave_them_uncut():
+    # The case above, with feature 1 read as a lost object's position (+-L by its side): the
+    # returns do not differ across its sign, so `fit` leaves it uncut and the sides cut it at 0.
+    # Feature 0, which the returns cut, keeps their cut alone.
+    def build(sides: tuple[int, ...]) -> ReturnGrid:
+        grid = ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS, sides=sides)
+        rng = np.random.default_rng(0)
+        for k in range(40):
+            side = -1.0 if k % 2 else 1.0
+            for x, y in zip(side * rng.uniform(0.1, 1.0, size=5), rng.choice([-2.0, -0.3, 0.4, 2.0], size=5)):
+                grid.observe(int(rng.integers(2)), np.array([x, y]), np.array([x, y]), 0)
+            grid.end_trial(terminated=True, success=side < 0)
+            grid.resegment(end_of_trial=True)
+        return grid
+
+    plain, sided = build(()), build((0, 1))
+    assert plain.cuts[1] == [] and len(plain.cuts[0]) == 1
+    assert sided.cuts == [plain.cuts[0], [0.0]] and sided.n_states == 4 and sided.size == 4
+    assert sided.classify(np.array([-0.5, -2.0])) == 0 and sided.classify(np.array([-0.5, 0.4])) == 1
+    assert sided.classify(np.array([0.5, -0.3])) == 2 and sided.classify(np.array([0.5, 2.0])) == 3
+    with pytest.raises(ValueError, match=r"sides=\(2,\)"):
+        ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS, sides=(2,))
+
+
 def test_a_short_run_learns_the_side_only_the_grid_can_tell():
     # One primitive everywhere scores only from the starts within 0.6 of its end: after 20 trials
     # in one cell the grid cuts the line, each cell tries both primitives afresh, and the learner
@@ -87,12 +116,36 @@ def test_a_run_resumes_exactly_across_the_grid_s_build(tmp_path):
     assert again.states_.built and again.states_.cuts == agent.states_.cuts and np.array_equal(again.q_, agent.q_)
 
 
+def test_iss_lost_sides_cuts_the_ball_s_and_the_goal_s_side_and_resumes_exactly(tmp_path):
+    # On the soccer task the lost objects' positions are ball x and goal x (section 5): after the
+    # build each is cut, at 0 where the returns did not cut it; a run saved after the build goes
+    # on as it would have.
+    env = gym.make(issrl.SOCCER_ENV_ID, start="paper")
+    config = replace(ShootConfig(learner="iss-lost-sides", start="paper").agent_config(), grid_after=3)
+    assert config.lost_position_features == (0, 2)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=0)
+    agent.train(env, 4)
+    cuts = agent.states_.cuts
+    assert agent.states_.built and cuts[0] and cuts[2]
+    plain = ISSAgent(env.observation_space, env.action_space, config=replace(config, grid_lost_sides=False), seed=0)
+    plain.train(env, 4)
+    assert all(cuts[k] == (plain.states_.cuts[k] or [0.0]) for k in (0, 2))
+    assert [cuts[k] for k in (1, 3, 4)] == [plain.states_.cuts[k] for k in (1, 3, 4)]
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert loaded.config.grid_lost_sides and loaded.states_.cuts == cuts
+    assert agent.train(env, 2).success == loaded.train(env, 2).success and np.array_equal(agent.q_, loaded.q_)
+
+
 @pytest.mark.parametrize(
     "settings, message",
     [
         ({"grid_after": 0}, "grid_after=0"),
         ({"grid_after": 10}, "discount='per_step'"),
         ({**TWO_EXITS, "grid_after": 10, "action_mode": "paper"}, "action_mode='primitive'"),
+        ({**TWO_EXITS, "grid_lost_sides": True, "lost_position_features": (0,)}, "needs grid_after"),
+        ({**TWO_EXITS, "grid_after": 10, "grid_lost_sides": True}, r"lost_position_features=\(\)"),
+        ({**TWO_EXITS, "grid_after": 10, "grid_lost_sides": 1}, "grid_lost_sides=1"),
     ],
 )
 def test_bad_grid_settings_are_named(settings, message):

@@ -85,6 +85,10 @@ _ISS_MOTION_B: dict[str, Any] = {**_ISS_PERSIST_TIME, "split_by": ("motion", "re
 # cuts their returns support, the values started afresh (README, "States from the returns").
 _ISS_RETURN_GRID: dict[str, Any] = {**_ISS_PERSIST_TIME, "grid_after": 300}
 
+# iss-return-grid whose grid also cuts the lost objects' positions at 0 where its returns did not:
+# which side the ball and the goal are on (README, "The lost objects' sides").
+_ISS_LOST_SIDES: dict[str, Any] = {**_ISS_RETURN_GRID, "grid_lost_sides": True}
+
 LEARNERS: dict[str, dict[str, Any]] = {
     "iss": _ISS,
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
@@ -113,6 +117,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "iss-oblique-cut": {**_ISS_OBLIQUE, "reward_credit": "action"},
     "iss-motion-b": _ISS_MOTION_B,
     "iss-return-grid": _ISS_RETURN_GRID,
+    "iss-lost-sides": _ISS_LOST_SIDES,
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""

@@ -172,6 +172,11 @@ class ISSConfig:
     on `paper` starts (10 seeds, 1,500 trials) the medians over the last 200 were 11.75 %, 20.25 %
     and 15.5 % after 150, 300 and 500 trials (before the bound of two cuts a feature; `iss-oblique`:
     12.25 %); rebuilding the grid again later did worse (README, "States from the returns")."""
+    grid_lost_sides: bool = False
+    """Beyond the paper (`issrl.learner.return_grid`): with `grid_after`, the grid also cuts at 0
+    each of `lost_position_features` that its returns leave uncut, so that it tells on which side
+    an object is or was lost (section 5: a lost object reads a constant whose sign is that side).
+    `iss-lost-sides` sets it (README, "The lost objects' sides")."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
@@ -221,6 +226,11 @@ class ISSConfig:
             if self.action_mode != "primitive" or self.plan_memory:
                 raise ValueError(f"grid_after={self.grid_after} needs action_mode='primitive' and plan_memory=0")
             self.step_rewards()
+        if not isinstance(self.grid_lost_sides, bool):
+            raise ValueError(f"grid_lost_sides={self.grid_lost_sides!r} must be true or false")
+        if self.grid_lost_sides and (self.grid_after is None or not self.lost_position_features):
+            raise ValueError(f"grid_lost_sides=True needs grid_after and lost_position_features, not "
+                             f"grid_after={self.grid_after!r}, lost_position_features={self.lost_position_features!r}")
         split_by = tuple(self.split_by) if isinstance(self.split_by, list | tuple) else (self.split_by,)
         unknown = [p for p in split_by if p not in SPLIT_POLICIES]
         if unknown or len(set(split_by)) != len(split_by):

@@ -13,6 +13,14 @@ dropped. The count matrix it hands the learner is all zeros: the new states inhe
 one cell, so eq. 3 gives every (state, primitive) `initial_q` and the values start
 afresh, each state trying every primitive by optimism (with them carried over by eq. 3-4 the same
 grids ended at 6 % where restarted they reached 17 %, README "Cuts that a run's returns support").
+
+With `sides`, each listed feature that the returns left uncut is cut at 0 as well. These are the
+positions of objects the camera can lose: the paper assigns a lost object "large absolute
+constants (opposite signs)" by the direction it was lost in (section 5; `ISSConfig.lost_position_features`),
+so the sign of such a feature says on which side of the robot its object is, or was last seen.
+Under the first trials' behaviour the two sides return the same (the learner pushes forward
+whichever side the goal is on), so no rating of those returns finds the cut (README, "What the
+grid from the returns lacks: the goal's side").
 """
 
 from __future__ import annotations
@@ -54,11 +62,15 @@ class ReturnGrid:
         max_cells: cells the grid may have.
         gamma, step_cost, goal_reward, failure_reward: the learner's rewards per control step
             (`ISSConfig.step_rewards`): each step's return to the end of its trial.
+        sides: features cut at 0 if the returns leave them uncut (module docstring).
     """
 
     def __init__(self, dim: int, n_primitives: int, after: int, max_cells: int, *, gamma: float, step_cost: float,
-                 goal_reward: float, failure_reward: float) -> None:
+                 goal_reward: float, failure_reward: float, sides: tuple[int, ...] = ()) -> None:
+        if any(not 0 <= k < dim for k in sides):
+            raise ValueError(f"sides={sides!r} must be features of the {dim}")
         self.dim, self.n_primitives, self.after, self.max_cells = dim, n_primitives, after, max_cells
+        self.sides = tuple(sides)
         self.gamma, self.step_cost, self.goal_reward, self.failure_reward = gamma, step_cost, goal_reward, failure_reward
         self.cuts: list[list[float]] = [[] for _ in range(dim)]
         self.visited = np.zeros(1, dtype=bool)
@@ -131,8 +143,8 @@ class ReturnGrid:
         self.trials += 1
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
-        """After the `after`-th recorded trial: the grid, and an all-zero count matrix (the
-        values start afresh); else None."""
+        """After the `after`-th recorded trial: the grid (the supported cuts, and 0 on each of
+        `sides` they leave uncut), and an all-zero count matrix (the values start afresh); else None."""
         if self._built or not end_of_trial or self.trials < self.after or self._open:
             return None
         steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
@@ -141,6 +153,8 @@ class ReturnGrid:
                                max_per_feature=GRID_CUTS_PER_FEATURE)
         old = self.n_states
         self.cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
+        for k in self.sides:
+            self.cuts[k] = self.cuts[k] or [0.0]
         self.visited = np.zeros(self.n_states, dtype=bool)
         self.visited[np.unique(self.classify_many(steps.points))] = True
         self._points, self._primitives, self._trial_of, self._returns = [], [], [], []
