@@ -199,8 +199,7 @@ class ISSConfig:
             raise ValueError(f"failure_reward={self.failure_reward!r} must be finite or None")
         if self.min_model_data is not None and (not _is_count(self.min_model_data) or self.min_model_data < 1):
             raise ValueError(f"min_model_data={self.min_model_data!r} must be a positive integer or None")
-        if not isinstance(self.noise_aware, bool):
-            raise ValueError(f"noise_aware={self.noise_aware!r} must be true or false")
+        _check_flag("noise_aware", self.noise_aware)
         for name in ("max_data", "gradient_window", "min_region_data", "min_outcome_support", "max_states", "max_macro_steps"):
             value = getattr(self, name)
             if not _is_count(value) or value < 1:
@@ -226,8 +225,7 @@ class ISSConfig:
             if self.action_mode != "primitive" or self.plan_memory:
                 raise ValueError(f"grid_after={self.grid_after} needs action_mode='primitive' and plan_memory=0")
             self.step_rewards()
-        if not isinstance(self.grid_lost_sides, bool):
-            raise ValueError(f"grid_lost_sides={self.grid_lost_sides!r} must be true or false")
+        _check_flag("grid_lost_sides", self.grid_lost_sides)
         if self.grid_lost_sides and (self.grid_after is None or not self.lost_position_features):
             raise ValueError(f"grid_lost_sides=True needs grid_after and lost_position_features, not "
                              f"grid_after={self.grid_after!r}, lost_position_features={self.lost_position_features!r}")
@@ -238,8 +236,7 @@ class ISSConfig:
         object.__setattr__(self, "split_by", split_by)
         if self.replay_samples and not self.replay_memory:
             raise ValueError(f"replay_samples={self.replay_samples} needs replay_memory > 0 to draw from")
-        if not isinstance(self.replay_backward, bool):
-            raise ValueError(f"replay_backward={self.replay_backward!r} must be true or false")
+        _check_flag("replay_backward", self.replay_backward)
         for name in ("goal_reward", "action_reward", "initial_q", "lost_position_threshold", "min_goal_share_gap"):
             if not (_is_number(getattr(self, name)) and math.isfinite(getattr(self, name))):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be finite")
@@ -317,6 +314,11 @@ def _is_count(value: Any) -> bool:
 def _check_non_negative(name: str, value: Any, alternative: str = "") -> None:
     if not (_is_number(value) and math.isfinite(value) and value >= 0):
         raise ValueError(f"{name}={value!r} must be a non-negative finite number{alternative}")
+
+
+def _check_flag(name: str, value: Any) -> None:
+    if not isinstance(value, bool):
+        raise ValueError(f"{name}={value!r} must be true or false")
 
 
 def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
