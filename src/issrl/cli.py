@@ -525,8 +525,9 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
     compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
-                              "iss* the learner's named configurations (iss the default, iss-faithful the paper as "
-                              "written; on the gymnasium tasks iss is the learner with no settings), grid319, uniform, "
+                              f"iss* the learner's named configurations ({DEFAULT_LEARNER} the default on the soccer "
+                              "tasks, iss-faithful the paper as written; on the gymnasium tasks iss, the learner with "
+                              "no settings, is the default), grid319, uniform, "
                               "tilecoding, fqi, dqn the baselines, reactive and scripted the ceilings. Choices: "
                               + ", ".join(AGENTS))
     compare.add_argument("--seeds", nargs="+", type=_seed, default=list(range(10)), help="run seeds (default: 0..9)")
