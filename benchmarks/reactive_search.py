@@ -4,7 +4,7 @@ Usage: python benchmarks/reactive_search.py [--start paper] [--trials 1500] [--s
        [--batch 5] [--seeds 0 1 2 ...] [--jobs 2]
 
 `issrl.baselines.RacingSearch` over `ControllerPartition(FeatureController(), 7)`, the states
-`issrl diagnose --swaps reactive` gives the learner's values (README, "Over the reactive states the
+`issrl diagnose --swaps reactive` gives the learner's values (docs/research-log.md, "Over the reactive states the
 values settle below the reactive policy"): it searches for `--search-trials` trials and keeps its
 policy for the rest. Printed per seed: success over the last 200 trials, the kept policy's success
 over the 100 starts `issrl diagnose` traces greedy policies on (seeds 10,000 on), and the policy (one

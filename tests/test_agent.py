@@ -470,7 +470,7 @@ def test_mountain_car_is_learned_with_no_settings():
 def test_acrobot_is_learned_with_no_settings():
     # Policy A and B and the value split reached 80 % on 14 of 20 seeds (median 341 episodes); the
     # defaults, with the motion split in policy A's place and its cuts binding, on 40 of 40 (median
-    # 34; README, "The motion split's cuts bind"). Seed 12 (measured): 80 % of 20 episodes at
+    # 34; docs/research-log.md, "The motion split's cuts bind"). Seed 12 (measured): 80 % of 20 episodes at
     # episode 33, every episode from 31 to 100 a success.
     agent, success = learned_with_no_settings("Acrobot-v1", seed=12, episodes=100)
     assert success[:10].mean() <= 0.3
@@ -494,7 +494,7 @@ def test_the_point_task_is_learned_with_no_settings_the_walls_cut_by_the_motion_
 
 
 def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_mountain_car():
-    # The gym tasks' swap test (README, "Given the velocity's sign, the values learn"): the
+    # The gym tasks' swap test (docs/research-log.md, "Given the velocity's sign, the values learn"): the
     # defaults' Q-learning, macro actions and backward replay over two states, v <= 0 and v > 0,
     # the cut no split test of the learner finds. Seed 0 (measured): 80 % of 20 episodes at
     # episode 25, every episode from then on; the partition policy A learned took 43, tile coding 41.

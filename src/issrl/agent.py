@@ -322,7 +322,7 @@ class ISSAgent(TrialLearner):
         After a terminal action G is 0. A trial cut by the time limit did not end there: its tail
         is valued as endless acting at the trial's mean reward and mean discount per action,
         r_mean / (1 - gamma_mean) (-1 at the defaults' -0.1 and 0.9), not 0, which would make the
-        last actions of every cut trial look as good as nearly reaching the goal (README, "Returns
+        last actions of every cut trial look as good as nearly reaching the goal (docs/research-log.md, "Returns
         of trials cut by the time limit"). With gamma_mean = 1 the tail has no finite value; it is 0.
         """
         cfg = self.config

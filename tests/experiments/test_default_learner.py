@@ -23,7 +23,7 @@ def test_the_default_learner_learns_easy_shots_with_few_states():
 def test_the_default_learner_prices_endless_acting_below_failing():
     # With a cost per control step, acting forever is worth -time_cost / (1 - gamma). At or above
     # the failure reward (-1), idling to the time limit is as good as trying, and on `paper` starts,
-    # where one state holds everything, the learner idled (README, "Actions that outlast the step cap").
+    # where one state holds everything, the learner idled (docs/research-log.md, "Actions that outlast the step cap").
     config = ShootConfig().agent_config()
     assert config.discount == "per_step" and config.action_reward == 0.0
     assert -config.time_cost / (1.0 - config.gamma) == pytest.approx(-2.0)

@@ -1,12 +1,12 @@
 """A learner of its own states rises past what random play and forward score on `paper` starts.
 
 The default preset's short seeded run of the learner issue. The default learner does not do it: it
-ends with one state pushing forward, what forward alone scores (README, "The default learner").
+ends with one state pushing forward, what forward alone scores (docs/research-log.md, "The default learner").
 `iss-oblique` (policy B crediting whole trials and cutting along the alignment, at most 50 states)
 does, modestly: 13.2 % over the last 200 trials, the mean of seeds 0-9, against the reactive
-ceiling's 84.7 % (README, "Policy B along the alignment of ball and goal"). `iss-return-grid` (one
+ceiling's 84.7 % (docs/research-log.md, "Policy B along the alignment of ball and goal"). `iss-return-grid` (one
 cell for 300 trials, then the grid of axis cuts their returns support, values afresh) does more:
-20.15 % (README, "States from the returns"). Seed 0 is the first seed, not a chosen one: it ends at
+20.15 % (docs/research-log.md, "States from the returns"). Seed 0 is the first seed, not a chosen one: it ends at
 13.5 % and 20.5 %, near the seeds' medians of 12.2 % and 20.25 %.
 """
 

@@ -16,7 +16,7 @@ a uniform grid, and the states a controller's choices make.
   (with the reactive shooter, `issrl.envs.reactive.FeatureController`: seven states, one per
   primitive). Not a baseline but an instrument: Q-learning over it learns only which action each
   state names, so it measures what the learner's values and exploration can do given states that
-  cut where the action changes (`issrl diagnose`, README "Diagnosis").
+  cut where the action changes (`issrl diagnose`, docs/research-log.md "Diagnosis").
 
 Each maps a feature vector to a state index in `range(n_states)`.
 """

@@ -3,7 +3,7 @@
 An instrument beside the swap experiments of `issrl.experiments.diagnosis`, which run Q-learning over
 fixed states. Over aliased states Q-learning need not settle on the best memoryless policy, even where
 the states can express it (Singh, Jaakkola and Jordan, 1994); over the reactive shooter's states on
-`paper` starts it settles near 0.6 of the ceiling (README, "Over the reactive states the values settle
+`paper` starts it settles near 0.6 of the ceiling (docs/research-log.md, "Over the reactive states the values settle
 below the reactive policy"). This search compares whole policies by their trials' successes instead of
 learning values.
 

@@ -59,13 +59,13 @@ named learner may set its own)."""
 # (optimism explores, and no random action spoils a shot).
 _ISS: dict[str, Any] = {"action_mode": "primitive", "split_by": ("reward",), "epsilon": 0.0}
 # iss with a primitive cut by the step cap in its own state going on, if it moved the outputs,
-# unless another is better by more than one action's cost (README, "Actions that outlast the step
+# unless another is better by more than one action's cost (docs/research-log.md, "Actions that outlast the step
 # cap").
 _ISS_PERSIST: dict[str, Any] = {**_ISS, "cut_margin": 0.1}
 # The default: iss-persist with time-consistent values, gamma per control step, no cost per
 # decision and a cost per control step (`ISSConfig.time_cost`). Endless acting costs
 # 0.01 / (1 - 0.995) = 2, what it costs `iss` (0.1 / (1 - 0.95)), more than failing (1): at 0.005 it
-# cost what failing does and the learner idled on `paper` starts (README, "Actions that outlast the
+# cost what failing does and the learner idled on `paper` starts (docs/research-log.md, "Actions that outlast the
 # step cap").
 _ISS_PERSIST_TIME: dict[str, Any] = {
     **_ISS_PERSIST, "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
@@ -73,20 +73,20 @@ _ISS_PERSIST_TIME: dict[str, Any] = {
 
 # The default with policy B crediting a whole trial's data with its outcome and dividing a state by
 # the threshold cut that best separates the goals, within the learner issue's 50 states (uncapped
-# it ran to 300 and scored less; README, "Policy B along the alignment of ball and goal").
+# it ran to 300 and scored less; docs/research-log.md, "Policy B along the alignment of ball and goal").
 _ISS_OBLIQUE: dict[str, Any] = {**_ISS_PERSIST_TIME, "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50}
 
 # The default with the motion split beside policy B, its cuts binding new places, within the
 # learner issue's 50 states: level with iss-oblique on `paper` and whole on `easy`, where
-# iss-oblique over-splits (README, "The motion split on the soccer task").
+# iss-oblique over-splits (docs/research-log.md, "The motion split on the soccer task").
 _ISS_MOTION_B: dict[str, Any] = {**_ISS_PERSIST_TIME, "split_by": ("motion", "reward"), "max_states": 50}
 
 # The default's values over states from the returns: one cell for 300 trials, then the grid of axis
-# cuts their returns support, the values started afresh (README, "States from the returns").
+# cuts their returns support, the values started afresh (docs/research-log.md, "States from the returns").
 _ISS_RETURN_GRID: dict[str, Any] = {**_ISS_PERSIST_TIME, "grid_after": 300}
 
 # iss-return-grid whose grid also cuts the lost objects' positions at 0 where its returns did not:
-# which side the ball and the goal are on (README, "The lost objects' sides").
+# which side the ball and the goal are on (docs/research-log.md, "The lost objects' sides").
 _ISS_LOST_SIDES: dict[str, Any] = {**_ISS_RETURN_GRID, "grid_lost_sides": True}
 
 LEARNERS: dict[str, dict[str, Any]] = {

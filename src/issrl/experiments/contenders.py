@@ -77,16 +77,16 @@ GYM_LEARNERS: dict[str, dict[str, Any]] = {
     # value split (U-Tree's test on the returns that followed a primitive, at p 0.01) split states,
     # and each trial is replayed backwards through eq. 1.
     "iss": {},
-    # The defaults with policy A splitting too (the defaults of before, README "The motion split,
+    # The defaults with policy A splitting too (the defaults of before, docs/research-log.md "The motion split,
     # pooled").
     "iss-prediction-motion": {"split_by": ("prediction", "motion", "reward", "value")},
-    # Policy A in the motion split's place, the defaults of session 13 (README, "The motion split as
+    # Policy A in the motion split's place, the defaults of session 13 (docs/research-log.md, "The motion split as
     # first built").
     "iss-prediction": {"split_by": ("prediction", "reward", "value")},
     # The defaults without the value split.
     "iss-motion-b": {"split_by": ("motion", "reward")},
     # The defaults before the value split and backward replay: the paper's two split policies and
-    # one update per action (README, "MountainCar-v0 and Acrobot-v1 with no settings").
+    # one update per action (docs/research-log.md, "MountainCar-v0 and Acrobot-v1 with no settings").
     "iss-ab": {"split_by": ("prediction", "reward"), "replay_backward": False},
 }
 """Named configurations of the learner on the gymnasium tasks, each over `ISSConfig`'s defaults."""

@@ -52,7 +52,7 @@ class ISSConfig:
     (discounted within it: c (1 + gamma + ... + gamma^(k-1)) for k steps), on top of
     `action_reward`. Needs discount "per_step"; then endless acting is worth -c / (1 - gamma)
     whatever the number of decisions, so values do not depend on how often the state changes
-    (README, "On `paper` starts"). 0: none, the paper's rewards."""
+    (docs/research-log.md, "On `paper` starts"). 0: none, the paper's rewards."""
     failure_reward: float | None = None
     """Reward of an action that ends the trial without the goal (the soccer task: ball out of
     play). None: `action_reward`, the paper's "otherwise" (which makes failing cheaper than
@@ -109,13 +109,13 @@ class ISSConfig:
     Acrobot-v1 on every seed (34; tile coding 26). Policy A splitting too made both slower
     (session 15, before the cuts bound: 54 and 92 episodes against 40 and 52). The price is the
     tests' point task, where the motion split's stops cut the walls but less well than policy A:
-    0.615 against 0.76 over 20 seeds (README, "The motion split's cuts bind"). The soccer task's
+    0.615 against 0.76 over 20 seeds (docs/research-log.md, "The motion split's cuts bind"). The soccer task's
     learners set their own (`issrl.experiments.config.SOCCER_AGENT_DEFAULTS`)."""
     value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns
     per datum gives p <= this (the action split uses it too). 0.01 was the best level measured
     on MountainCar-v0 seeds 0-9 with backward replay, with the returns of cut trials ending at 0
-    (0.0001-0.05) and going on (0.001-0.2; README, "Returns of trials cut by the time limit")."""
+    (0.0001-0.05) and going on (0.001-0.2; docs/research-log.md, "Returns of trials cut by the time limit")."""
     min_goal_share_gap: float = 0.3
     """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
     reward_split_p: float | None = None
@@ -143,7 +143,7 @@ class ISSConfig:
     action's value is higher by more than this; one that moved nothing (STOP at rest, backing into
     a wall) is chosen afresh. None: a fresh choice at every cut, which in a state the robot stays
     in for long hands every cut to a primitive whose stale value is a hair higher, so no
-    primitive runs long enough to be credited with a goal (README, "Actions that outlast the step
+    primitive runs long enough to be credited with a goal (docs/research-log.md, "Actions that outlast the step
     cap")."""
     lost_position_features: tuple[int, ...] = ()
     """Features that read +-L when their object is lost (the soccer task: (0, 2))."""
@@ -171,12 +171,12 @@ class ISSConfig:
     and the "primitive" action mode. None: the paper's segmentation. `iss-return-grid` sets 300:
     on `paper` starts (10 seeds, 1,500 trials) the medians over the last 200 were 11.75 %, 20.25 %
     and 15.5 % after 150, 300 and 500 trials (before the bound of two cuts a feature; `iss-oblique`:
-    12.25 %); rebuilding the grid again later did worse (README, "States from the returns")."""
+    12.25 %); rebuilding the grid again later did worse (docs/research-log.md, "States from the returns")."""
     grid_lost_sides: bool = False
     """Beyond the paper (`issrl.learner.return_grid`): with `grid_after`, the grid also cuts at 0
     each of `lost_position_features` that its returns leave uncut, so that it tells on which side
     an object is or was lost (section 5: a lost object reads a constant whose sign is that side).
-    `iss-lost-sides` sets it (README, "The lost objects' sides")."""
+    `iss-lost-sides` sets it (docs/research-log.md, "The lost objects' sides")."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)

@@ -1,5 +1,5 @@
 """States from the returns: a product grid of axis cuts built once from the first trials' returns
-(beyond the paper; README, "States from the returns").
+(beyond the paper; docs/research-log.md, "States from the returns").
 
 The paper grows its states from the local models' prediction errors (policy A) and the reward
 outcomes (policy B). On `paper` starts neither finds the cuts a shot needs: the learner pushes
@@ -12,14 +12,14 @@ differs; `supported_cuts`, at most `max_cells` cells, `GRID_CELLS` for the learn
 dropped. The count matrix it hands the learner is all zeros: the new states inherit nothing of the
 one cell, so eq. 3 gives every (state, primitive) `initial_q` and the values start
 afresh, each state trying every primitive by optimism (with them carried over by eq. 3-4 the same
-grids ended at 6 % where restarted they reached 17 %, README "Cuts that a run's returns support").
+grids ended at 6 % where restarted they reached 17 %, docs/research-log.md "Cuts that a run's returns support").
 
 With `sides`, each listed feature that the returns left uncut is cut at 0 as well. These are the
 positions of objects the camera can lose: the paper assigns a lost object "large absolute
 constants (opposite signs)" by the direction it was lost in (section 5; `ISSConfig.lost_position_features`),
 so the sign of such a feature says on which side of the robot its object is, or was last seen.
 Under the first trials' behaviour the two sides return the same (the learner pushes forward
-whichever side the goal is on), so no rating of those returns finds the cut (README, "What the
+whichever side the goal is on), so no rating of those returns finds the cut (docs/research-log.md, "What the
 grid from the returns lacks: the goal's side").
 """
 
@@ -43,7 +43,7 @@ GRID_MIN_T = 2.0
 starts (1,500 trials, the grid after 300, 20 cells; seeds 0-4) the diagnosis's 4 kept one to three
 cuts, mostly the ball's size, and the learner ended at 6.0, 30.0, 8.0, 6.0 and 5.5 %; at 2 the
 grids took ball x near +-0.45 on four seeds of five too, and it ended at 20.5, 19.0, 24.5, 20.0 and
-7.5 % (both before the bound below; README, "States from the returns")."""
+7.5 % (both before the bound below; docs/research-log.md, "States from the returns")."""
 
 GRID_CUTS_PER_FEATURE = 2
 """Cuts one feature may take, as many as `PositionGrid` has on each. Without the bound, `easy`

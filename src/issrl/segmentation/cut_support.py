@@ -1,4 +1,4 @@
-"""Which axis cuts does a run's own experience support? (beyond the paper; README, "Cuts that a
+"""Which axis cuts does a run's own experience support? (beyond the paper; docs/research-log.md, "Cuts that a
 run's returns support", and the learner's `grid_after`, "States from the returns").
 
 The learner issue asks for states that cut where the action or the value differs. This module

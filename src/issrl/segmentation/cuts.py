@@ -3,7 +3,7 @@
 Policy B divides a state in two where one primitive led both to the goal and elsewhere. Our reading
 of the paper divides it by 2-means seeded at the centroids of the goal-leading and of the other
 data; on the soccer task's `paper` starts that drifts toward the direction of most spread and
-never cuts along what decides a shot, the ball's image position against the goal's (README, "On
+never cuts along what decides a shot, the ball's image position against the goal's (docs/research-log.md, "On
 `paper` starts"). The oblique cut instead searches the thresholds along each scaled feature and
 along the difference of every two of them, and keeps the one whose sides' goal shares differ most
 by a two-proportion z:

@@ -14,13 +14,13 @@ sensor axis threshold that best tells two of them apart, if it tells them apart 
   primitive's own reversal is not enough: where each primitive reverses an output at another
   place (MountainCar's v' along x, where the push outweighs the slope or not) the pooled rates
   do not split cleanly, and such cuts, which do not change the best push, slowed learning
-  (README, "The motion split, pooled");
+  (docs/research-log.md, "The motion split, pooled");
 - **a stop**: one primitive moves output i on one side and leaves it still on the other (a wall:
   the point task of the tests, where every primitive moves the point one way everywhere and only
   policy A cut the room before).
 
 A state is then close to what qualitative physics calls a qualitative state. The rule's three
-constants were set once, by reasoning, and not searched (README, "The motion split as first
+constants were set once, by reasoning, and not searched (docs/research-log.md, "The motion split as first
 built"):
 
 - a component moves when |sdot_i| exceeds `MOVING_SHARE` of that component's median |sdot| over

@@ -173,7 +173,7 @@ class Segmentation:
         A motion split's threshold binds where no datum was when it was made: without it, a place
         first visited later would take the state of its nearest datum, which can lie across the
         cut (MountainCar: the velocity's sign cut by the first trial's data, crossed by the
-        faster swings of the next; README, "The motion split's cuts bind"). Every place is on
+        faster swings of the next; docs/research-log.md, "The motion split's cuts bind"). Every place is on
         the sides of some state with data: a motion split divides one state's data between its
         two sides, and every later split divides a state's data between states with its sides.
         """
