@@ -4,6 +4,7 @@ file, and every link from the README into the research log lands on a heading th
 
 from __future__ import annotations
 
+import functools
 import re
 from pathlib import Path
 
@@ -22,15 +23,22 @@ def _normal(text: str) -> str:
     return re.sub(r"[\s#]+", " ", text.replace("`", "")).strip().lower()
 
 
-def _headings(path: Path) -> list[str]:
-    """The file's headings outside fenced code."""
+@functools.cache
+def _headings(path: Path) -> tuple[str, ...]:
+    """The file's headings outside fenced code (read once per file for all the cases)."""
     found, fenced = [], False
     for line in path.read_text().splitlines():
         if line.startswith("```"):
             fenced = not fenced
         elif not fenced and (m := re.match(r"#+ (.*)", line)):
             found.append(m.group(1))
-    return found
+    return tuple(found)
+
+
+@functools.cache
+def _cited_names(path: Path) -> tuple[str, ...]:
+    """The file's headings as a citation names them (`_normal`)."""
+    return tuple(_normal(h) for h in _headings(path))
 
 
 def _anchor(heading: str) -> str:
@@ -46,9 +54,8 @@ def test_citation_pattern_reads_a_citation_across_a_line_break() -> None:
 
 @pytest.mark.parametrize("path", CITING, ids=lambda p: str(p.relative_to(ROOT)))
 def test_cited_sections_are_headings_of_the_cited_file(path: Path) -> None:
-    headings = {name: [_normal(h) for h in _headings(file)] for name, file in DOCUMENTS.items()}
     missing = [f"{document}: {name!r}" for document, name in CITATION.findall(path.read_text())
-               if not any(h.startswith(_normal(name)) for h in headings[document])]
+               if not any(h.startswith(_normal(name)) for h in _cited_names(DOCUMENTS[document]))]
     assert not missing, f"{path.relative_to(ROOT)} cites sections that are not there: {missing}"
 
 
