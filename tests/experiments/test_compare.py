@@ -1,5 +1,6 @@
 """`issrl compare`: per-seed results on disk, reruns that skip them, the report, joblib and Ray."""
 
+import dataclasses
 import importlib.util
 import json
 import math
@@ -10,12 +11,13 @@ import pytest
 from PIL import Image
 
 from issrl.cli import main
-from issrl.experiments.compare import SeedResult, read_result, result_path, run_comparison
+from issrl.experiments.compare import SeedResult, read_result, result_path, run_comparison, software_versions
 from issrl.experiments.compare_report import (
     Quartiles,
     episodes_to_threshold,
     headline,
     report,
+    software_differences,
     summarise,
     trials_to_success,
     write_tables,
@@ -152,6 +154,28 @@ def test_tiny_sweep_through_joblib_writes_results_table_and_figure(tmp_path):
     assert files[1].exists()
     assert all(f.stat().st_mtime_ns == stamps[f] for f in files if f != files[1])
     assert [r.success.tolist() for r in again["soccer-easy"]] == [r.success.tolist() for r in results["soccer-easy"]]
+
+
+def test_a_result_records_the_library_versions_it_ran_on_and_a_table_names_those_that_differ(tmp_path):
+    result = run_comparison(["soccer-easy"], ["scripted"], [0], tmp_path, trials=2, n_jobs=1)["soccer-easy"][0]
+    assert result.software == software_versions() and {"python", "numpy", "gymnasium", "pymunk"} <= set(result.software)
+    assert read_result(result_path(tmp_path, "soccer-easy", "scripted", 0)).software == result.software
+    same = [dataclasses.replace(_result("dqn", s, [0, 1]), software={"python": "3.11", "torch": "2.13.0"}) for s in (0, 1)]
+    assert software_differences(same) == []
+    other = dataclasses.replace(_result("dqn", 2, [1, 1]), software={"python": "3.11", "torch": "2.12.0"})
+    older = _result("grid319", 0, [1, 0])  # a file from before results recorded versions
+    assert software_differences([*same, other, older]) == [
+        "No library versions recorded (results written before issrl recorded them): grid319 0.",
+        "torch differs between these results: 2.12.0 (dqn 2); 2.13.0 (dqn 0 1).",
+    ]
+    task = TASKS["soccer-easy"]
+    write_tables(task, summarise(task, [*same, other]), tmp_path, software_differences([*same, other]))
+    assert (tmp_path / "soccer-easy" / "table.md").read_text().endswith(
+        "\ntorch differs between these results: 2.12.0 (dqn 2); 2.13.0 (dqn 0 1).\n")
+    document = {**same[0].to_document(), "software": {"torch": 2}}
+    write_json(tmp_path / "bad.json", document)
+    with pytest.raises(ValueError, match="malformed software record"):
+        read_result(tmp_path / "bad.json")
 
 
 def test_fitted_q_runs_through_joblib_with_its_refits_counted(tmp_path):

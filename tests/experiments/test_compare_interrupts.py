@@ -18,6 +18,7 @@ import pytest
 
 from issrl import interrupts
 from issrl.experiments import contenders
+from issrl.experiments import compare
 from issrl.experiments.compare import SeedResult, Stopped, checkpoint_path, result_path, run_seed
 from issrl.experiments.config import LEARNERS
 
@@ -99,6 +100,16 @@ def test_a_checkpoint_whose_files_disagree_is_refused_by_name(tmp_path, monkeypa
     (folder / "learner.npz").write_bytes((other / "learner.npz").read_bytes())  # as a write cut half-way would
     with pytest.raises(ValueError, match="inconsistent checkpoint"):
         run_seed("soccer-easy", "reactive", 0, 6, out)
+
+
+def test_a_seed_resumed_under_other_library_versions_records_both_and_runs_on(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    _interrupted(monkeypatch, out, "reactive", 6, 2)
+    now = compare.software_versions()
+    monkeypatch.setattr(compare, "software_versions", lambda: {**now, "numpy": "0.0.1"})
+    resumed = run_seed("soccer-easy", "reactive", 0, 6, out)
+    assert resumed.software == {**now, "numpy": f"{now['numpy']}, then 0.0.1"}
+    assert compare.read_result(result_path(out, "soccer-easy", "reactive", 0)).software == resumed.software
 
 
 def test_a_checkpoint_made_with_other_settings_is_refused_by_name(tmp_path, monkeypatch):

@@ -22,10 +22,12 @@ process writes the moment it is asked to stop.
 from __future__ import annotations
 
 import os
+import platform
 import shutil
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +50,35 @@ CHECKPOINT_FORMAT = "issrl.compare.Checkpoint/1"
 
 BACKENDS = ("joblib", "ray")
 
+SOFTWARE = ("numpy", "scipy", "gymnasium", "pymunk", "scikit-learn", "stable-baselines3", "torch")
+"""The libraries whose versions a result records (`software_versions`): those a run's numbers go
+through. DQN's `soccer-paper` seeds 0-4 scored 20.2 % in the first comparison tables and 13.6 %
+with the same code later (the comparison's first commit replays today's seed 0 step for step), so
+the difference lay in what the code ran on, which results did not record then (README, "`paper`
+over 10 seeds, beside DQN")."""
+
+
+def software_versions() -> dict[str, str]:
+    """Python's version and that of each installed library of `SOFTWARE`, by name."""
+    found = {"python": platform.python_version()}
+    for name in SOFTWARE:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            pass
+    return found
+
+
+def _combined(then: dict[str, str], now: dict[str, str]) -> dict[str, str]:
+    """The software of a run resumed under other versions: each version that changed as "then, then now".
+
+    >>> _combined({"numpy": "2.4.5", "python": "3.11.7"}, {"numpy": "2.4.6", "python": "3.11.7"})
+    {'numpy': '2.4.5, then 2.4.6', 'python': '3.11.7'}
+    """
+    names = [*then, *(name for name in now if name not in then)]
+    return {name: then.get(name, "none") if then.get(name) == now.get(name)
+            else f"{then.get(name, 'none')}, then {now.get(name, 'none')}" for name in names}
+
 
 @dataclass(frozen=True)
 class SeedResult:
@@ -67,6 +98,9 @@ class SeedResult:
     setup: dict[str, Any] | None = None
     """What produced it (`contenders.run_setup`): the task's environment and the learner's class
     and settings; None in files written before results recorded it."""
+    software: dict[str, str] | None = None
+    """The versions it ran on (`software_versions`; a seed resumed under others names both); None
+    in files written before results recorded them. Unlike `setup`, never a reason to refuse it."""
 
     @property
     def trials(self) -> int:
@@ -78,6 +112,7 @@ class SeedResult:
             "seed": self.seed, "trials": self.trials, "size": self.size, "size_unit": self.size_unit,
             "env_steps": self.env_steps, "wall_time_s": self.wall_time_s, "success": self.success.astype(int).tolist(),
             "steps": self.steps.tolist(), "returns": self.returns.tolist(), "setup": self.setup,
+            "software": self.software,
         }
 
     @classmethod
@@ -91,7 +126,7 @@ class SeedResult:
                 size=int(document["size"]), size_unit=str(document["size_unit"]), env_steps=int(document["env_steps"]),
                 wall_time_s=float(document["wall_time_s"]), success=np.array(document["success"], dtype=bool),
                 steps=np.array(document["steps"], dtype=np.int64), returns=np.array(document["returns"], dtype=np.float64),
-                setup=document.get("setup"),
+                setup=document.get("setup"), software=_software(document.get("software"), source),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{source} is not a valid comparison result: {exc!r}") from None
@@ -111,6 +146,15 @@ class Stopped:
     seed: int
     trials: int
     checkpoint: bool
+
+
+def _software(found: Any, source: str) -> dict[str, str] | None:
+    """A document's `software` record, checked: library names to version strings, or None."""
+    if found is None:
+        return None
+    if not isinstance(found, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in found.items()):
+        raise ValueError(f"{source} has a malformed software record: {found!r}")
+    return dict(found)
 
 
 def result_path(out_dir: str | Path, task: str, agent: str, seed: int) -> Path:
@@ -136,6 +180,8 @@ class _Progress:
     returns: list[float]
     size: int = 0
     wall_time_s: float = 0.0
+    software: dict[str, str] | None = None
+    """What the trials so far ran on (`SeedResult.software`); None in checkpoints from before."""
 
 
 def _save_checkpoint(folder: Path, learner: Any, progress: _Progress, setup: dict[str, Any]) -> None:
@@ -146,7 +192,7 @@ def _save_checkpoint(folder: Path, learner: Any, progress: _Progress, setup: dic
     write_json(folder / "checkpoint.json", {
         "format": CHECKPOINT_FORMAT, "issrl_version": issrl.__version__, "trials": trials, "learner": document,
         "success": progress.success, "steps": progress.steps, "returns": progress.returns, "size": progress.size,
-        "wall_time_s": progress.wall_time_s, "setup": setup,
+        "wall_time_s": progress.wall_time_s, "setup": setup, "software": progress.software,
     })
 
 
@@ -163,7 +209,8 @@ def _load_checkpoint(folder: Path, learner: Any, setup: dict[str, Any]) -> _Prog
     if learner.trials_done_ != trials:
         raise ValueError(f"{folder} is an inconsistent checkpoint: {learner.trials_done_} trials learned, {trials} logged")
     return _Progress([bool(x) for x in document["success"]], [int(x) for x in document["steps"]],
-                     [float(x) for x in document["returns"]], int(document["size"]), float(document["wall_time_s"]))
+                     [float(x) for x in document["returns"]], int(document["size"]), float(document["wall_time_s"]),
+                     _software(document.get("software"), str(folder)))
 
 
 def run_seed(
@@ -196,9 +243,11 @@ def run_seed(
         checkpoint = checkpoint_path(out_dir, task_name, agent, seed)
         learner = build_learner(agent, task, env, seed)
         resumable = getattr(learner, "resumable", False)
-        progress = _Progress([], [], [])
+        running_on = software_versions()
+        progress = _Progress([], [], [], software=running_on)
         if resumable and checkpoint.exists():
             progress = _load_checkpoint(checkpoint, learner, setup)
+            progress.software = None if progress.software is None else _combined(progress.software, running_on)
         if len(progress.success) > trials:
             raise ValueError(f"{checkpoint} holds {len(progress.success)} trials, more than {trials}; choose another output folder")
         resumed_at = len(progress.success)
@@ -223,7 +272,7 @@ def run_seed(
         size_unit=getattr(learner, "size_unit", "states"), env_steps=int(sum(progress.steps)),
         wall_time_s=round(progress.wall_time_s, 3), success=np.array(progress.success, dtype=bool),
         steps=np.array(progress.steps, dtype=np.int64), returns=np.array(progress.returns, dtype=np.float64),
-        setup=setup,
+        setup=setup, software=progress.software,
     )
     write_json(path, result.to_document())
     shutil.rmtree(checkpoint, ignore_errors=True)

@@ -34,7 +34,8 @@ from issrl.experiments.curves import bootstrap_band, success_last, trailing_sum 
 from issrl.persistence import atomic_write_bytes  # noqa: E402
 
 __all__ = [
-    "AgentSummary", "Quartiles", "episodes_to_threshold", "headline", "plot_comparison", "summarise",
+    "AgentSummary", "Quartiles", "episodes_to_threshold", "headline", "plot_comparison", "software_differences",
+    "summarise",
     "report", "trials_to_success", "write_tables",
 ]
 
@@ -250,15 +251,44 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_tables(task: CompareTask, rows: Sequence[AgentSummary], out_dir: str | Path) -> tuple[Path, Path]:
-    """Write `{out_dir}/{task}/table.md` and `table.csv`; returns their paths."""
+def software_differences(results: Sequence[SeedResult]) -> list[str]:
+    """One line per library whose version differs between `results` (`SeedResult.software`), each
+    version with the agents and seeds that ran on it, and one for results that record none: a
+    table whose rows ran on different builds may differ for that reason alone."""
+
+    def runs(chosen: Sequence[SeedResult]) -> str:
+        seeds: dict[str, list[int]] = {}
+        for result in chosen:
+            seeds.setdefault(result.agent, []).append(result.seed)
+        return ", ".join(f"{agent} {' '.join(str(n) for n in sorted(found))}" for agent, found in seeds.items())
+
+    recorded = [r for r in results if r.software is not None]
+    lines = []
+    if len(recorded) < len(results):
+        lines.append(f"No library versions recorded (results written before issrl recorded them): "
+                     f"{runs([r for r in results if r.software is None])}.")
+    names = sorted({name for r in recorded for name in r.software or {}})
+    for name in names:
+        versions = sorted({(r.software or {}).get(name, "not installed") for r in recorded})
+        if len(versions) > 1:
+            parts = [f"{v} ({runs([r for r in recorded if (r.software or {}).get(name, 'not installed') == v])})"
+                     for v in versions]
+            lines.append(f"{name} differs between these results: {'; '.join(parts)}.")
+    return lines
+
+
+def write_tables(task: CompareTask, rows: Sequence[AgentSummary], out_dir: str | Path,
+                 notes: Sequence[str] = ()) -> tuple[Path, Path]:
+    """Write `{out_dir}/{task}/table.md` (with `notes` as lines after the table) and `table.csv`;
+    returns their paths."""
     folder = Path(out_dir) / task.name
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=_CSV_COLUMNS, lineterminator="\n")
     writer.writeheader()
     writer.writerows(_csv_row(r) for r in rows)
     atomic_write_bytes(folder / "table.csv", buffer.getvalue().encode("utf-8"))
-    atomic_write_bytes(folder / "table.md", _markdown(task, rows).encode("utf-8"))
+    text = _markdown(task, rows) + ("\n" + "\n".join(notes) + "\n" if notes else "")
+    atomic_write_bytes(folder / "table.md", text.encode("utf-8"))
     return folder / "table.md", folder / "table.csv"
 
 
@@ -317,6 +347,6 @@ def report(results: dict[str, list[SeedResult]], out_dir: str | Path) -> dict[st
             continue
         task = TASKS[name]
         summaries[name] = summarise(task, task_results)
-        write_tables(task, summaries[name], out_dir)
+        write_tables(task, summaries[name], out_dir, software_differences(task_results))
         plot_comparison(task, task_results, out_dir)
     return summaries
