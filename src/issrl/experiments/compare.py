@@ -54,7 +54,8 @@ SOFTWARE = ("numpy", "scipy", "gymnasium", "pymunk", "scikit-learn", "stable-bas
 """The libraries whose versions a result records (`software_versions`): those a run's numbers go
 through. DQN's `soccer-paper` seeds 0-4 scored 20.2 % in the first comparison tables and 13.6 %
 with the same code later (the comparison's first commit replays today's seed 0 step for step), so
-the difference lay in what the code ran on, which results did not record then (README, "`paper`
+the difference lay in what the code ran on (or in code never committed), which results did not
+record then (README, "`paper`
 over 10 seeds, beside DQN")."""
 
 
