@@ -22,7 +22,7 @@ from issrl.experiments.compare_report import (
     trials_to_success,
     write_tables,
 )
-from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
 from issrl.experiments.contenders import GYM_LEARNERS, TASKS, build_learner, run_setup
 from issrl.learner import ISSConfig
 from issrl.persistence import write_json
@@ -222,6 +222,38 @@ def test_a_result_made_with_other_settings_is_refused_by_name(tmp_path, monkeypa
     write_json(path, document)
     with pytest.raises(ValueError, match="does not record the settings"):
         run_comparison(["MountainCar-v0"], ["iss"], [0], tmp_path, trials=1, n_jobs=1)
+
+
+@pytest.mark.parametrize(("agent", "option", "not_default", "message"), [
+    ("iss-lost-sides", ("config", "grid_action_cuts"), ("config", "grid_action_cuts", True),
+     "learner.config.grid_action_cuts: not recorded then, True now"),
+    ("tilecoding", ("epsilon",), ("failure_reward",), "learner.failure_reward: not recorded then, -1.0 now"),
+])
+def test_a_result_from_before_an_option_existed_is_read_while_the_option_keeps_its_default(tmp_path, monkeypatch,
+                                                                                          agent, option, not_default,
+                                                                                          message):
+    # A file that lacks a setting (written before the option was added) is the learner of now if
+    # the setting is at its default, which keeps the earlier behaviour; not if it is set otherwise.
+    first = run_comparison(["soccer-easy"], [agent], [0], tmp_path, trials=1, n_jobs=1)["soccer-easy"][0]
+    path = result_path(tmp_path, "soccer-easy", agent, 0)
+    document = json.loads(path.read_text())
+
+    def drop(key: tuple[str, ...]) -> None:
+        settings = document["setup"]["learner"]
+        for name in key[:-1]:
+            settings = settings[name]
+        del settings[key[-1]]
+        write_json(path, document)
+
+    drop(option)
+    again = run_comparison(["soccer-easy"], [agent], [0], tmp_path, trials=1, n_jobs=1)["soccer-easy"][0]
+    assert again.success.tolist() == first.success.tolist()
+    if agent.startswith("iss"):  # the same option, now set away from its default
+        monkeypatch.setitem(LEARNERS, agent, {**LEARNERS[agent], not_default[-2]: not_default[-1]})
+    else:  # the soccer task sets tile coding's failure reward (-1) away from its constructor's (0)
+        drop(not_default)
+    with pytest.raises(ValueError, match=message):
+        run_comparison(["soccer-easy"], [agent], [0], tmp_path, trials=1, n_jobs=1)
 
 
 @pytest.mark.parametrize(

@@ -35,7 +35,7 @@ import numpy as np
 
 import issrl
 from issrl import interrupts
-from issrl.experiments.contenders import TASKS, CompareTask, build_learner, check_agents, run_setup
+from issrl.experiments.contenders import TASKS, CompareTask, build_learner, check_agents, run_setup, setting_defaults
 from issrl.persistence import read_json, read_npz, write_json, write_npz
 
 __all__ = [
@@ -197,12 +197,12 @@ def _save_checkpoint(folder: Path, learner: Any, progress: _Progress, setup: dic
     })
 
 
-def _load_checkpoint(folder: Path, learner: Any, setup: dict[str, Any]) -> _Progress:
+def _load_checkpoint(folder: Path, learner: Any, setup: dict[str, Any], defaults: dict[str, Any]) -> _Progress:
     document = read_json(folder / "checkpoint.json")
     arrays = read_npz(folder / "learner.npz")
     if not isinstance(document, dict) or document.get("format") != CHECKPOINT_FORMAT:
         raise ValueError(f"{folder} is not an issrl comparison checkpoint (format {CHECKPOINT_FORMAT!r})")
-    _check_setup(folder, document.get("setup"), setup)
+    _check_setup(folder, document.get("setup"), setup, defaults)
     trials = int(document["trials"])
     if int(arrays.pop("checkpoint_trials", -1)) != trials or len(document["success"]) != trials:
         raise ValueError(f"{folder} is an inconsistent checkpoint (its files disagree on the trials); remove it")
@@ -230,12 +230,12 @@ def run_seed(
     task = TASKS[task_name]
     env = task.make_env()
     try:
-        setup = run_setup(agent, task, env)
+        setup, defaults = run_setup(agent, task, env), setting_defaults(agent, task, env)
         if path.exists():
             result = read_result(path)
             if result.trials != trials:
                 raise ValueError(f"{path} holds {result.trials} trials, not {trials}; choose another output folder")
-            _check_setup(path, result.setup, setup)
+            _check_setup(path, result.setup, setup, defaults)
             return result
 
         def stopping() -> bool:
@@ -247,7 +247,7 @@ def run_seed(
         running_on = software_versions()
         progress = _Progress([], [], [], software=running_on)
         if resumable and checkpoint.exists():
-            progress = _load_checkpoint(checkpoint, learner, setup)
+            progress = _load_checkpoint(checkpoint, learner, setup, defaults)
             progress.software = None if progress.software is None else _combined(progress.software, running_on)
         if len(progress.success) > trials:
             raise ValueError(f"{checkpoint} holds {len(progress.success)} trials, more than {trials}; choose another output folder")
@@ -280,26 +280,46 @@ def run_seed(
     return result
 
 
-def _check_setup(source: Path, found: dict[str, Any] | None, wanted: dict[str, Any]) -> None:
-    """Refuse a result or checkpoint at `source` that another setup produced, naming what differs."""
+def _check_setup(source: Path, found: dict[str, Any] | None, wanted: dict[str, Any], defaults: dict[str, Any]) -> None:
+    """Refuse a result or checkpoint at `source` that another setup produced, naming what differs.
+    A setting `found` does not record and `wanted` has at its default (`defaults`,
+    `contenders.setting_defaults`) is an option added since, not a difference."""
     if found is None:
         raise ValueError(f"{source} does not record the settings that produced it (written by an older issrl); "
                          "choose another output folder")
     if found != wanted:
-        differ = _differences(found, wanted)
-        shown = "; ".join(f"{key}: {then!r} then, {now!r} now" for key, then, now in differ[:3])
+        differ = [(key, then, now) for key, then, now in _differences(found, wanted)
+                  if not (then is _ABSENT and _at(defaults, key) == now)]
+        if not differ:
+            return
+        shown = "; ".join(f"{key}: {'not recorded' if then is _ABSENT else repr(then)} then, {now!r} now"
+                          for key, then, now in differ[:3])
         more = f" (and {len(differ) - 3} more)" if len(differ) > 3 else ""
         raise ValueError(f"{source} was made with other settings ({shown}{more}); choose another output folder")
 
 
+_ABSENT = object()
+"""A key one document has and the other does not (`_differences`)."""
+
+
 def _differences(then: Any, now: Any, key: str = "") -> list[tuple[str, Any, Any]]:
-    """The dotted keys at which two JSON documents differ, with the two values."""
+    """The dotted keys at which two JSON documents differ, with the two values (`_ABSENT` where a
+    document lacks the key)."""
     if isinstance(then, dict) and isinstance(now, dict):
         found = []
         for name in sorted(set(then) | set(now)):
-            found += _differences(then.get(name), now.get(name), f"{key}.{name}" if key else name)
+            found += _differences(then.get(name, _ABSENT), now.get(name, _ABSENT), f"{key}.{name}" if key else name)
         return found
     return [] if then == now else [(key, then, now)]
+
+
+def _at(document: Any, key: str) -> Any:
+    """The value at a dotted key of a JSON document, `_ABSENT` if there is none."""
+    for name in key.split("."):
+        if not isinstance(document, dict) or name not in document:
+            return _ABSENT
+        document = document[name]
+    return document
 
 
 def _worker_seed(*job: Any) -> SeedResult | Stopped:

@@ -174,6 +174,26 @@ def run_setup(agent: str, task: CompareTask, env: gym.Env) -> dict[str, Any]:
     })
 
 
+def setting_defaults(agent: str, task: CompareTask, env: gym.Env) -> dict[str, Any]:
+    """What each of `run_setup`'s learner settings is when nothing sets it, in the same shape
+    (`{"learner": ...}`): the learner configuration's and the constructors' defaults. A setting
+    that a result file does not record was added after the file was written, and the options the
+    project adds keep the earlier behaviour at their defaults (`tests/test_behaviour_unchanged.py`),
+    so a file that lacks a setting now at its default was made as the agent is built now."""
+    _, learner = _recipe(agent, task, env)
+    if learner["class"] == "ISSAgent":
+        return _plain({"learner": {**learner, "config": asdict(ISSConfig())}})
+    controller = {"reactive": ReactiveAgent, "scripted": ScriptedAgent}
+    if agent in controller:
+        return _plain({"learner": _settings(controller[agent])})
+    if agent == "dqn":
+        from issrl.baselines.dqn import DQNAgent
+
+        return _plain({"learner": _settings(DQNAgent)})
+    cls = {"tilecoding": SarsaLambdaAgent, "fqi": FittedQAgent}[agent]
+    return _plain({"learner": {**learner, **_settings(cls)}})
+
+
 def _plain(value: Any) -> Any:
     """`value` as JSON data: tuples and arrays as lists, numpy scalars as Python numbers."""
     if isinstance(value, dict):
