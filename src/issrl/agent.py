@@ -209,7 +209,7 @@ class ISSAgent(TrialLearner):
         assert cfg.grid_after is not None
         sides = tuple(cfg.lost_position_features) if cfg.grid_lost_sides else ()
         return ReturnGrid(self.observation_space.shape[0], self.n_primitives, cfg.grid_after, GRID_CELLS,
-                          **cfg.step_rewards(), sides=sides)
+                          **cfg.step_rewards(), sides=sides, action_cuts=cfg.grid_action_cuts)
 
     def _initialise(self) -> None:
         cfg = self.config

@@ -1,4 +1,5 @@
-"""The axis cuts a run's returns support: returns to go, recording, and the two cross-validated ratings."""
+"""The axis cuts a run's returns support: returns to go, recording, the two cross-validated ratings, and the
+cuts the action needs."""
 
 import gymnasium as gym
 import numpy as np
@@ -8,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from issrl.experiments.cut_support import StepRecorder
-from issrl.segmentation.cut_support import RecordedSteps, SupportedCut, returns_to_go, supported_cuts
+from issrl.segmentation.cut_support import RecordedSteps, SupportedCut, needed_cuts, returns_to_go, supported_cuts
 
 
 def test_returns_to_go_by_hand_over_two_trials():
@@ -95,6 +96,34 @@ def test_both_ratings_by_hand_on_four_steps_per_trial():
     assert supported_cuts(steps, 2, max_cells=8, criterion="fit", prior=0.0) == [SupportedCut(0, 0.5, 2.0, 2)]
 
 
+def test_needed_cuts_by_hand_keep_a_change_of_ranking_and_drop_a_level_shift():
+    # The four-step trials above: across x = 0.5 the primitives swap, so the refined means predict
+    # each held-out step exactly where the one cell's primitive differences (none: both 0.5) over
+    # each half's level (0.5) leave 0.25 per step: 1 per fold in each fold, kept at any level.
+    points = np.array([[0.2], [0.2], [0.8], [0.8]] * 2)
+    trials = np.repeat([0, 1], 4)
+    swap = RecordedSteps(points, np.array([0, 1, 0, 1] * 2), trials, np.array([1.0, 0.0, 0.0, 1.0] * 2))
+    cut = SupportedCut(0, 0.5, 2.0, 2)
+    assert needed_cuts(swap, [cut], 2, min_t=100.0, prior=0.0) == [cut]
+    # Both primitives return 0 on the left and 1 on the right: "fit" takes the cut (four errors of
+    # 0.25 per fold become 0), but each half's level with the one cell's primitive differences
+    # already predicts every step, so the ranking gains 0 and the cut is dropped.
+    shift = RecordedSteps(points, np.array([0, 1, 0, 1] * 2), trials, np.array([0.0, 0.0, 1.0, 1.0] * 2))
+    assert supported_cuts(shift, 2, max_cells=8, criterion="fit", prior=0.0) == [SupportedCut(0, 0.5, 2.0, 2)]
+    assert needed_cuts(shift, [SupportedCut(0, 0.5, 2.0, 2)], 2, min_t=1.0, prior=0.0) == []
+
+
+def test_of_a_grid_cut_both_ways_the_cut_where_the_best_primitive_changes_stays():
+    # The best primitive changes across x = 0.5; the return rises by 2 across y = 0.5 for both.
+    steps = _grid_steps(lambda x, m: ((x[:, 0] > 0.5) == (m == 1)) + 2.0 * (x[:, 1] > 0.5))
+    grown = supported_cuts(steps, 2, max_cells=4, criterion="fit")
+    assert sorted(cut.feature for cut in grown) == [0, 1]
+    kept = needed_cuts(steps, grown, 2, min_t=1.0)
+    assert [cut.feature for cut in kept] == [0] and abs(kept[0].threshold - 0.5) < 0.03
+    with pytest.raises(ValueError, match="min_t=-1"):
+        needed_cuts(steps, grown, 2, min_t=-1)
+
+
 def test_a_feature_s_cuts_stop_at_its_bound_and_a_lower_level_keeps_weaker_cuts():
     # The return rises in steps along x (0, 1, 2, 3 at 0.25, 0.5, 0.75): fit cuts x again and again
     # (the candidates are quantile midpoints, so it refines near each step); with at most one cut
@@ -123,6 +152,9 @@ def test_the_grown_grid_stays_within_its_cells_and_every_cut_helped(seed, max_ce
     assert [cut.cells for cut in cuts] == sorted({cut.cells for cut in cuts})  # each cut adds cells
     assert all(steps.points[:, cut.feature].min() < cut.threshold < steps.points[:, cut.feature].max() for cut in cuts)
     assert supported_cuts(steps, 3, max_cells, criterion) == cuts  # no randomness
+    kept = needed_cuts(steps, cuts, 3, min_t=1.0)
+    assert kept == [cut for cut in cuts if cut in kept]  # a sub-list, in the order found
+    assert needed_cuts(steps, kept, 3, min_t=1.0) == kept  # what stays, stays
 
 
 def test_bad_settings_are_named():

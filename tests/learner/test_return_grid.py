@@ -87,6 +87,29 @@ def test_the_lost_objects_sides_are_cut_at_0_where_the_returns_leave_them_uncut(
         ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS, sides=(2,))
 
 
+def test_with_action_cuts_the_grid_drops_a_cut_across_which_the_return_only_shifts():
+    # Left of x = 0 both primitives reach the goal, right of it primitive 1 does and 0 goes out of
+    # play; above y = 0 every trial takes 6 more steps at 0.3 each, undiscounted (gamma 1), so the
+    # return there is lower by the same amount whichever primitive. Each quadrant holds as many
+    # trials of each primitive. `fit` cuts both; the action needs x alone.
+    def build(action_cuts: bool) -> ReturnGrid:
+        grid = ReturnGrid(2, 2, after=120, max_cells=4, gamma=1.0, step_cost=0.3, goal_reward=1.0,
+                          failure_reward=-1.0, action_cuts=action_cuts)
+        rng = np.random.default_rng(0)
+        for k in range(120):
+            x, y = rng.uniform(0.05, 1.0, size=2) * [(-1) ** k, (-1) ** (k // 2)]
+            primitive = (k // 4) % 2
+            for _ in range(2 + 6 * (y > 0)):
+                grid.observe(primitive, np.array([x, y]), np.array([x, y]), 0)
+            grid.end_trial(terminated=True, success=x < 0 or primitive == 1)
+            grid.resegment(end_of_trial=True)
+        return grid
+
+    plain, needed = build(False), build(True)
+    assert len(plain.cuts[0]) == 1 and len(plain.cuts[1]) == 1
+    assert needed.cuts == [plain.cuts[0], []] and needed.n_states == 2 and abs(needed.cuts[0][0]) < 0.1
+
+
 def test_a_short_run_learns_the_side_only_the_grid_can_tell():
     # One primitive everywhere scores only from the starts within 0.6 of its end: after 20 trials
     # in one cell the grid cuts the line, each cell tries both primitives afresh, and the learner
@@ -137,6 +160,24 @@ def test_iss_lost_sides_cuts_the_ball_s_and_the_goal_s_side_and_resumes_exactly(
     assert agent.train(env, 2).success == loaded.train(env, 2).success and np.array_equal(agent.q_, loaded.q_)
 
 
+def test_iss_action_cuts_builds_the_lost_sides_grid_less_the_cuts_the_action_does_not_need(tmp_path):
+    env = gym.make(issrl.SOCCER_ENV_ID, start="paper")
+    # Seed 2's first 10 trials support a cut on the ball's size that its steps' primitives do not
+    # compare differently across: iss-lost-sides keeps it, iss-action-cuts drops it.
+    config = replace(ShootConfig(learner="iss-action-cuts", start="paper").agent_config(), grid_after=10)
+    assert config.grid_action_cuts and config.grid_lost_sides
+    agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=2)
+    assert agent.train(env, 11).n_states[-1] == agent.states_.n_states and agent.states_.built
+    sided = ISSAgent(env.observation_space, env.action_space, config=replace(config, grid_action_cuts=False), seed=2)
+    sided.train(env, 11)  # the same trials up to the build: one cell, the same record
+    kept = {(k, t) for k, c in enumerate(agent.states_.cuts) for t in c}
+    assert kept < {(k, t) for k, c in enumerate(sided.states_.cuts) for t in c} and agent.states_.cuts[1] == []
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert loaded.config.grid_action_cuts and loaded.states_.cuts == agent.states_.cuts
+    assert agent.train(env, 2).success == loaded.train(env, 2).success and np.array_equal(agent.q_, loaded.q_)
+
+
 @pytest.mark.parametrize(
     "settings, message",
     [
@@ -146,6 +187,8 @@ def test_iss_lost_sides_cuts_the_ball_s_and_the_goal_s_side_and_resumes_exactly(
         ({**TWO_EXITS, "grid_lost_sides": True, "lost_position_features": (0,)}, "needs grid_after"),
         ({**TWO_EXITS, "grid_after": 10, "grid_lost_sides": True}, r"lost_position_features=\(\)"),
         ({**TWO_EXITS, "grid_after": 10, "grid_lost_sides": 1}, "grid_lost_sides=1"),
+        ({**TWO_EXITS, "grid_action_cuts": True}, "grid_action_cuts=True needs grid_after"),
+        ({**TWO_EXITS, "grid_after": 10, "grid_action_cuts": "yes"}, "grid_action_cuts='yes'"),
     ],
 )
 def test_bad_grid_settings_are_named(settings, message):

@@ -89,6 +89,10 @@ _ISS_RETURN_GRID: dict[str, Any] = {**_ISS_PERSIST_TIME, "grid_after": 300}
 # which side the ball and the goal are on (docs/research-log.md, "The lost objects' sides").
 _ISS_LOST_SIDES: dict[str, Any] = {**_ISS_RETURN_GRID, "grid_lost_sides": True}
 
+# iss-lost-sides whose grid drops the cuts across which the return only shifts: on `paper` starts
+# the goal's size (docs/research-log.md, "Which of the grid's cuts the action needs").
+_ISS_ACTION_CUTS: dict[str, Any] = {**_ISS_LOST_SIDES, "grid_action_cuts": True}
+
 LEARNERS: dict[str, dict[str, Any]] = {
     "iss": _ISS,
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
@@ -118,6 +122,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "iss-motion-b": _ISS_MOTION_B,
     "iss-return-grid": _ISS_RETURN_GRID,
     "iss-lost-sides": _ISS_LOST_SIDES,
+    "iss-action-cuts": _ISS_ACTION_CUTS,
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""

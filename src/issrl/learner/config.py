@@ -177,6 +177,11 @@ class ISSConfig:
     each of `lost_position_features` that its returns leave uncut, so that it tells on which side
     an object is or was lost (section 5: a lost object reads a constant whose sign is that side).
     `iss-lost-sides` sets it (docs/research-log.md, "The lost objects' sides")."""
+    grid_action_cuts: bool = False
+    """Beyond the paper (`issrl.learner.return_grid`): with `grid_after`, the grid drops the cuts
+    across which the return only shifts, the primitives comparing alike and taken in the same
+    shares on both sides (on `paper` starts, the goal's size: the distance to the goal). `iss-action-cuts` sets it over
+    `iss-lost-sides` (docs/research-log.md, "Which of the grid's cuts the action needs")."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
@@ -226,6 +231,9 @@ class ISSConfig:
                 raise ValueError(f"grid_after={self.grid_after} needs action_mode='primitive' and plan_memory=0")
             self.step_rewards()
         _check_flag("grid_lost_sides", self.grid_lost_sides)
+        _check_flag("grid_action_cuts", self.grid_action_cuts)
+        if self.grid_action_cuts and self.grid_after is None:
+            raise ValueError("grid_action_cuts=True needs grid_after, not None")
         if self.grid_lost_sides and (self.grid_after is None or not self.lost_position_features):
             raise ValueError(f"grid_lost_sides=True needs grid_after and lost_position_features, not "
                              f"grid_after={self.grid_after!r}, lost_position_features={self.lost_position_features!r}")

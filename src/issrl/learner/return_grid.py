@@ -14,6 +14,15 @@ one cell, so eq. 3 gives every (state, primitive) `initial_q` and the values sta
 afresh, each state trying every primitive by optimism (with them carried over by eq. 3-4 the same
 grids ended at 6 % where restarted they reached 17 %, docs/research-log.md "Cuts that a run's returns support").
 
+With `action_cuts`, the grid then keeps only the cuts the action needs (`needed_cuts`): a cut
+across which the returns only shift, the primitives comparing alike and taken in the same shares,
+is dropped, weakest first, unless its leave-one-out rating (the refined cells' primitive means
+against each half's level plus the coarser cell's primitive deviations) reaches `GRID_KEEP_T`
+standard errors. On `paper` starts those are the cuts on the goal's size, which
+"fit" takes because the return falls with the distance to the goal while the shot does not
+change; each halves every cell's data (docs/research-log.md, "Which of the grid's cuts the action
+needs").
+
 With `sides`, each listed feature that the returns left uncut is cut at 0 as well. These are the
 positions of objects the camera can lose: the paper assigns a lost object "large absolute
 constants (opposite signs)" by the direction it was lost in (section 5; `ISSConfig.lost_position_features`),
@@ -30,9 +39,9 @@ from typing import Any
 import numpy as np
 
 from issrl.learner.state_space import LocalModels
-from issrl.segmentation.cut_support import RecordedSteps, grid_cells, step_returns, supported_cuts
+from issrl.segmentation.cut_support import RecordedSteps, grid_cells, needed_cuts, step_returns, supported_cuts
 
-__all__ = ["GRID_CELLS", "GRID_CUTS_PER_FEATURE", "GRID_MIN_T", "ReturnGrid"]
+__all__ = ["GRID_CELLS", "GRID_CUTS_PER_FEATURE", "GRID_KEEP_T", "GRID_MIN_T", "ReturnGrid"]
 
 GRID_CELLS = 20
 """Cells the learner's grid may have (`ISSConfig.grid_after`): as many as `PositionGrid` has, and
@@ -52,6 +61,16 @@ last 200 (seed 4: nine cuts on the goal's size); with it 3-12 cells and 100, 100
 100 %. On `paper` starts (seeds 0-9) it changed one grid of ten (seed 1: 19.0 % to 20.0 %)."""
 
 
+GRID_KEEP_T = 1.0
+"""Standard errors a cut's leave-one-out rating (`needed_cuts`) must reach to stay in the grid
+(`action_cuts`). Chosen offline on the first 300 trials' records of `paper` seeds 0-9
+(`iss-return-grid`'s grids): the goal-size cuts rated -2.7 to +2.3 (four of seven under 1), every
+ball-x cut 1.6 to 6.3 and every ball-size cut 1.0 to 7.1, so 1 drops four goal-size cuts and
+nothing else there, where 2 (the level at which cuts enter) also dropped ball cuts and ended at a
+mean 26.15 % against `iss-lost-sides`' 28.0 %. Then tested on fresh seeds 10-19 (docs/research-log.md,
+"Which of the grid's cuts the action needs")."""
+
+
 class ReturnGrid:
     """One cell while recording the first `after` trials, then the grid their returns support.
 
@@ -63,14 +82,16 @@ class ReturnGrid:
         gamma, step_cost, goal_reward, failure_reward: the learner's rewards per control step
             (`ISSConfig.step_rewards`): each step's return to the end of its trial.
         sides: features cut at 0 if the returns leave them uncut (module docstring).
+        action_cuts: keep only the supported cuts the action needs (module docstring).
     """
 
     def __init__(self, dim: int, n_primitives: int, after: int, max_cells: int, *, gamma: float, step_cost: float,
-                 goal_reward: float, failure_reward: float, sides: tuple[int, ...] = ()) -> None:
+                 goal_reward: float, failure_reward: float, sides: tuple[int, ...] = (),
+                 action_cuts: bool = False) -> None:
         if any(not 0 <= k < dim for k in sides):
             raise ValueError(f"sides={sides!r} must be features of the {dim}")
         self.dim, self.n_primitives, self.after, self.max_cells = dim, n_primitives, after, max_cells
-        self.sides = tuple(sides)
+        self.sides, self.action_cuts = tuple(sides), action_cuts
         self.gamma, self.step_cost, self.goal_reward, self.failure_reward = gamma, step_cost, goal_reward, failure_reward
         self.cuts: list[list[float]] = [[] for _ in range(dim)]
         self.visited = np.zeros(1, dtype=bool)
@@ -143,14 +164,16 @@ class ReturnGrid:
         self.trials += 1
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
-        """After the `after`-th recorded trial: the grid (the supported cuts, and 0 on each of
-        `sides` they leave uncut), and an all-zero count matrix (the values start afresh); else None."""
+        """After the `after`-th recorded trial: the grid (the supported cuts, those the action
+        needs with `action_cuts`, and 0 on each of `sides` they leave uncut), and an all-zero count matrix (the values start afresh); else None."""
         if self._built or not end_of_trial or self.trials < self.after or self._open:
             return None
         steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
                               np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
         found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
                                max_per_feature=GRID_CUTS_PER_FEATURE)
+        if self.action_cuts:
+            found = needed_cuts(steps, found, self.n_primitives, GRID_KEEP_T)
         old = self.n_states
         self.cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
         for k in self.sides:

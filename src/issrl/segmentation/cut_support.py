@@ -18,6 +18,18 @@ is or the grid would exceed a number of cells. Two ratings of a cut, on each hel
 
 Means are shrunk towards the cell's mean by `prior` pseudo-steps, the cell's towards the fold's,
 so a primitive tried a few times does not decide a cell.
+
+A grown grid's cuts can then be thinned to those the action needs (`needed_cuts`): each cut is
+rated against the grid without it by how much better the refined (cell, primitive) means predict
+the held-out returns than each refined cell's mean return plus the coarser cell's primitive
+deviations from its own mean. A cut across which the return only shifts, the primitives taken in
+the same shares on both sides (the distance to the goal on the soccer task), rates about 0
+however large the shift that "fit" rewards. One across which the primitives compare differently
+rates above 0, and so does one across which they are taken in other shares, since each refined
+cell's mean then holds another mix of them (on the soccer task, near the ball, where forward's
+steps gather). Against a model that fits each refined cell's offset to the coarser cell's
+(cell, primitive) values instead, which reads the first alone, the ball's size rated far lower on
+`paper` starts (docs/research-log.md, "Which of the grid's cuts the action needs").
 """
 
 from __future__ import annotations
@@ -27,8 +39,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CRITERIA", "MIN_T", "RecordedSteps", "SupportedCut", "grid_cells", "returns_to_go", "step_returns",
-           "supported_cuts"]
+__all__ = ["CRITERIA", "MIN_T", "RecordedSteps", "SupportedCut", "grid_cells", "needed_cuts", "returns_to_go",
+           "step_returns", "supported_cuts"]
 
 CRITERIA = ("fit", "gain")
 """The ratings of a cut: "fit" (its halves' returns differ) or "gain" (their best primitives do)."""
@@ -166,6 +178,51 @@ def supported_cuts(
         found.append(SupportedCut(k, threshold, improvement, grid.n_cells))
 
 
+def needed_cuts(steps: RecordedSteps, cuts: list[SupportedCut], n_primitives: int, min_t: float,
+                prior: float = 5.0) -> list[SupportedCut]:
+    """`cuts` (of a grid grown on `steps`) less those the action does not need, in their order.
+
+    Each round rates every remaining cut by the grid of the remaining cuts against the same grid
+    without it (module docstring): the cross-validated reduction in squared error from each
+    refined cell's mean return plus its coarser cell's primitive deviations to the refined (cell,
+    primitive) means, in standard errors over the folds. The weakest cut under `min_t` is dropped and the rest rated again, until every
+    remaining cut reaches `min_t`.
+    """
+    if not min_t >= 0:
+        raise ValueError(f"min_t={min_t!r} must be non-negative")
+    points = np.asarray(steps.points, dtype=np.float64)
+    rate = _Rating(np.asarray(steps.primitives), np.asarray(steps.returns, dtype=np.float64),
+                   np.asarray(steps.trials) % FOLDS, n_primitives, prior)
+    kept = list(cuts)
+    while kept:
+        by_feature = [sorted(c.threshold for c in kept if c.feature == k) for k in range(points.shape[1])]
+        grid = rate.grid(grid_cells(points, by_feature), _n_cells(by_feature))
+        ratings = []
+        for cut in kept:
+            without = [[t for t in thresholds if not (k == cut.feature and t == cut.threshold)]
+                       for k, thresholds in enumerate(by_feature)]
+            coarser = rate.grid(grid_cells(points, without), _n_cells(without))
+            ratings.append(_t_value(rate.beyond_level(coarser, grid)))
+        weakest = int(np.argmin(ratings))
+        if ratings[weakest] >= min_t:
+            break
+        kept.pop(weakest)
+    return kept
+
+
+def _n_cells(cuts: list[list[float]]) -> int:
+    return int(np.prod([len(thresholds) + 1 for thresholds in cuts]))
+
+
+def _t_value(per_fold: np.ndarray) -> float:
+    """The folds' mean improvement in standard errors (+-inf when the folds agree exactly)."""
+    mean = float(per_fold.mean())
+    spread = float(per_fold.std(ddof=1)) if len(per_fold) > 1 else 0.0
+    if spread == 0.0:
+        return float(np.inf) if mean > 0 else float(-np.inf) if mean < 0 else 0.0
+    return mean / (spread / np.sqrt(len(per_fold)))
+
+
 def _clearly_positive(per_fold: np.ndarray, min_t: float) -> bool:
     """Whether the folds' mean improvement is at least `min_t` standard errors above 0."""
     mean = float(per_fold.mean())
@@ -234,11 +291,7 @@ class _Rating:
 
     def values(self, count: np.ndarray, total: np.ndarray) -> np.ndarray:
         """(cell, primitive) mean returns, shrunk to the cell's mean, the cell's to the mean of all."""
-        k = self.prior
-        n_all = count.sum()
-        overall = float(total.sum() / n_all) if n_all else 0.0
-        cell_mean = _shrunk(total.sum(axis=1), count.sum(axis=1), k, overall)
-        return _shrunk(total, count, k, cell_mean[:, None])
+        return _shrunk(total, count, self.prior, self._cell_means(count, total)[:, None])
 
     def __call__(self, criterion: str, parent: _Rated, refined: _Rated) -> np.ndarray:
         """Per fold, how much `refined` improves on `parent` by `criterion`."""
@@ -256,6 +309,31 @@ class _Rating:
             per_step = tested[rows, best_refined] - tested[rows, best_parent]
             gains.append(float(count[f].sum(axis=1) @ per_step))
         return np.array(gains)
+
+
+    def beyond_level(self, parent: _Rated, refined: _Rated) -> np.ndarray:
+        """Per fold, how much better the refined (cell, primitive) means predict the held-out
+        returns than each refined cell's mean plus its parent cell's primitive deviations from
+        the parent's mean (all trained on the other folds): what the refinement adds beyond each
+        half's level (`needed_cuts`)."""
+        up = np.zeros(refined.n_cells, dtype=np.int64)
+        up[refined.cells] = parent.cells
+        count, total, squares = refined.tables
+        parent_count, parent_total, _ = parent.tables
+        out = []
+        for f in range(self.n_folds):
+            level = self._cell_means(count.sum(axis=0) - count[f], total.sum(axis=0) - total[f])
+            parent_level = self._cell_means(parent_count.sum(axis=0) - parent_count[f],
+                                            parent_total.sum(axis=0) - parent_total[f])
+            additive = level[:, None] + (parent.trained[f] - parent_level[:, None])[up]
+            out.append(_squared_error(count[f], total[f], squares[f], additive) - refined.errors[f])
+        return np.array(out)
+
+    def _cell_means(self, count: np.ndarray, total: np.ndarray) -> np.ndarray:
+        """Each cell's mean return, shrunk to the mean of all (as in `values`)."""
+        n_all = count.sum()
+        overall = float(total.sum() / n_all) if n_all else 0.0
+        return _shrunk(total.sum(axis=1), count.sum(axis=1), self.prior, overall)
 
 
 def _squared_error(count: np.ndarray, total: np.ndarray, squares: np.ndarray, predicted: np.ndarray) -> float:
