@@ -30,7 +30,7 @@ from rich.text import Text
 from issrl import __version__ as issrl_version
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, load_config
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, REAL_ROBOT_LEARNER, ShootConfig, load_config
 from issrl.segmentation.cut_support import CRITERIA as CUT_CRITERIA
 from issrl.experiments.demo import run_scripted_demo
 from issrl.experiments.diagnosis import SWAPS
@@ -426,7 +426,8 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
     parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
     parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
     parser.add_argument("--learner", choices=list(LEARNERS),
-                        help=f"named learner configuration, iss-faithful the paper as written (default: {DEFAULT_LEARNER})")
+                        help=f"named learner configuration, iss-faithful the paper as written (default: {DEFAULT_LEARNER}; "
+                             f"{REAL_ROBOT_LEARNER} in the real-robot condition)")
     parser.add_argument("--condition", choices=CONDITIONS,
                         help="simulation (section 6) or real-robot (section 7: image features, noise, delay, 30 ms)")
     parser.add_argument("--config", help="TOML file of ShootConfig settings")
@@ -526,7 +527,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
                               f"iss* the learner's named configurations ({DEFAULT_LEARNER} the default on the soccer "
-                              "tasks, iss-faithful the paper as written; on the gymnasium tasks iss, the learner with "
+                              f"tasks, {REAL_ROBOT_LEARNER} on the real-robot ones, iss-faithful the paper as written; on the gymnasium tasks iss, the learner with "
                               "no settings, is the default), grid319, uniform, "
                               "tilecoding, fqi, dqn the baselines, reactive and scripted the ceilings. Choices: "
                               + ", ".join(AGENTS))

@@ -9,15 +9,18 @@ from issrl.experiments.contenders import TASKS, build_learner
 
 @pytest.mark.slow
 def test_the_default_learner_learns_easy_shots_with_few_states():
-    # Random play scores about 8 % of easy starts (README, calibration); the default learner
-    # scores most of the first 100 and nearly all of the next, with a handful of states.
+    # Random play scores about 8 % of easy starts (README, calibration). The default learner scores
+    # most of its first 300 trials in one cell, builds its grid from them, dips while the grid's
+    # values start afresh and scores nearly every shot again by trial 500, within 20 states (README,
+    # "The cuts the action needs": seed 1 scored 91, 100, 100, 74, 100 % per 100 trials, 12 states).
     task = TASKS["soccer-easy"]
     env = task.make_env()
     agent = build_learner(DEFAULT_LEARNER, task, env, seed=1)
-    success = np.array(agent.train(env, 200).success, dtype=float)
+    success = np.array(agent.train(env, 500).success, dtype=float)
     env.close()
+    assert success[:300].mean() >= 0.85 and agent.states_.built
     assert success[-100:].mean() >= 0.9
-    assert agent.n_states <= 20
+    assert 2 <= agent.n_states <= 20
 
 
 def test_the_default_learner_prices_endless_acting_below_failing():

@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 from issrl.cli import main
-from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER, ShootConfig
 from issrl.experiments.curves import bootstrap_band
 from issrl.experiments.figures import figure_4, figure_5, figure_6, figure_8, figure_9, figure_10
 
@@ -51,7 +51,7 @@ def test_figure_8_shows_the_input_and_the_detected_image(tmp_path):
 def test_figure_9_runs_the_learner_in_the_real_robot_condition(tmp_path):
     nine = figure_9(tmp_path / "figures", seeds=[0, 1], config=TINY, runs_dir=tmp_path / "runs")
     assert nine["trials"] == 4 and png_size(nine["png"])[0] > 400
-    assert (tmp_path / "runs" / f"SoccerShootReal-easy__{DEFAULT_LEARNER}__seed1" / "metrics.csv").exists()
+    assert (tmp_path / "runs" / f"SoccerShootReal-easy__{REAL_ROBOT_LEARNER}__seed1" / "metrics.csv").exists()
     assert [row["seed"] for row in nine["per_seed"]] == [0, 1]
     assert all(row["states"] >= 1 and row["data"] > 0 and row["simulated_minutes"] > 0 for row in nine["per_seed"])
 
@@ -88,7 +88,7 @@ def test_shoot_runs_the_real_robot_condition_from_its_flag(tmp_path):
     runs = tmp_path / "runs"
     command = ["shoot", "--seeds", "0", "--trials", "2", "--start", "easy", "--condition", "real-robot", "--out", str(runs)]
     assert main(command) == 0
-    assert (runs / f"SoccerShootReal-easy__{DEFAULT_LEARNER}__seed0" / "metrics.csv").exists()
+    assert (runs / f"SoccerShootReal-easy__{REAL_ROBOT_LEARNER}__seed0" / "metrics.csv").exists()
 
 
 def test_a_bad_setting_is_reported_by_the_command(tmp_path, capsys):

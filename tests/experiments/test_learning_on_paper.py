@@ -1,26 +1,28 @@
 """A learner of its own states rises past what random play and forward score on `paper` starts.
 
-The default preset's short seeded run of the learner issue. The default learner does not do it: it
-ends with one state pushing forward, what forward alone scores (docs/research-log.md, "The default learner").
-`iss-oblique` (policy B crediting whole trials and cutting along the alignment, at most 50 states)
-does, modestly: 13.2 % over the last 200 trials, the mean of seeds 0-9, against the reactive
-ceiling's 84.7 % (docs/research-log.md, "Policy B along the alignment of ball and goal"). `iss-return-grid` (one
-cell for 300 trials, then the grid of axis cuts their returns support, values afresh) does more:
-20.15 % (docs/research-log.md, "States from the returns"). Seed 0 is the first seed, not a chosen one: it ends at
-13.5 % and 20.5 %, near the seeds' medians of 12.2 % and 20.25 %.
+The default preset's short seeded run of the learner issue, with the default learner
+(`iss-action-cuts`: one cell for 300 trials, then the grid of the axis cuts their returns support
+less those across which the return only shifts, and each lost object's side; values afresh):
+29.7 % over the last 200 trials, the mean of seeds 0-29, against the reactive ceiling's 84.7 %
+(README, "The cuts the action needs"). `iss-oblique` (policy B crediting whole trials and cutting
+along the alignment, at most 50 states), a learner of the paper's own split rules, does it
+modestly: 13.2 % over seeds 0-9 (docs/research-log.md, "Policy B along the alignment of ball and
+goal"). Seed 0 is the first seed, not a chosen one: it ends at 58.5 % and 13.5 %, against the
+seeds' medians of 27.5 % and 12.2 %.
 """
 
 import numpy as np
 import pytest
 
 from issrl.experiments.calibration import success_rate
+from issrl.experiments.config import DEFAULT_LEARNER
 from issrl.experiments.contenders import TASKS, build_learner
 
 TRIALS, HELD, BLOCK = 1500, 500, 100
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("learner", ["iss-oblique", "iss-return-grid"])
+@pytest.mark.parametrize("learner", [DEFAULT_LEARNER, "iss-oblique"])
 def test_a_learner_of_its_states_rises_well_past_random_and_forward_on_paper_starts_and_holds(learner):
     task = TASKS["soccer-paper"]
     env = task.make_env()

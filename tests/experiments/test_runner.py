@@ -5,7 +5,7 @@ from dataclasses import asdict
 
 import pytest
 
-from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig, load_config, save_config
+from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER, ShootConfig, load_config, save_config
 from issrl.experiments.curves import success_last
 from issrl.experiments.runner import read_metrics, run_shoot
 
@@ -163,10 +163,21 @@ def test_each_ablation_row_of_iss_oblique_drops_one_of_its_two_options():
         assert {k: v for k, v in row.items() if both[k] != v} == dropped, learner
 
 
-def test_iss_motion_b_is_the_default_with_the_motion_split_within_50_states():
-    default = asdict(ShootConfig(learner=DEFAULT_LEARNER).agent_config())
+def test_iss_motion_b_is_iss_persist_time_with_the_motion_split_within_50_states():
+    default = asdict(ShootConfig(learner="iss-persist-time").agent_config())
     row = asdict(ShootConfig(learner="iss-motion-b").agent_config())
     assert {k: v for k, v in row.items() if default[k] != v} == {"split_by": ("motion", "reward"), "max_states": 50}
+
+
+def test_the_default_learner_is_the_condition_s_and_a_config_file_names_the_one_that_ran(tmp_path):
+    # The simulation's default builds its grid after trial 300; the real-robot condition's 72 trials
+    # take the learner that segments within them, whichever way the condition is set.
+    assert ShootConfig().named_learner == DEFAULT_LEARNER == "iss-action-cuts"
+    real = ShootConfig().with_overrides({"condition": "real-robot"})
+    assert real.named_learner == REAL_ROBOT_LEARNER == "iss-persist-time" and real.learner is None
+    assert ShootConfig(condition="real-robot", learner="iss").named_learner == "iss"
+    save_config(ShootConfig(start="easy"), tmp_path / "config.toml")
+    assert load_config(tmp_path / "config.toml").learner == DEFAULT_LEARNER  # the file alone reruns it
 
 
 def test_iss_motion_b_learns_easy_starts_within_50_states(tmp_path):
@@ -218,7 +229,7 @@ def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
     assert config.env_id == "issrl/SoccerShootReal-v0" and config.env_kwargs()["observation_mode"] == "image"
     assert config.agent_config().dt_s == 0.03, "the learner's time step follows the 30 ms sampling"
     result = run_shoot(config, seed=0, out_dir=tmp_path)
-    assert result.run_dir.name == f"SoccerShootReal-easy__{DEFAULT_LEARNER}__seed0"
+    assert result.run_dir.name == f"SoccerShootReal-easy__{REAL_ROBOT_LEARNER}__seed0"
     assert len(result.metrics) == 3 and result.agent.n_data > 0
     assert load_config(result.run_dir / "config.toml").condition == "real-robot"
     with pytest.raises(ValueError, match="'lab'"):

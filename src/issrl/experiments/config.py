@@ -24,7 +24,8 @@ from issrl.envs.soccer import START_PRESETS, SoccerShootEnv
 from issrl.persistence import atomic_write_bytes
 from issrl.presets import CONDITIONS, REAL_ROBOT_AGENT_SETTINGS, REAL_ROBOT_ENV_KWARGS
 
-__all__ = ["DEFAULT_LEARNER", "LEARNERS", "ShootConfig", "SOCCER_AGENT_DEFAULTS", "load_config", "save_config"]
+__all__ = ["DEFAULT_LEARNER", "LEARNERS", "REAL_ROBOT_LEARNER", "ShootConfig", "SOCCER_AGENT_DEFAULTS", "default_learner",
+           "load_config", "save_config"]
 
 SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     # A goal pays +1; kicking the ball out of play terminates the trial too.
@@ -127,8 +128,21 @@ LEARNERS: dict[str, dict[str, Any]] = {
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
 
-DEFAULT_LEARNER = "iss-persist-time"
-"""The learner `issrl shoot` runs when none is named."""
+DEFAULT_LEARNER = "iss-action-cuts"
+"""The learner `issrl shoot` runs when none is named, in the simulation condition: over 30 `paper`
+seeds 29.7 % against `iss-persist-time`'s 5.6 % (seeds 0-9), 99.3 % of `easy` with 8-16 states,
+`wide` above every baseline (README, "The cuts the action needs")."""
+
+REAL_ROBOT_LEARNER = "iss-persist-time"
+"""The learner the real-robot condition runs when none is named: its 72 trials come before
+`DEFAULT_LEARNER`'s grid (built after trial 300), which would leave them one cell and Fig. 9
+without a state space; this one segments within them (2-4 states on `easy` starts, README, "The
+real-robot condition")."""
+
+
+def default_learner(condition: str) -> str:
+    """The named learner a run of `condition` takes when none is named."""
+    return REAL_ROBOT_LEARNER if condition == "real-robot" else DEFAULT_LEARNER
 
 _GOLDEN_RATIO_FRACTION = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -137,8 +151,9 @@ _GOLDEN_RATIO_FRACTION = (math.sqrt(5.0) - 1.0) / 2.0
 class ShootConfig:
     """One shooting experiment: the task, the learner, the trial budget and what to save."""
 
-    learner: str = DEFAULT_LEARNER
-    """The named learner configuration (`LEARNERS`); it names the run folder."""
+    learner: str | None = None
+    """The named learner configuration (`LEARNERS`); it names the run folder. None: the
+    condition's default (`default_learner`, `named_learner`)."""
     start: str = "paper"
     """Start preset of the soccer task: easy, paper, wide or anywhere (`issrl.envs.starts`)."""
     condition: str = "simulation"
@@ -165,7 +180,7 @@ class ShootConfig:
     the named `learner`'s settings."""
 
     def __post_init__(self) -> None:
-        if self.learner not in LEARNERS:
+        if self.learner is not None and self.learner not in LEARNERS:
             raise ValueError(f"learner={self.learner!r} is not one of {list(LEARNERS)}")
         if self.start not in START_PRESETS:
             raise ValueError(f"start={self.start!r} is not one of {list(START_PRESETS)}")
@@ -183,6 +198,11 @@ class ShootConfig:
             raise ValueError(f"ball_change_radius_m={self.ball_change_radius_m!r} must be positive")
         object.__setattr__(self, "snapshot_trials", tuple(int(t) for t in self.snapshot_trials))
         self.agent_config()  # validates the learner's settings now, not mid-run
+
+    @property
+    def named_learner(self) -> str:
+        """The learner that runs: `learner`, or the condition's default."""
+        return self.learner if self.learner is not None else default_learner(self.condition)
 
     @property
     def task(self) -> str:
@@ -208,11 +228,11 @@ class ShootConfig:
         ours, named = asdict(self.agent_config()), asdict(replace(self, agent={}).agent_config())
         changed = [f"{key}={_name_part(ours[key])}" for key in sorted(ours) if ours[key] != named[key]]
         if not changed:
-            return self.learner
+            return self.named_learner
         suffix = "+".join(changed)
         if len(suffix) > 60:
             suffix = hashlib.sha256(suffix.encode()).hexdigest()[:10]
-        return f"{self.learner}+{suffix}"
+        return f"{self.named_learner}+{suffix}"
 
     def run_name(self, seed: int) -> str:
         """Folder name of one run: `{task}__{agent}__seed{n}`."""
@@ -226,7 +246,7 @@ class ShootConfig:
         condition = REAL_ROBOT_AGENT_SETTINGS if self.condition == "real-robot" else {}
         try:
             return ISSConfig.from_dict(
-                {**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **condition, **LEARNERS[self.learner], **self.agent}
+                {**SOCCER_AGENT_DEFAULTS, "dt_s": dt_s, **condition, **LEARNERS[self.named_learner], **self.agent}
             )
         except (TypeError, ValueError) as exc:
             raise ValueError(_named("agent", exc, {f.name for f in fields(ISSConfig)})) from None
@@ -296,6 +316,7 @@ class ShootConfig:
         reruns the experiment; None fields are left out (TOML has no null)."""
         document = {key: value for key, value in asdict(self).items() if value is not None}
         document["agent"] = asdict(self.agent_config())
+        document["learner"] = self.named_learner
         document["snapshot_trials"] = list(self.snapshot_trials)
         document["issrl_version"] = issrl.__version__
         document["env_id"] = self.env_id

@@ -33,7 +33,7 @@ from issrl.agent import ISSAgent
 from issrl.baselines import (
     SOCCER_UNIFORM_BOUNDS, FittedQAgent, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
 )
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, REAL_ROBOT_LEARNER, ShootConfig
 from issrl.learner import FixedStates, ISSConfig
 
 __all__ = ["AGENTS", "GYM_LEARNERS", "TASKS", "CompareTask", "build_learner", "check_agents", "run_setup"]
@@ -109,9 +109,11 @@ TASKS: dict[str, CompareTask] = {
     # Section 7's experiment: the real-robot condition for the paper's 72 trials, judged over the
     # last 20 (`--trials 300` for the longer curve).
     "soccer-real-easy": CompareTask("soccer-real-easy", issrl.SOCCER_REAL_ENV_ID, {"start": "easy"}, trials=72,
-                                    agents=_SOCCER_AGENTS, end_window=20, condition="real-robot"),
+                                    agents=_SOCCER_AGENTS, end_window=20, condition="real-robot",
+                                    default_learner=REAL_ROBOT_LEARNER),
     "soccer-real-paper": CompareTask("soccer-real-paper", issrl.SOCCER_REAL_ENV_ID, {"start": "paper"}, trials=72,
-                                     agents=_SOCCER_AGENTS, end_window=20, condition="real-robot"),
+                                     agents=_SOCCER_AGENTS, end_window=20, condition="real-robot",
+                                     default_learner=REAL_ROBOT_LEARNER),
     "MountainCar-v0": _gym_task("MountainCar-v0"),
     "Acrobot-v1": _gym_task("Acrobot-v1"),
 }
