@@ -30,7 +30,7 @@ REAL_ROBOT_AGENT_SETTINGS: dict[str, Any] = {"gradient_window": 20}
 """The learner's settings for the real-robot condition, over the soccer task's: a datum's gradient
 fitted over 20 control steps (0.6 s), not one, and stored at their mean (`issrl.learner.gradients`).
 Measured (README, "The real-robot condition"; `easy` starts, 72 trials, seeds 0-19): with the
-default learner `iss-persist-time` the last 20 trials scored 100 % with 2-4 states and a median
+condition's default learner `iss-persist-time` the last 20 trials scored 100 % with 2-4 states and a median
 410 data (W = 10: 774); with `iss`, W = 10 scored 61.5 % against 42 % with the one-step
 difference, and on seeds 0-9 W = 20 scored 59 % against W = 10's 81 %. The noise-free task does
 without: there a 10-step window cost `iss` success (`easy`, 1,500 trials, 10 seeds: 84.9 %

@@ -74,7 +74,7 @@ def test_the_learner_reads_the_real_robot_conditions_noise_from_its_first_trial(
     from issrl.presets import REAL_ROBOT_ENV_KWARGS
 
     for condition, seed in (("real-robot", 0), ("real-robot", 2), ("simulation", 0)):
-        config = ShootConfig(condition=condition, start="easy", agent={"noise_aware": True})
+        config = ShootConfig(condition=condition, start="easy", learner="iss-persist-time", agent={"noise_aware": True})
         env = config.make_env()
         agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
         agent.train(env, 1)

@@ -43,7 +43,7 @@ SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     # going on (about -0.5 over the following actions), so the learner learned to kick it out.
     "failure_reward": -1.0,
     "gamma": 0.95,
-    "epsilon": 0.1,  # section 6; the default learner and `iss` set 0
+    "epsilon": 0.1,  # section 6; the default learners and `iss` set 0
     # The paper's two split policies and one update per action: `ISSConfig`'s value split and
     # backward replay were measured on the gym tasks, and every soccer row predates them.
     "split_by": ("prediction", "reward"),
@@ -63,8 +63,8 @@ _ISS: dict[str, Any] = {"action_mode": "primitive", "split_by": ("reward",), "ep
 # unless another is better by more than one action's cost (docs/research-log.md, "Actions that outlast the step
 # cap").
 _ISS_PERSIST: dict[str, Any] = {**_ISS, "cut_margin": 0.1}
-# The default: iss-persist with time-consistent values, gamma per control step, no cost per
-# decision and a cost per control step (`ISSConfig.time_cost`). Endless acting costs
+# The real-robot condition's default (and the simulation's until session 27): iss-persist with
+# time-consistent values, gamma per control step, no cost per decision and a cost per control step (`ISSConfig.time_cost`). Endless acting costs
 # 0.01 / (1 - 0.995) = 2, what it costs `iss` (0.1 / (1 - 0.95)), more than failing (1): at 0.005 it
 # cost what failing does and the learner idled on `paper` starts (docs/research-log.md, "Actions that outlast the
 # step cap").
@@ -72,17 +72,17 @@ _ISS_PERSIST_TIME: dict[str, Any] = {
     **_ISS_PERSIST, "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
 }
 
-# The default with policy B crediting a whole trial's data with its outcome and dividing a state by
+# iss-persist-time with policy B crediting a whole trial's data with its outcome and dividing a state by
 # the threshold cut that best separates the goals, within the learner issue's 50 states (uncapped
 # it ran to 300 and scored less; docs/research-log.md, "Policy B along the alignment of ball and goal").
 _ISS_OBLIQUE: dict[str, Any] = {**_ISS_PERSIST_TIME, "reward_credit": "trial", "reward_cut": "oblique", "max_states": 50}
 
-# The default with the motion split beside policy B, its cuts binding new places, within the
+# iss-persist-time with the motion split beside policy B, its cuts binding new places, within the
 # learner issue's 50 states: level with iss-oblique on `paper` and whole on `easy`, where
 # iss-oblique over-splits (docs/research-log.md, "The motion split on the soccer task").
 _ISS_MOTION_B: dict[str, Any] = {**_ISS_PERSIST_TIME, "split_by": ("motion", "reward"), "max_states": 50}
 
-# The default's values over states from the returns: one cell for 300 trials, then the grid of axis
+# iss-persist-time's values over states from the returns: one cell for 300 trials, then the grid of axis
 # cuts their returns support, the values started afresh (docs/research-log.md, "States from the returns").
 _ISS_RETURN_GRID: dict[str, Any] = {**_ISS_PERSIST_TIME, "grid_after": 300}
 
