@@ -426,7 +426,8 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
     parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
     parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
     parser.add_argument("--learner", choices=list(LEARNERS),
-                        help=f"named learner configuration, iss-faithful the paper as written (default: {DEFAULT_LEARNER}; "
+                        help="named learner configuration, iss-faithful the paper as written "
+                             f"(default: {DEFAULT_LEARNER}; "
                              f"{REAL_ROBOT_LEARNER} in the real-robot condition)")
     parser.add_argument("--condition", choices=CONDITIONS,
                         help="simulation (section 6) or real-robot (section 7: image features, noise, delay, 30 ms)")
@@ -527,7 +528,8 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
                               f"iss* the learner's named configurations ({DEFAULT_LEARNER} the default on the soccer "
-                              f"tasks, {REAL_ROBOT_LEARNER} on the real-robot ones, iss-faithful the paper as written; on the gymnasium tasks iss, the learner with "
+                              f"tasks, {REAL_ROBOT_LEARNER} on the real-robot ones, iss-faithful the paper as "
+                              "written; on the gymnasium tasks iss, the learner with "
                               "no settings, is the default), grid319, uniform, "
                               "tilecoding, fqi, dqn the baselines, reactive and scripted the ceilings. Choices: "
                               + ", ".join(AGENTS))

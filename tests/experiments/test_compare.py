@@ -160,7 +160,8 @@ def test_a_result_records_the_library_versions_it_ran_on_and_a_table_names_those
     result = run_comparison(["soccer-easy"], ["scripted"], [0], tmp_path, trials=2, n_jobs=1)["soccer-easy"][0]
     assert result.software == software_versions() and {"python", "numpy", "gymnasium", "pymunk"} <= set(result.software)
     assert read_result(result_path(tmp_path, "soccer-easy", "scripted", 0)).software == result.software
-    same = [dataclasses.replace(_result("dqn", s, [0, 1]), software={"python": "3.11", "torch": "2.13.0"}) for s in (0, 1)]
+    software = {"python": "3.11", "torch": "2.13.0"}
+    same = [dataclasses.replace(_result("dqn", s, [0, 1]), software=software) for s in (0, 1)]
     assert software_differences(same) == []
     other = dataclasses.replace(_result("dqn", 2, [1, 1]), software={"python": "3.11", "torch": "2.12.0"})
     older = _result("grid319", 0, [1, 0])  # a file from before results recorded versions

@@ -55,8 +55,7 @@ SOFTWARE = ("numpy", "scipy", "gymnasium", "pymunk", "scikit-learn", "stable-bas
 through. DQN's `soccer-paper` seeds 0-4 scored 20.2 % in the first comparison tables and 13.6 %
 with the same code later (the comparison's first commit replays today's seed 0 step for step), so
 the difference lay in what the code ran on (or in code never committed), which results did not
-record then (README, "`paper`
-over 10 seeds, beside DQN")."""
+record then (README, "`paper` over 10 seeds, beside DQN")."""
 
 
 def software_versions() -> dict[str, str]:
@@ -77,8 +76,8 @@ def _combined(then: dict[str, str], now: dict[str, str]) -> dict[str, str]:
     {'numpy': '2.4.5, then 2.4.6', 'python': '3.11.7'}
     """
     names = [*then, *(name for name in now if name not in then)]
-    return {name: then.get(name, "none") if then.get(name) == now.get(name)
-            else f"{then.get(name, 'none')}, then {now.get(name, 'none')}" for name in names}
+    return {name: then.get(name, "not installed") if then.get(name) == now.get(name)
+            else f"{then.get(name, 'not installed')}, then {now.get(name, 'not installed')}" for name in names}
 
 
 @dataclass(frozen=True)

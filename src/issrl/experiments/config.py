@@ -24,8 +24,8 @@ from issrl.envs.soccer import START_PRESETS, SoccerShootEnv
 from issrl.persistence import atomic_write_bytes
 from issrl.presets import CONDITIONS, REAL_ROBOT_AGENT_SETTINGS, REAL_ROBOT_ENV_KWARGS
 
-__all__ = ["DEFAULT_LEARNER", "LEARNERS", "REAL_ROBOT_LEARNER", "ShootConfig", "SOCCER_AGENT_DEFAULTS", "default_learner",
-           "load_config", "save_config"]
+__all__ = ["DEFAULT_LEARNER", "LEARNERS", "REAL_ROBOT_LEARNER", "ShootConfig", "SOCCER_AGENT_DEFAULTS",
+           "default_learner", "load_config", "save_config"]
 
 SOCCER_AGENT_DEFAULTS: dict[str, Any] = {
     # A goal pays +1; kicking the ball out of play terminates the trial too.
@@ -64,10 +64,10 @@ _ISS: dict[str, Any] = {"action_mode": "primitive", "split_by": ("reward",), "ep
 # cap").
 _ISS_PERSIST: dict[str, Any] = {**_ISS, "cut_margin": 0.1}
 # The real-robot condition's default (and the simulation's until session 27): iss-persist with
-# time-consistent values, gamma per control step, no cost per decision and a cost per control step (`ISSConfig.time_cost`). Endless acting costs
-# 0.01 / (1 - 0.995) = 2, what it costs `iss` (0.1 / (1 - 0.95)), more than failing (1): at 0.005 it
-# cost what failing does and the learner idled on `paper` starts (docs/research-log.md, "Actions that outlast the
-# step cap").
+# time-consistent values, gamma per control step, no cost per decision and a cost per control step
+# (`ISSConfig.time_cost`). Endless acting costs 0.01 / (1 - 0.995) = 2, what it costs `iss`
+# (0.1 / (1 - 0.95)), more than failing (1): at 0.005 it cost what failing does and the learner
+# idled on `paper` starts (docs/research-log.md, "Actions that outlast the step cap").
 _ISS_PERSIST_TIME: dict[str, Any] = {
     **_ISS_PERSIST, "discount": "per_step", "gamma": 0.995, "action_reward": 0.0, "time_cost": 0.01,
 }

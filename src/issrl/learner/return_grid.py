@@ -165,7 +165,8 @@ class ReturnGrid:
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
         """After the `after`-th recorded trial: the grid (the supported cuts, those the action
-        needs with `action_cuts`, and 0 on each of `sides` they leave uncut), and an all-zero count matrix (the values start afresh); else None."""
+        needs with `action_cuts`, and 0 on each of `sides` they leave uncut), and an all-zero
+        count matrix (the values start afresh); else None."""
         if self._built or not end_of_trial or self.trials < self.after or self._open:
             return None
         steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),

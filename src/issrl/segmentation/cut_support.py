@@ -185,8 +185,8 @@ def needed_cuts(steps: RecordedSteps, cuts: list[SupportedCut], n_primitives: in
     Each round rates every remaining cut by the grid of the remaining cuts against the same grid
     without it (module docstring): the cross-validated reduction in squared error from each
     refined cell's mean return plus its coarser cell's primitive deviations to the refined (cell,
-    primitive) means, in standard errors over the folds. The weakest cut under `min_t` is dropped and the rest rated again, until every
-    remaining cut reaches `min_t`.
+    primitive) means, in standard errors over the folds. The weakest cut under `min_t` is dropped
+    and the rest rated again, until every remaining cut reaches `min_t`.
     """
     if not min_t >= 0:
         raise ValueError(f"min_t={min_t!r} must be non-negative")
