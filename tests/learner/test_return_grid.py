@@ -189,6 +189,7 @@ def test_iss_action_cuts_builds_the_lost_sides_grid_less_the_cuts_the_action_doe
         ({**TWO_EXITS, "grid_after": 10, "grid_lost_sides": 1}, "grid_lost_sides=1"),
         ({**TWO_EXITS, "grid_action_cuts": True}, "grid_action_cuts=True needs grid_after"),
         ({**TWO_EXITS, "grid_after": 10, "grid_action_cuts": "yes"}, "grid_action_cuts='yes'"),
+        ({**TWO_EXITS, "grid_after": 10, "noise_aware": True}, "noise_aware=True widens"),
     ],
 )
 def test_bad_grid_settings_are_named(settings, message):

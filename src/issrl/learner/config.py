@@ -234,6 +234,9 @@ class ISSConfig:
         _check_flag("grid_action_cuts", self.grid_action_cuts)
         if self.grid_action_cuts and self.grid_after is None:
             raise ValueError("grid_action_cuts=True needs grid_after, not None")
+        if self.noise_aware and self.grid_after is not None:
+            raise ValueError(f"noise_aware=True widens the segmentation's thresholds, which grid_after={self.grid_after} "
+                             "does not use; set grid_after=None")
         if self.grid_lost_sides and (self.grid_after is None or not self.lost_position_features):
             raise ValueError(f"grid_lost_sides=True needs grid_after and lost_position_features, not "
                              f"grid_after={self.grid_after!r}, lost_position_features={self.lost_position_features!r}")
