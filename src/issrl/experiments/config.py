@@ -130,8 +130,9 @@ rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`
 
 DEFAULT_LEARNER = "iss-action-cuts"
 """The learner `issrl shoot` runs when none is named, in the simulation condition: over 30 `paper`
-seeds 29.7 % against `iss-persist-time`'s 5.6 % (seeds 0-9), 99.3 % of `easy` with 8-16 states,
-`wide` above every baseline (README, "The cuts the action needs")."""
+seeds 29.7 % against `iss-persist-time`'s 5.6 % (seeds 0-9); on `easy` a median of 100 % and 14
+states over 20 seeds (three over 20 states); `wide` above every baseline (README, "The cuts the
+action needs")."""
 
 REAL_ROBOT_LEARNER = "iss-persist-time"
 """The learner the real-robot condition runs when none is named: its 72 trials come before
