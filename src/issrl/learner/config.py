@@ -180,8 +180,9 @@ class ISSConfig:
     grid_action_cuts: bool = False
     """Beyond the paper (`issrl.learner.return_grid`): with `grid_after`, the grid drops the cuts
     across which the return only shifts, the primitives comparing alike and taken in the same
-    shares on both sides (on `paper` starts, the goal's size: the distance to the goal). `iss-action-cuts` sets it over
-    `iss-lost-sides` (docs/research-log.md, "Which of the grid's cuts the action needs")."""
+    shares on both sides (on `paper` starts, the goal's size: the distance to the goal).
+    `iss-action-cuts`, the default learner, sets it over `iss-lost-sides` (docs/research-log.md,
+    "Which of the grid's cuts the action needs")."""
 
     def __post_init__(self) -> None:
         _check_choice("action_mode", self.action_mode, ACTION_MODES)
@@ -235,8 +236,8 @@ class ISSConfig:
         if self.grid_action_cuts and self.grid_after is None:
             raise ValueError("grid_action_cuts=True needs grid_after, not None")
         if self.noise_aware and self.grid_after is not None:
-            raise ValueError(f"noise_aware=True widens the segmentation's thresholds, which grid_after={self.grid_after} "
-                             "does not use; set grid_after=None")
+            raise ValueError(f"noise_aware=True widens the segmentation's thresholds, which "
+                             f"grid_after={self.grid_after} does not use; set grid_after=None")
         if self.grid_lost_sides and (self.grid_after is None or not self.lost_position_features):
             raise ValueError(f"grid_lost_sides=True needs grid_after and lost_position_features, not "
                              f"grid_after={self.grid_after!r}, lost_position_features={self.lost_position_features!r}")

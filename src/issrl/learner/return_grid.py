@@ -18,9 +18,9 @@ With `action_cuts`, the grid then keeps only the cuts the action needs (`needed_
 across which the returns only shift, the primitives comparing alike and taken in the same shares,
 is dropped, weakest first, unless its leave-one-out rating (the refined cells' primitive means
 against each half's level plus the coarser cell's primitive deviations) reaches `GRID_KEEP_T`
-standard errors. On `paper` starts those are the cuts on the goal's size, which
-"fit" takes because the return falls with the distance to the goal while the shot does not
-change; each halves every cell's data (docs/research-log.md, "Which of the grid's cuts the action
+standard errors. On `paper` starts those are the cuts on the goal's size, which "fit" takes
+because the return falls with the distance to the goal while the shot does not change; each
+halves every cell's data (docs/research-log.md, "Which of the grid's cuts the action
 needs").
 
 With `sides`, each listed feature that the returns left uncut is cut at 0 as well. These are the
@@ -67,8 +67,9 @@ GRID_KEEP_T = 1.0
 (`iss-return-grid`'s grids): the goal-size cuts rated -2.7 to +2.3 (four of seven under 1), every
 ball-x cut 1.6 to 6.3 and every ball-size cut 1.0 to 7.1, so 1 drops four goal-size cuts and
 nothing else there, where 2 (the level at which cuts enter) also dropped ball cuts and ended at a
-mean 26.15 % against `iss-lost-sides`' 28.0 %. Then tested on fresh seeds 10-19 (docs/research-log.md,
-"Which of the grid's cuts the action needs")."""
+mean 26.15 % against `iss-lost-sides`' 28.0 %. Then tested on fresh seeds 10-29: 28.5 % against
+20.9 %, higher on 12 of 20, lower on 2 (docs/research-log.md, "Which of the grid's cuts the action
+needs")."""
 
 
 class ReturnGrid:
