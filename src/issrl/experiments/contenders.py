@@ -33,7 +33,7 @@ from issrl.agent import ISSAgent
 from issrl.baselines import (
     SOCCER_UNIFORM_BOUNDS, FittedQAgent, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
 )
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, REAL_ROBOT_LEARNER, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, default_learner
 from issrl.learner import FixedStates, ISSConfig
 
 __all__ = ["AGENTS", "GYM_LEARNERS", "TASKS", "CompareTask", "build_learner", "check_agents", "run_setup"]
@@ -102,18 +102,20 @@ def _gym_task(env_id: str) -> CompareTask:
     )
 
 
+def _real_robot_task(start: str) -> CompareTask:
+    return CompareTask(f"soccer-real-{start}", issrl.SOCCER_REAL_ENV_ID, {"start": start}, trials=72,
+                       agents=_SOCCER_AGENTS, end_window=20, condition="real-robot",
+                       default_learner=default_learner("real-robot"))
+
+
 TASKS: dict[str, CompareTask] = {
     "soccer-easy": CompareTask("soccer-easy", issrl.SOCCER_ENV_ID, {"start": "easy"}, agents=_SOCCER_AGENTS),
     "soccer-paper": CompareTask("soccer-paper", issrl.SOCCER_ENV_ID, {"start": "paper"}, agents=_SOCCER_AGENTS),
     "soccer-wide": CompareTask("soccer-wide", issrl.SOCCER_ENV_ID, {"start": "wide"}, agents=_SOCCER_AGENTS),
     # Section 7's experiment: the real-robot condition for the paper's 72 trials, judged over the
     # last 20 (`--trials 300` for the longer curve).
-    "soccer-real-easy": CompareTask("soccer-real-easy", issrl.SOCCER_REAL_ENV_ID, {"start": "easy"}, trials=72,
-                                    agents=_SOCCER_AGENTS, end_window=20, condition="real-robot",
-                                    default_learner=REAL_ROBOT_LEARNER),
-    "soccer-real-paper": CompareTask("soccer-real-paper", issrl.SOCCER_REAL_ENV_ID, {"start": "paper"}, trials=72,
-                                     agents=_SOCCER_AGENTS, end_window=20, condition="real-robot",
-                                     default_learner=REAL_ROBOT_LEARNER),
+    "soccer-real-easy": _real_robot_task("easy"),
+    "soccer-real-paper": _real_robot_task("paper"),
     "MountainCar-v0": _gym_task("MountainCar-v0"),
     "Acrobot-v1": _gym_task("Acrobot-v1"),
 }
@@ -158,7 +160,7 @@ def check_agents(task: CompareTask, agents: tuple[str, ...]) -> None:
 
 def build_learner(agent: str, task: CompareTask, env: gym.Env, seed: int) -> Any:
     """The learner `agent` for `task` on `env`, seeded: anything with `train(env, trials)`."""
-    make, _ = _recipe(agent, task, env)
+    make, _, _ = _recipe(agent, task, env)
     return make(seed)
 
 
@@ -167,7 +169,7 @@ def run_setup(agent: str, task: CompareTask, env: gym.Env) -> dict[str, Any]:
     success, and the learner's class with every setting it is built with (the constructor's
     defaults included), so that a result file says what produced it and a rerun can tell when
     the same agent name now means other settings. The seed and the trial budget are not in it."""
-    _, learner = _recipe(agent, task, env)
+    _, learner, _ = _recipe(agent, task, env)
     return _plain({
         "task": {"env_id": task.env_id, "env_kwargs": task.env_kwargs, "success_when": task.success_when,
                  "condition": task.condition},
@@ -182,18 +184,10 @@ def setting_defaults(agent: str, task: CompareTask, env: gym.Env) -> dict[str, A
     that a result file does not record was added after the file was written, and the options the
     project adds keep the earlier behaviour at their defaults (`tests/test_behaviour_unchanged.py`),
     so a file that lacks a setting now at its default was made as the agent is built now."""
-    _, learner = _recipe(agent, task, env)
-    if learner["class"] == "ISSAgent":
+    _, learner, built_by = _recipe(agent, task, env)
+    if built_by is ISSConfig:
         return _plain({"learner": {**learner, "config": asdict(ISSConfig())}})
-    controller = {"reactive": ReactiveAgent, "scripted": ScriptedAgent}
-    if agent in controller:
-        return _plain({"learner": _settings(controller[agent])})
-    if agent == "dqn":
-        from issrl.baselines.dqn import DQNAgent
-
-        return _plain({"learner": _settings(DQNAgent)})
-    cls = {"tilecoding": SarsaLambdaAgent, "fqi": FittedQAgent}[agent]
-    return _plain({"learner": {**learner, **_settings(cls)}})
+    return _plain({"learner": {**learner, **_settings(built_by)}})
 
 
 def _plain(value: Any) -> Any:
@@ -219,8 +213,10 @@ def _settings(cls: type, **given: Any) -> dict[str, Any]:
 _NOT_SETTINGS = ("seed", "env", "observation_space", "action_space", "coder", "config", "states")
 
 
-def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int], Any], dict[str, Any]]:
-    """How to build `agent` for `task` on `env` from a seed, and the learner's settings (`run_setup`)."""
+def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int], Any], dict[str, Any], type]:
+    """How to build `agent` for `task` on `env` from a seed, the learner's settings (`run_setup`),
+    and the class whose defaults those settings take when nothing sets them (`setting_defaults`:
+    `ISSConfig` for the learner's configuration, else the learner's own constructor)."""
     check_agents(task, (agent,))
     spaces = (env.observation_space, env.action_space)
     if agent.startswith("iss") or agent in ("grid319", "uniform"):
@@ -233,22 +229,22 @@ def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int]
             states = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
         settings = {"class": "ISSAgent", "config": asdict(config), "states": None if states is None else agent}
         return (lambda seed: ISSAgent(*spaces, config=config, seed=seed,
-                                      states=None if states is None else FixedStates(states))), settings
+                                      states=None if states is None else FixedStates(states))), settings, ISSConfig
     if agent == "tilecoding":
         coder = _soccer_tile_coder() if task.is_soccer else _gym_tile_coder(task, env)
         given = ({"failure_reward": -1.0} if task.is_soccer
                  else {"gamma": 1.0, "epsilon": 0.0, "success_when": "terminated"})
         settings = {**_settings(SarsaLambdaAgent, **given),
                     "coder": {"low": coder.low, "high": coder.high, "tiles": coder.tiles, "tilings": coder.tilings}}
-        return (lambda seed: SarsaLambdaAgent(coder, env.action_space, seed=seed, **given)), settings
+        return (lambda seed: SarsaLambdaAgent(coder, env.action_space, seed=seed, **given)), settings, SarsaLambdaAgent
     if agent == "fqi":
         given = {"failure_reward": -1.0} if task.is_soccer else {"success_when": "terminated"}
-        return (lambda seed: FittedQAgent(*spaces, seed=seed, **given)), _settings(FittedQAgent, **given)
+        return (lambda seed: FittedQAgent(*spaces, seed=seed, **given)), _settings(FittedQAgent, **given), FittedQAgent
     if agent == "dqn":
         from issrl.baselines.dqn import DQN_HYPERPARAMETERS, SOCCER_DQN, DQNAgent
 
         given = (dict(SOCCER_DQN) if task.is_soccer
                  else {"success_when": "terminated", **DQN_HYPERPARAMETERS[task.env_id]})
-        return (lambda seed: DQNAgent(env, seed=seed, **given)), _settings(DQNAgent, **given)
+        return (lambda seed: DQNAgent(env, seed=seed, **given)), _settings(DQNAgent, **given), DQNAgent
     controller = ReactiveAgent if agent == "reactive" else ScriptedAgent
-    return controller, _settings(controller)
+    return controller, _settings(controller), controller
