@@ -224,12 +224,8 @@ def _t_value(per_fold: np.ndarray) -> float:
 
 
 def _clearly_positive(per_fold: np.ndarray, min_t: float) -> bool:
-    """Whether the folds' mean improvement is at least `min_t` standard errors above 0."""
-    mean = float(per_fold.mean())
-    if mean <= 0.0:
-        return False
-    spread = float(per_fold.std(ddof=1)) if len(per_fold) > 1 else 0.0
-    return spread == 0.0 or mean >= min_t * spread / np.sqrt(len(per_fold))
+    """Whether the folds' mean improvement is above 0 and at least `min_t` standard errors."""
+    return float(per_fold.mean()) > 0.0 and _t_value(per_fold) >= min_t
 
 
 def _candidates(values: np.ndarray) -> np.ndarray:
