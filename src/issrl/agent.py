@@ -209,7 +209,8 @@ class ISSAgent(TrialLearner):
         assert cfg.grid_after is not None
         sides = tuple(cfg.lost_position_features) if cfg.grid_lost_sides else ()
         return ReturnGrid(self.observation_space.shape[0], self.n_primitives, cfg.grid_after, GRID_CELLS,
-                          **cfg.step_rewards(), sides=sides, action_cuts=cfg.grid_action_cuts)
+                          **cfg.step_rewards(), sides=sides, action_cuts=cfg.grid_action_cuts,
+                          sides_first=cfg.grid_sides_first)
 
     def _initialise(self) -> None:
         cfg = self.config

@@ -4,6 +4,8 @@ returns by hand, the grid a known case gives, the values afresh, resume, a short
 from dataclasses import replace
 
 import gymnasium as gym
+from gymnasium.spaces import Box
+from gymnasium.wrappers import TransformObservation
 import numpy as np
 import pytest
 
@@ -85,6 +87,40 @@ def test_the_lost_objects_sides_are_cut_at_0_where_the_returns_leave_them_uncut(
     assert sided.classify(np.array([0.5, -0.3])) == 2 and sided.classify(np.array([0.5, 2.0])) == 3
     with pytest.raises(ValueError, match=r"sides=\(2,\)"):
         ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS, sides=(2,))
+
+
+def test_with_sides_first_the_side_cells_are_the_states_from_the_first_trial():
+    # The case above with sides_first: before any trial the states are the four side cells; the
+    # record over them is the same steps, so the build gives the same grid, from four cells.
+    grid = ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS, sides=(0, 1), sides_first=True)
+    assert grid.cuts == [[0.0], [0.0]] and grid.n_states == 4 and grid.size == 0 and not grid.built
+    assert grid.classify(np.array([-0.5, 2.0])) == 1 and grid.classify(np.array([0.5, -2.0])) == 2
+    rng = np.random.default_rng(0)
+    for k in range(40):
+        side = -1.0 if k % 2 else 1.0
+        for x, y in zip(side * rng.uniform(0.1, 1.0, size=5), rng.choice([-2.0, -0.3, 0.4, 2.0], size=5)):
+            s = np.array([x, y])
+            grid.observe(int(rng.integers(2)), s, s, grid.classify(s))
+        grid.end_trial(terminated=True, success=side < 0)
+        counts = grid.resegment(end_of_trial=True)
+    assert counts is not None and counts.shape == (4, 4) and not counts.any()  # afresh, from the four cells
+    assert len(grid.cuts[0]) == 1 and 0.0 < abs(grid.cuts[0][0]) < 0.1 and grid.cuts[1] == [0.0]  # the returns' cut on x
+    with pytest.raises(ValueError, match=r"sides_first=True needs sides"):
+        ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS, sides_first=True)
+
+
+def test_a_short_run_learns_the_side_before_any_grid_with_sides_first():
+    # TwoExits centred on 0, its position read as a lost object's (section 5: the sign is the
+    # side): with the side cells from the first trial each side learns its own exit within 60
+    # trials, where one cell until the grid (after 1,000 trials) scores one action's share.
+    env = TransformObservation(TwoExits(), lambda x: x - 0.5, Box(-0.5, 0.5, shape=(1,), dtype=np.float32))
+    sided = {**TWO_EXITS, "grid_after": 1000, "grid_lost_sides": True, "lost_position_features": (0,)}
+    for seed in range(3):
+        first = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**sided, grid_sides_first=True), seed=seed)
+        later = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**sided), seed=seed)
+        with_sides, one_cell = first.train(env, 60).success, later.train(env, 60).success
+        assert first.n_states == 2 and later.n_states == 1 and not first.states_.built
+        assert np.mean(with_sides[-30:]) >= 0.85 > 0.75 >= np.mean(one_cell[-30:])
 
 
 def test_with_action_cuts_the_grid_drops_a_cut_across_which_the_return_only_shifts():
@@ -178,6 +214,24 @@ def test_iss_action_cuts_builds_the_lost_sides_grid_less_the_cuts_the_action_doe
     assert agent.train(env, 2).success == loaded.train(env, 2).success and np.array_equal(agent.q_, loaded.q_)
 
 
+def test_iss_sides_first_acts_over_the_ball_s_and_the_goal_s_side_from_the_first_trial(tmp_path):
+    # In the real-robot condition, its 72 trials before the grid: four cells from the first trial,
+    # the sign of ball x by that of goal x, their values learned apart; a run saved before the
+    # build goes on as it would have.
+    config = ShootConfig(learner="iss-sides-first", condition="real-robot", start="paper")
+    env = gym.make(config.env_id, start="paper")
+    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=0)
+    assert agent.config.grid_sides_first and agent.config.grid_after == 100
+    log = agent.train(env, 2)
+    assert agent.states_.cuts == [[0.0], [], [0.0], [], []] and agent.n_states == 4 and not agent.states_.built
+    assert log.n_states[-1] == agent.states_.size >= 2  # the cells visited
+    assert agent.classify(np.array([-0.3, 0.1, 0.4, 0.2, 0.0])) == 1 and agent.classify(np.array([2.0, 0, -2.0, 0, 0])) == 2
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert loaded.config.grid_sides_first and loaded.states_.cuts == agent.states_.cuts
+    assert agent.train(env, 1).success == loaded.train(env, 1).success and np.array_equal(agent.q_, loaded.q_)
+
+
 @pytest.mark.parametrize(
     "settings, message",
     [
@@ -190,6 +244,9 @@ def test_iss_action_cuts_builds_the_lost_sides_grid_less_the_cuts_the_action_doe
         ({**TWO_EXITS, "grid_action_cuts": True}, "grid_action_cuts=True needs grid_after"),
         ({**TWO_EXITS, "grid_after": 10, "grid_action_cuts": "yes"}, "grid_action_cuts='yes'"),
         ({**TWO_EXITS, "grid_after": 10, "noise_aware": True}, "noise_aware=True widens"),
+        ({**TWO_EXITS, "grid_after": 10, "grid_sides_first": True}, "grid_sides_first=True needs grid_lost_sides"),
+        ({**TWO_EXITS, "grid_after": 10, "grid_lost_sides": True, "lost_position_features": (0,), "grid_sides_first": 1},
+         "grid_sides_first=1"),
     ],
 )
 def test_bad_grid_settings_are_named(settings, message):

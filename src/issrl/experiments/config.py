@@ -94,6 +94,11 @@ _ISS_LOST_SIDES: dict[str, Any] = {**_ISS_RETURN_GRID, "grid_lost_sides": True}
 # the goal's size (docs/research-log.md, "Which of the grid's cuts the action needs").
 _ISS_ACTION_CUTS: dict[str, Any] = {**_ISS_LOST_SIDES, "grid_action_cuts": True}
 
+# iss-action-cuts whose states are the lost objects' sides from the first trial, its grid from the
+# returns after 100 trials: in the real-robot condition's 72 trials on `paper` starts the sides are
+# what turns the robot toward a lost goal (docs/research-log.md, "The sides from the first trial").
+_ISS_SIDES_FIRST: dict[str, Any] = {**_ISS_ACTION_CUTS, "grid_after": 100, "grid_sides_first": True}
+
 LEARNERS: dict[str, dict[str, Any]] = {
     "iss": _ISS,
     # Section 4 as the paper states it: target-state actions, policies A and B, +1 at the goal and
@@ -124,6 +129,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "iss-return-grid": _ISS_RETURN_GRID,
     "iss-lost-sides": _ISS_LOST_SIDES,
     "iss-action-cuts": _ISS_ACTION_CUTS,
+    "iss-sides-first": _ISS_SIDES_FIRST,
 }
 """Named configurations of the learner on the soccer task, each over `SOCCER_AGENT_DEFAULTS`: the
 rows of the comparison's ablation (`issrl compare --agents iss iss-faithful ...`)."""
@@ -138,7 +144,9 @@ REAL_ROBOT_LEARNER = "iss-persist-time"
 """The learner the real-robot condition runs when none is named: its 72 trials come before
 `DEFAULT_LEARNER`'s grid (built after trial 300), which would leave them one cell and Fig. 9
 without a state space; this one segments within them (2-4 states on `easy` starts, README, "The
-real-robot condition")."""
+real-robot condition"). `iss-sides-first` scores more on `paper` starts (6.5 % of the last 20 of 72
+trials against 2.0 %, seeds 0-9) and less on `easy` (83.0 % against 100 %, seeds 0-19), and records
+every control step for its grid where this one keeps about 400 data."""
 
 
 def default_learner(condition: str) -> str:

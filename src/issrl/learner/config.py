@@ -177,6 +177,12 @@ class ISSConfig:
     each of `lost_position_features` that its returns leave uncut, so that it tells on which side
     an object is or was lost (section 5: a lost object reads a constant whose sign is that side).
     `iss-lost-sides` sets it (docs/research-log.md, "The lost objects' sides")."""
+    grid_sides_first: bool = False
+    """Beyond the paper (`issrl.learner.return_grid`): with `grid_lost_sides`, those features are
+    cut at 0 from the first trial, so the recorded trials run over the four cells of which side the
+    ball and the goal are on, not over one cell; the grid from the returns comes after `grid_after`
+    trials as before. `iss-sides-first` sets it (docs/research-log.md,
+    "The sides from the first trial")."""
     grid_action_cuts: bool = False
     """Beyond the paper (`issrl.learner.return_grid`): with `grid_after`, the grid drops the cuts
     across which the return only shifts, the primitives comparing alike and taken in the same
@@ -233,6 +239,9 @@ class ISSConfig:
             self.step_rewards()
         _check_flag("grid_lost_sides", self.grid_lost_sides)
         _check_flag("grid_action_cuts", self.grid_action_cuts)
+        _check_flag("grid_sides_first", self.grid_sides_first)
+        if self.grid_sides_first and not self.grid_lost_sides:
+            raise ValueError("grid_sides_first=True needs grid_lost_sides=True, not False")
         if self.grid_action_cuts and self.grid_after is None:
             raise ValueError("grid_action_cuts=True needs grid_after, not None")
         if self.noise_aware and self.grid_after is not None:

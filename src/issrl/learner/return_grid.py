@@ -30,6 +30,11 @@ so the sign of such a feature says on which side of the robot its object is, or 
 Under the first trials' behaviour the two sides return the same (the learner pushes forward
 whichever side the goal is on), so no rating of those returns finds the cut (docs/research-log.md, "What the
 grid from the returns lacks: the goal's side").
+
+With `sides_first` as well, those side cuts need no record: the states are their cells from the
+first trial (four on the soccer task: the ball's side by the goal's), and the record is taken over
+them. In the real-robot condition's 72 trials, where no grid is built, that is what lets the
+learner turn to an object lost on one side (docs/research-log.md, "The sides from the first trial").
 """
 
 from __future__ import annotations
@@ -73,7 +78,8 @@ needs")."""
 
 
 class ReturnGrid:
-    """One cell while recording the first `after` trials, then the grid their returns support.
+    """One cell (or the side cells, `sides_first`) while recording the first `after` trials,
+    then the grid their returns support.
 
     Args:
         dim: sensor outputs.
@@ -84,18 +90,21 @@ class ReturnGrid:
             (`ISSConfig.step_rewards`): each step's return to the end of its trial.
         sides: features cut at 0 if the returns leave them uncut (module docstring).
         action_cuts: keep only the supported cuts the action needs (module docstring).
+        sides_first: cut `sides` at 0 from the first trial (module docstring).
     """
 
     def __init__(self, dim: int, n_primitives: int, after: int, max_cells: int, *, gamma: float, step_cost: float,
                  goal_reward: float, failure_reward: float, sides: tuple[int, ...] = (),
-                 action_cuts: bool = False) -> None:
+                 action_cuts: bool = False, sides_first: bool = False) -> None:
         if any(not 0 <= k < dim for k in sides):
             raise ValueError(f"sides={sides!r} must be features of the {dim}")
+        if sides_first and not sides:
+            raise ValueError("sides_first=True needs sides to cut, not ()")
         self.dim, self.n_primitives, self.after, self.max_cells = dim, n_primitives, after, max_cells
         self.sides, self.action_cuts = tuple(sides), action_cuts
         self.gamma, self.step_cost, self.goal_reward, self.failure_reward = gamma, step_cost, goal_reward, failure_reward
-        self.cuts: list[list[float]] = [[] for _ in range(dim)]
-        self.visited = np.zeros(1, dtype=bool)
+        self.cuts: list[list[float]] = [[0.0] if sides_first and k in self.sides else [] for k in range(dim)]
+        self.visited = np.zeros(self.n_states, dtype=bool)
         self.trials = 0
         """Trials recorded so far (`after` once the grid is built)."""
         self._points: list[np.ndarray] = []
@@ -121,7 +130,7 @@ class ReturnGrid:
 
     @property
     def built(self) -> bool:
-        """Whether the grid has replaced the one cell."""
+        """Whether the grid has replaced the one cell (or the side cells)."""
         return self._built
 
     def classify(self, s: np.ndarray) -> int:
