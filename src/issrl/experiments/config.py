@@ -95,8 +95,9 @@ _ISS_LOST_SIDES: dict[str, Any] = {**_ISS_RETURN_GRID, "grid_lost_sides": True}
 _ISS_ACTION_CUTS: dict[str, Any] = {**_ISS_LOST_SIDES, "grid_action_cuts": True}
 
 # iss-action-cuts whose states are the lost objects' sides from the first trial, its grid from the
-# returns after 100 trials: in the real-robot condition's 72 trials on `paper` starts the sides are
-# what turns the robot toward a lost goal (docs/research-log.md, "The sides from the first trial").
+# returns after 100 trials: in the real-robot condition's 72 trials on `paper` starts the four cells
+# score more than one cell from the first trials on, and on `easy` less (docs/research-log.md, "The
+# sides from the first trial").
 _ISS_SIDES_FIRST: dict[str, Any] = {**_ISS_ACTION_CUTS, "grid_after": 100, "grid_sides_first": True}
 
 LEARNERS: dict[str, dict[str, Any]] = {

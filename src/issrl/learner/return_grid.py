@@ -33,8 +33,10 @@ grid from the returns lacks: the goal's side").
 
 With `sides_first` as well, those side cuts need no record: the states are their cells from the
 first trial (four on the soccer task: the ball's side by the goal's), and the record is taken over
-them. In the real-robot condition's 72 trials, where no grid is built, that is what lets the
-learner turn to an object lost on one side (docs/research-log.md, "The sides from the first trial").
+them. In the real-robot condition's 72 trials on `paper` starts, before any grid, the four cells
+score 6.5 % of the last 20 against one cell's 1.5 % (seeds 0-9), from the first trials on: each
+cell tries every primitive where one cell pushes forward (docs/research-log.md, "The sides from the
+first trial").
 """
 
 from __future__ import annotations
