@@ -146,8 +146,9 @@ REAL_ROBOT_LEARNER = "iss-persist-time"
 `DEFAULT_LEARNER`'s grid (built after trial 300), which would leave them one cell and Fig. 9
 without a state space; this one segments within them (2-4 states on `easy` starts, README, "The
 real-robot condition"). `iss-sides-first` scores more on `paper` starts (6.5 % of the last 20 of 72
-trials against 2.0 %, seeds 0-9) and less on `easy` (83.0 % against 100 %, seeds 0-19), and records
-every control step for its grid where this one keeps about 400 data."""
+trials against 2.0 % on seeds 0-9, 7.0 % against 4.0 % on seeds 10-19) and less on `easy` (83.0 %
+against 100 %, seeds 0-19), and records every control step for its grid where this one keeps about
+400 data."""
 
 
 def default_learner(condition: str) -> str:
