@@ -90,8 +90,8 @@ def test_the_lost_objects_sides_are_cut_at_0_where_the_returns_leave_them_uncut(
 
 
 def test_with_sides_first_the_side_cells_are_the_states_from_the_first_trial():
-    # The case above with sides_first: before any trial the states are the four side cells; the
-    # record over them is the same steps, so the build gives the same grid, from four cells.
+    # The case above with sides_first: before any trial the states are the four side cells; at
+    # the build the returns cut x near 0 and y keeps its side cut, the values afresh from four cells.
     grid = ReturnGrid(2, 2, after=40, max_cells=4, **REWARDS, sides=(0, 1), sides_first=True)
     assert grid.cuts == [[0.0], [0.0]] and grid.n_states == 4 and grid.size == 0 and not grid.built
     assert grid.classify(np.array([-0.5, 2.0])) == 1 and grid.classify(np.array([0.5, -2.0])) == 2
@@ -216,8 +216,7 @@ def test_iss_action_cuts_builds_the_lost_sides_grid_less_the_cuts_the_action_doe
 
 def test_iss_sides_first_acts_over_the_ball_s_and_the_goal_s_side_from_the_first_trial(tmp_path):
     # In the real-robot condition, its 72 trials before the grid: four cells from the first trial,
-    # the sign of ball x by that of goal x, their values learned apart; a run saved before the
-    # build goes on as it would have.
+    # the sign of ball x by that of goal x; a run saved before the build goes on as it would have.
     config = ShootConfig(learner="iss-sides-first", condition="real-robot", start="paper")
     env = gym.make(config.env_id, start="paper")
     agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=0)
