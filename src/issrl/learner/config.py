@@ -179,9 +179,9 @@ class ISSConfig:
     `iss-lost-sides` sets it (docs/research-log.md, "The lost objects' sides")."""
     grid_sides_first: bool = False
     """Beyond the paper (`issrl.learner.return_grid`): with `grid_lost_sides`, those features are
-    cut at 0 from the first trial, so the recorded trials run over the four cells of which side the
-    ball and the goal are on, not over one cell; the grid from the returns comes after `grid_after`
-    trials as before. `iss-sides-first` sets it (docs/research-log.md,
+    cut at 0 from the first trial, so the recorded trials run over the cells of their signs (on the
+    soccer task four: which side the ball and the goal are on), not over one cell; the grid from
+    the returns comes after `grid_after` trials as before. `iss-sides-first` sets it (docs/research-log.md,
     "The sides from the first trial")."""
     grid_action_cuts: bool = False
     """Beyond the paper (`issrl.learner.return_grid`): with `grid_after`, the grid drops the cuts

@@ -105,7 +105,8 @@ class ReturnGrid:
         self.dim, self.n_primitives, self.after, self.max_cells = dim, n_primitives, after, max_cells
         self.sides, self.action_cuts = tuple(sides), action_cuts
         self.gamma, self.step_cost, self.goal_reward, self.failure_reward = gamma, step_cost, goal_reward, failure_reward
-        self.cuts: list[list[float]] = [[0.0] if sides_first and k in self.sides else [] for k in range(dim)]
+        uncut: list[list[float]] = [[] for _ in range(dim)]
+        self.cuts = self._sided(uncut) if sides_first else uncut
         self.visited = np.zeros(self.n_states, dtype=bool)
         self.trials = 0
         """Trials recorded so far (`after` once the grid is built)."""
@@ -188,14 +189,16 @@ class ReturnGrid:
         if self.action_cuts:
             found = needed_cuts(steps, found, self.n_primitives, GRID_KEEP_T)
         old = self.n_states
-        self.cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
-        for k in self.sides:
-            self.cuts[k] = self.cuts[k] or [0.0]
+        self.cuts = self._sided([sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)])
         self.visited = np.zeros(self.n_states, dtype=bool)
         self.visited[np.unique(self.classify_many(steps.points))] = True
         self._points, self._primitives, self._trial_of, self._returns = [], [], [], []
         self._built = True
         return np.zeros((old, self.n_states))
+
+    def _sided(self, cuts: list[list[float]]) -> list[list[float]]:
+        """`cuts` with 0 on each of `sides` they leave uncut (module docstring)."""
+        return [c or [0.0] if k in self.sides else c for k, c in enumerate(cuts)]
 
     # ------------------------------------------------------------------ persistence
     def arrays(self) -> dict[str, np.ndarray]:
