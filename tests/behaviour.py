@@ -1,20 +1,10 @@
 """Fingerprints of short seeded runs, to show that a restructuring leaves behaviour unchanged.
 
 `tests/data/behaviour.json` holds the per-trial success, steps, return and states of short runs
-of each agent of `issrl compare` (as it builds them) and of `issrl shoot` with a curriculum and
-Fig. 6's ball change, recorded before the learner was restructured (issue 12), and of the
-learner issue's configurations (`iss`, `iss-planned`, `iss-action`, and on the soccer task
-`iss-motion-b`) when they were added; the
-MountainCar `iss` run was recorded anew when the defaults took the value split and backward
-replay, and the run recorded before is `iss-ab`'s, the same settings under their new name; and
-anew when the motion split took policy A's place, the run before being `iss-prediction`'s, and
-again when the defaults kept policy A beside the motion split, the run before being `iss-motion`'s;
-and again when the motion split pooled its reversals over the primitives, added stops and took
-policy A's place in the defaults (`iss-motion`'s run of the rule before was dropped with it; the
-defaults of before, under the new rule, are `iss-prediction-motion`'s); and again, both of
-those, when the motion split's cuts came to bind new places (`Segmentation.classify`).
-The test `test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a change that
-is meant to alter behaviour: `python -m tests.behaviour` (and say so in the commit).
+of the kept named learners and of the tabular baselines, as `issrl compare` builds them (the two
+grid learners past their build at trial 300), and of an `issrl shoot` run with Fig. 6's ball
+change. `test_behaviour_unchanged.py` replays them. To record them anew, on purpose, after a
+change that is meant to alter behaviour: `python -m tests.behaviour` (and say so in the commit).
 """
 
 from __future__ import annotations
@@ -26,22 +16,18 @@ from typing import Any
 GOLDEN = Path(__file__).parent / "data" / "behaviour.json"
 
 COMPARE_RUNS = (
-    ("soccer-easy", "iss-paper", 1, 40),
-    ("soccer-easy", "iss-primitive", 2, 40),
     ("soccer-easy", "grid319", 1, 40),
     ("soccer-easy", "tilecoding", 1, 40),
-    ("soccer-paper", "iss-paper", 0, 20),
     ("soccer-paper", "grid319", 0, 20),
     ("soccer-paper", "tilecoding", 0, 20),
     ("MountainCar-v0", "iss", 0, 15),
-    ("MountainCar-v0", "iss-prediction", 0, 15),
-    ("MountainCar-v0", "iss-prediction-motion", 0, 15),
-    ("MountainCar-v0", "iss-ab", 0, 15),
-    ("soccer-easy", "iss", 1, 40),
-    ("soccer-paper", "iss", 0, 20),
-    ("soccer-easy", "iss-planned", 1, 30),
-    ("soccer-easy", "iss-action", 1, 30),
-    ("soccer-easy", "iss-motion-b", 1, 30),
+    ("Acrobot-v1", "iss", 0, 8),
+    ("soccer-easy", "iss-faithful", 1, 40),
+    ("soccer-paper", "iss-faithful", 0, 20),
+    ("soccer-easy", "iss-persist-time", 1, 40),
+    ("soccer-real-easy", "iss-persist-time", 0, 12),
+    ("soccer-easy", "iss-action-cuts", 1, 310),
+    ("soccer-paper", "iss-action-cuts", 0, 310),
 )
 """(task, agent, seed, trials) of the replayed comparison runs."""
 
@@ -59,12 +45,11 @@ def compare_fingerprint(task_name: str, agent: str, seed: int, trials: int) -> d
 
 
 def shoot_fingerprint(out_dir: Path) -> dict[str, list[Any]]:
-    """Per-trial metrics of a short `issrl shoot` run with a curriculum and the ball change."""
+    """Per-trial metrics of a short `issrl shoot` run with Fig. 6's ball change."""
     from issrl.experiments.config import ShootConfig
     from issrl.experiments.runner import run_shoot
 
-    config = ShootConfig(learner="iss-paper", trials=16, curriculum_trials=8, ball_change_trial=10, checkpoint_every=5,
-                         snapshot_trials=())
+    config = ShootConfig(learner="iss-faithful", trials=16, ball_change_trial=10, checkpoint_every=5, snapshot_trials=())
     rows = run_shoot(config, 3, out_dir).metrics
     return {name: [row[name] for row in rows] for name in ("success", "steps", "return", "states", "data")}
 
