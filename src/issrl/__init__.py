@@ -11,7 +11,7 @@ from gymnasium.envs.registration import register, registry
 
 from issrl.presets import REAL_ROBOT_ENV_KWARGS, REAL_ROBOT_MAX_EPISODE_STEPS
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 SOCCER_ENV_ID = "issrl/SoccerShoot-v0"
 SOCCER_MAX_EPISODE_STEPS = 450
@@ -38,7 +38,9 @@ if SOCCER_REAL_ENV_ID not in registry:
         disable_env_checker=True,
     )
 
-from issrl.agent import ISSAgent  # noqa: E402  (after the registration, which it does not need)
-from issrl.learner.config import ISSConfig  # noqa: E402
+from issrl.learner import ISSAgent, ISSConfig, TaskFacts, named_learner  # noqa: E402  (after the registration)
 
-__all__ = ["ISSAgent", "ISSConfig", "SOCCER_ENV_ID", "SOCCER_MAX_EPISODE_STEPS", "SOCCER_REAL_ENV_ID", "__version__"]
+__all__ = [
+    "ISSAgent", "ISSConfig", "SOCCER_ENV_ID", "SOCCER_MAX_EPISODE_STEPS", "SOCCER_REAL_ENV_ID", "TaskFacts", "__version__",
+    "named_learner",
+]

@@ -382,7 +382,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
     import gymnasium as gym
 
     import issrl
-    from issrl.agent import ISSAgent
+    from issrl.learner import ISSAgent
     from issrl.envs.rendering import ANIMATION_SUFFIXES, AnimationWriter
 
     if args.episodes < 1:

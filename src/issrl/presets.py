@@ -11,9 +11,15 @@ from __future__ import annotations
 
 from typing import Any
 
+from issrl.learner.facts import TaskFacts
+
 __all__ = [
-    "CONDITIONS", "REAL_ROBOT_AGENT_SETTINGS", "REAL_ROBOT_ENV_KWARGS", "REAL_ROBOT_MAX_EPISODE_STEPS", "REAL_ROBOT_TRIALS",
+    "CONDITIONS", "REAL_ROBOT_ENV_KWARGS", "REAL_ROBOT_GRADIENT_WINDOW", "REAL_ROBOT_MAX_EPISODE_STEPS",
+    "REAL_ROBOT_TRIALS", "SIMULATION_DT_S", "SOCCER_FACTS", "task_facts",
 ]
+
+SIMULATION_DT_S = 1.0 / 30.0
+"""The simulation's control step (`SoccerShootEnv`'s default `control_dt_s`)."""
 
 REAL_ROBOT_ENV_KWARGS: dict[str, Any] = {
     "observation_mode": "image",
@@ -26,15 +32,23 @@ REAL_ROBOT_ENV_KWARGS: dict[str, Any] = {
 }
 """Arguments of `SoccerShootEnv` for the real-robot condition (section 7)."""
 
-REAL_ROBOT_AGENT_SETTINGS: dict[str, Any] = {"gradient_window": 20}
-"""The learner's settings for the real-robot condition, over the soccer task's: a datum's gradient
-fitted over 20 control steps (0.6 s), not one, and stored at their mean (`issrl.learner.gradients`).
-Measured (README, "The real-robot condition"; `easy` starts, 72 trials, seeds 0-19): with the
-condition's default learner `iss-persist-time` the last 20 trials scored 100 % with 2-4 states and a median
-410 data (W = 10: 774); with `iss`, W = 10 scored 61.5 % against 42 % with the one-step
-difference, and on seeds 0-9 W = 20 scored 59 % against W = 10's 81 %. The noise-free task does
-without: there a 10-step window cost `iss` success (`easy`, 1,500 trials, 10 seeds: 84.9 %
-against 92.3 %)."""
+SOCCER_FACTS: dict[str, Any] = {
+    # A goal pays +1; kicking the ball out of play terminates the trial too.
+    "success_when": "positive_reward",
+    # 1 / typical range: visible positions span [-1, 1]; sizes mostly 0-0.3; the goal's
+    # orientation mostly within +-0.05 rad (the bounds +-pi/2 would make it invisible).
+    "feature_weights": (0.5, 4.0, 0.5, 4.0, 10.0),
+    # The ball's and the goal's image positions read +-2 when lost (`issrl.envs.features`).
+    "lost_position_features": (0, 2),
+    "lost_position_threshold": 1.5,
+}
+"""What the learner is told of the soccer task in either condition, besides the time step and the
+gradient window (`task_facts`)."""
+
+REAL_ROBOT_GRADIENT_WINDOW = 20
+"""Control steps (0.6 s) a datum's gradient is fitted over in the real-robot condition, whose noisy
+30 ms samples make the one-step difference mostly noise (`issrl.learner.gradients`;
+docs/research-log.md, "The real-robot condition")."""
 
 REAL_ROBOT_MAX_EPISODE_STEPS = 500
 """Time limit of a real-robot trial: 500 steps of 30 ms, 15 s as in the simulation."""
@@ -43,3 +57,17 @@ REAL_ROBOT_TRIALS = 72
 """Trials of the paper's real-robot experiment (Fig. 9: the state space after 72 trials)."""
 
 CONDITIONS = ("simulation", "real-robot")
+
+
+def task_facts(condition: str = "simulation", dt_s: float | None = None) -> TaskFacts:
+    """The soccer task's facts in a condition (`CONDITIONS`): `SOCCER_FACTS`, the condition's
+    control step (or `dt_s`) and, in the real-robot condition, `REAL_ROBOT_GRADIENT_WINDOW`.
+
+    >>> task_facts("real-robot").dt_s, task_facts("real-robot").gradient_window
+    (0.03, 20)
+    """
+    if condition not in CONDITIONS:
+        raise ValueError(f"condition={condition!r} is not one of {list(CONDITIONS)}")
+    real = condition == "real-robot"
+    step = dt_s if dt_s is not None else REAL_ROBOT_ENV_KWARGS["control_dt_s"] if real else SIMULATION_DT_S
+    return TaskFacts(**SOCCER_FACTS, dt_s=step, gradient_window=REAL_ROBOT_GRADIENT_WINDOW if real else 1)

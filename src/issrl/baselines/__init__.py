@@ -14,7 +14,7 @@
 - `RacingSearch`: a racing coordinate search over a fixed partition's policies, the instrument that
   asks what comparing whole policies reaches where Q-learning over aliased states settles lower.
 
-`issrl.experiments.compare` runs them side by side with `issrl.agent.ISSAgent` on the same seeds.
+`issrl.experiments.compare` runs them side by side with `issrl.learner.ISSAgent` on the same seeds.
 """
 
 from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, ControllerPartition, Grid319, PositionGrid, UniformGrid

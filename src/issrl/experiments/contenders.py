@@ -2,17 +2,13 @@
 
 Tasks: the soccer task from the `easy`, `paper` and `wide` starts (1,500 trials, success = a
 goal), the real-robot condition of section 7 from the `easy` and `paper` starts (the paper's 72
-trials), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal; measured
-also by the registry's reward threshold), to show that the method is not tuned to one task.
+trials), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal;
+measured also by the registry's reward threshold), to show that the method is not tuned to one task.
 
-Agents: the learner's named configurations (`issrl.experiments.config.LEARNERS`: `iss-faithful`,
-the paper as written, and the options beyond it; on the gymnasium tasks `GYM_LEARNERS`: `iss`,
-the defaults, in primitive mode since they have no objects to lose; `iss-prediction-motion`,
-with policy A splitting too; `iss-prediction`, policy A in the motion split's place; `iss-motion-b`,
-the defaults without the value split; and `iss-ab`, the paper's two split policies alone), and the
-baselines of
-`issrl.baselines`: `grid319`, `uniform`, `tilecoding`, `fqi` (fitted Q iteration with extremely
-randomised trees), `dqn`, and the two references that learn
+Agents: the named learners (`issrl.learner.LEARNERS`), each the same configuration on every task
+with that task's facts (`CompareTask.facts`), and the baselines of `issrl.baselines`: `grid319`
+and `uniform` (the learner's own macro actions and values over a fixed grid), `tilecoding`, `fqi`
+(fitted Q iteration with extremely randomised trees), `dqn`, and the two references that learn
 nothing: `scripted` (the soccer task's ceiling, from the ground truth) and `reactive` (the reactive
 ceiling: the hand-written shooter on the five features). Every agent of a task meets the same
 starts on the same seed (`issrl.seeding`).
@@ -22,21 +18,24 @@ from __future__ import annotations
 
 import inspect
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import issrl
-from issrl.agent import ISSAgent
 from issrl.baselines import (
     SOCCER_UNIFORM_BOUNDS, FittedQAgent, Grid319, ReactiveAgent, SarsaLambdaAgent, ScriptedAgent, TileCoder, UniformGrid,
 )
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig, default_learner
-from issrl.learner import FixedStates, ISSConfig
+from issrl.experiments.config import DEFAULT_LEARNER, default_learner
+from issrl.learner import (
+    LEARNERS, ActionsConfig, FixedGridConfig, ISSAgent, ISSConfig, PaperRewards, TaskFacts, ValuesConfig, named_learner,
+)
+from issrl.learner.states import Partition
+from issrl.presets import task_facts
 
-__all__ = ["AGENTS", "GYM_LEARNERS", "TASKS", "CompareTask", "build_learner", "check_agents", "run_setup"]
+__all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents", "grid_learner", "run_setup"]
 
 
 @dataclass(frozen=True)
@@ -66,32 +65,18 @@ class CompareTask:
     def is_soccer(self) -> bool:
         return self.env_id in (issrl.SOCCER_ENV_ID, issrl.SOCCER_REAL_ENV_ID)
 
+    @property
+    def facts(self) -> TaskFacts:
+        """What the learner is told of the task: the soccer task's facts in its condition
+        (`issrl.presets.task_facts`), else only its rule of success."""
+        return task_facts(self.condition) if self.is_soccer else TaskFacts(success_when=self.success_when)
+
     def make_env(self) -> gym.Env:
         return gym.make(self.env_id, **self.env_kwargs)
 
 
 _SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "reactive", "scripted")
-GYM_LEARNERS: dict[str, dict[str, Any]] = {
-    # The learner's defaults, with no setting for the task: the thresholds follow its data; the
-    # motion split (a sensor output's motion reverses or a primitive's stops), policy B and the
-    # value split (U-Tree's test on the returns that followed a primitive, at p 0.01) split states,
-    # and each trial is replayed backwards through eq. 1.
-    "iss": {},
-    # The defaults with policy A splitting too (the defaults of before, docs/research-log.md "The motion split,
-    # pooled").
-    "iss-prediction-motion": {"split_by": ("prediction", "motion", "reward", "value")},
-    # Policy A in the motion split's place, the defaults of session 13 (docs/research-log.md, "The motion split as
-    # first built").
-    "iss-prediction": {"split_by": ("prediction", "reward", "value")},
-    # The defaults without the value split.
-    "iss-motion-b": {"split_by": ("motion", "reward")},
-    # The defaults before the value split and backward replay: the paper's two split policies and
-    # one update per action (docs/research-log.md, "MountainCar-v0 and Acrobot-v1 with no settings").
-    "iss-ab": {"split_by": ("prediction", "reward"), "replay_backward": False},
-}
-"""Named configurations of the learner on the gymnasium tasks, each over `ISSConfig`'s defaults."""
-
-_GYM_AGENTS = (*GYM_LEARNERS, "tilecoding", "fqi", "dqn")
+_GYM_AGENTS = (*LEARNERS, "tilecoding", "fqi", "dqn")
 
 
 def _gym_task(env_id: str) -> CompareTask:
@@ -147,8 +132,15 @@ def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
     return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
 
 
-def _soccer_learner(learner: str, task: CompareTask) -> ISSConfig:
-    return ShootConfig(learner=learner, condition=task.condition).agent_config()
+def grid_learner(partition: Partition) -> ISSConfig:
+    """The tabular baselines' learner: the learner's own macro actions and eq. 1 over a fixed
+    `partition`, with section 6's rewards, the soccer task's failure reward, gamma 0.95, 10 %
+    random actions and one update per action."""
+    return ISSConfig(
+        states=FixedGridConfig(partition),
+        values=ValuesConfig(rewards=PaperRewards(gamma=0.95, failure=-1.0), replay_backward=False),
+        actions=ActionsConfig(mode="primitive", epsilon=0.1),
+    )
 
 
 def check_agents(task: CompareTask, agents: tuple[str, ...]) -> None:
@@ -186,7 +178,7 @@ def setting_defaults(agent: str, task: CompareTask, env: gym.Env) -> dict[str, A
     so a file that lacks a setting now at its default was made as the agent is built now."""
     _, learner, built_by = _recipe(agent, task, env)
     if built_by is ISSConfig:
-        return _plain({"learner": {**learner, "config": asdict(ISSConfig())}})
+        return _plain({"learner": {**learner, "config": ISSConfig().to_dict(), "task": TaskFacts().to_dict()}})
     return _plain({"learner": {**learner, **_settings(built_by)}})
 
 
@@ -219,17 +211,14 @@ def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int]
     `ISSConfig` for the learner's configuration, else the learner's own constructor)."""
     check_agents(task, (agent,))
     spaces = (env.observation_space, env.action_space)
-    if agent.startswith("iss") or agent in ("grid319", "uniform"):
-        states = None
-        if agent.startswith("iss"):
-            config = _soccer_learner(agent, task) if task.is_soccer else ISSConfig(**GYM_LEARNERS[agent])
+    if agent in LEARNERS or agent in ("grid319", "uniform"):
+        if agent in LEARNERS:
+            config = named_learner(agent)
         else:
-            # The learner's own macro actions and Q-learning, over a fixed partition: only the states differ.
-            config = _soccer_learner("iss-primitive", task)
-            states = Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5)
-        settings = {"class": "ISSAgent", "config": asdict(config), "states": None if states is None else agent}
-        return (lambda seed: ISSAgent(*spaces, config=config, seed=seed,
-                                      states=None if states is None else FixedStates(states))), settings, ISSConfig
+            config = grid_learner(Grid319() if agent == "grid319" else UniformGrid(*SOCCER_UNIFORM_BOUNDS, bins=5))
+        facts = task.facts
+        settings = {"class": "ISSAgent", "config": config.to_dict(), "task": facts.to_dict()}
+        return (lambda seed: ISSAgent(*spaces, config=config, task=facts, seed=seed)), settings, ISSConfig
     if agent == "tilecoding":
         coder = _soccer_tile_coder() if task.is_soccer else _gym_tile_coder(task, env)
         given = ({"failure_reward": -1.0} if task.is_soccer

@@ -24,13 +24,12 @@ import gymnasium as gym  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from issrl.agent import ISSAgent  # noqa: E402
+from issrl.learner import ISSAgent  # noqa: E402
 from issrl.envs.rendering import plot_trajectory, save_animation  # noqa: E402
 from issrl.experiments.config import ShootConfig  # noqa: E402
 from issrl.experiments.episodes import record_episode  # noqa: E402
 from issrl.experiments.curves import plot_curves, success_last  # noqa: E402
 from issrl.experiments.runner import run_shoot  # noqa: E402
-from issrl.learner import SegmentedStates  # noqa: E402
 from issrl.presets import REAL_ROBOT_TRIALS  # noqa: E402
 
 __all__ = ["figure_4", "figure_5", "figure_6", "figure_8", "figure_9", "figure_9_config", "figure_10"]
@@ -110,12 +109,10 @@ def figure_5(
     ax.imshow(image, origin="lower", extent=extent, aspect="auto", cmap=palette, vmin=0, vmax=palette.N - 1, alpha=0.75)
     edges = (np.diff(labels, axis=0, prepend=labels[:1]) != 0) | (np.diff(labels, axis=1, prepend=labels[:, :1]) != 0)
     ax.imshow(np.ma.masked_where(~edges, edges), origin="lower", extent=extent, aspect="auto", cmap="gray_r", vmin=0, vmax=1)
-    if isinstance(agent.states_, SegmentedStates):  # a grid from the returns (`grid_after`) stores no data
-        store = agent.store_
-        s = store.s[: store.n]
+    s, data_labels = agent.states_.data()  # none where the state space stores no data
+    if len(s):
         near = (np.abs(s[:, 0]) < 0.25) & (np.abs(s[:, 2]) < 0.25) & (np.abs(s[:, 4]) < 0.02)
-        data_labels = agent.segmentation_.labels[: store.n][near]
-        colours = [palette(colour_of.get(int(k), 0)) for k in data_labels]
+        colours = [palette(colour_of.get(int(k), 0)) for k in data_labels[near]]
         ax.scatter(s[near, 1], s[near, 3], s=9, c=colours, edgecolors="k", linewidths=0.3)
     ax.set_xlabel("ball size (sqrt of image area fraction)")
     ax.set_ylabel("goal size (sqrt of image area fraction)")

@@ -21,7 +21,7 @@ from typing import Any
 import gymnasium as gym
 
 from issrl import interrupts
-from issrl.agent import ISSAgent
+from issrl.learner import ISSAgent
 from issrl.experiments.config import ShootConfig, differences, load_config, save_config
 from issrl.experiments.curves import plot_run_curves
 from issrl.persistence import atomic_write_bytes, read_json, write_json
@@ -139,7 +139,8 @@ def _run_in(
     env: gym.Env, config: ShootConfig, seed: int, out_dir: Path, resume: bool,
     on_trial: Callable[[dict[str, Any]], None] | None, on_start: Callable[[Path, int], None] | None,
 ) -> RunResult:
-    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), task=config.task_facts,
+                     seed=seed)
     run_dir = out_dir / config.run_name(seed)
     saved_config = run_dir / "config.toml"
     rows: list[dict[str, Any]] = []

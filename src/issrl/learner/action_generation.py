@@ -11,11 +11,16 @@ object is lost eq. 2 cannot be applied, and the action is one primitive repeated
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from issrl.learner.state_space import LocalModels, LostObjects, StateSpace
+from issrl.learner.facts import LostObjects
+from issrl.learner.states import LocalModels, StateSpace
 from issrl.learner.values import QValues
+
+if TYPE_CHECKING:
+    from issrl.learner.config import ActionsConfig
 
 __all__ = ["ActionGenerator", "Macro", "eq2_primitive"]
 
@@ -66,50 +71,45 @@ class ActionGenerator:
     """Chooses actions epsilon-greedily over the offered ones and turns them into primitives.
 
     Args:
-        mode: "paper" (target states where every object is in view) or "primitive".
+        config: the action settings (`issrl.learner.config.ActionsConfig`).
         n_primitives: number of primitives.
-        epsilon: share of random actions.
         lost: which objects an observation has lost.
-        weights: the norm's weights (eq. 2).
-        cut_margin: how much better another action must be for a primitive cut by the step cap
-            in its own state to stop (`ISSConfig.cut_margin`); None: a fresh choice at every cut.
+        weights: the norm's weights (eq. 2, and how far an action moved).
     """
 
-    def __init__(
-        self, mode: str, n_primitives: int, epsilon: float, lost: LostObjects, weights: np.ndarray,
-        cut_margin: float | None = None,
-    ) -> None:
-        self.mode = mode
+    def __init__(self, config: ActionsConfig, n_primitives: int, lost: LostObjects, weights: np.ndarray) -> None:
+        self.config = config
         self.n_primitives = n_primitives
-        self.epsilon = epsilon
         self.lost = lost
         self.weights = weights
-        self.cut_margin = cut_margin
 
     def offers_targets(self, s: np.ndarray) -> bool:
         """Whether target states are offered at s: the paper mode with every object in view."""
-        return self.mode == "paper" and not any(self.lost(s))
+        return self.config.mode == "paper" and not any(self.lost(s))
 
     def columns(self, values: QValues, state: int, s: np.ndarray) -> np.ndarray:
         """The actions offered in `state` at s."""
         return values.columns(state, self.offers_targets(s))
 
+    def ended(self, macro: Macro, state: int) -> bool:
+        """Whether an action ends: the state changed, or it reached the step cap (4.1)."""
+        return state != macro.state or macro.steps >= self.config.max_macro_steps
+
     def choose(
         self, values: QValues, states: StateSpace, state: int, s: np.ndarray, rng: np.random.Generator, explore: bool,
-        cut: Macro | None = None,
+        previous: Macro | None = None,
     ) -> Macro:
         """Epsilon-greedy over the offered actions (ties broken at random).
 
-        `cut`: the action just ended by the step cap without a change of state (the agent passes
-        it only if it moved the sensor output by more than the merge radius). With a
-        `cut_margin`, a repeated primitive goes on while its value is within the margin of the
-        best offered one, before any random choice."""
+        `previous`: the action that just ended. With `ActionsConfig.persist`, a repeated primitive
+        cut by the step cap in the state it started in, having moved the sensor output by more
+        than `persist.moved` since it began, goes on while its value is within `persist.margin`
+        of the best offered one, before any random choice."""
         columns = self.columns(values, state, s)
-        if self.cut_margin is not None and cut is not None and cut.primitive is not None and cut.state == state:
-            q = values.q[state, columns]
-            if values.q[state, cut.action] >= q.max() - self.cut_margin:
-                return Macro(state, cut.action, s)
-        if explore and rng.random() < self.epsilon:
+        if self._persists(values, state, s, columns, previous):
+            assert previous is not None
+            return Macro(state, previous.action, s)
+        if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
         else:
             q = values.q[state, columns]
@@ -119,6 +119,15 @@ class ActionGenerator:
             return Macro(state, action, s)
         target = action - self.n_primitives
         return Macro(state, action, s, states.representative(target).copy(), states.local_models(state))
+
+    def _persists(self, values: QValues, state: int, s: np.ndarray, columns: np.ndarray, previous: Macro | None) -> bool:
+        """Whether `previous` goes on (`choose`)."""
+        persist = self.config.persist
+        if persist is None or previous is None or previous.primitive is None or previous.state != state:
+            return False
+        if float(np.linalg.norm((s - previous.start) * self.weights)) <= persist.moved:
+            return False
+        return bool(values.q[state, previous.action] >= values.q[state, columns].max() - persist.margin)
 
     def primitive(self, macro: Macro, s: np.ndarray, rng: np.random.Generator) -> int:
         """The primitive to execute now: the macro's own, or eq. 2 toward its target state
@@ -130,10 +139,13 @@ class ActionGenerator:
         primitives, coef, intercept = macro.models
         return eq2_primitive(macro.target, s, primitives, coef, intercept, self.weights)
 
-    def learns_target(self, macro: Macro, s: np.ndarray, s_next: np.ndarray, next_state: int, done: bool) -> bool:
-        """Whether a finished action makes `next_state` a target of its start state (4.3): it
-        changed the state, the trial goes on, and every object was in view at both ends."""
-        return (
-            self.mode == "paper" and next_state != macro.state and not done
+    def learn_target(self, values: QValues, macro: Macro, s: np.ndarray, s_next: np.ndarray, next_state: int,
+                     done: bool) -> None:
+        """Offer `next_state` as a target of the finished action's start state (4.3), where the
+        action changed the state, the trial goes on, and every object was in view at both ends
+        (the paper mode only)."""
+        if (
+            self.config.mode == "paper" and next_state != macro.state and not done
             and not any(self.lost(s)) and not any(self.lost(s_next))
-        )
+        ):
+            values.add_target(macro.state, next_state, macro.action)

@@ -3,15 +3,25 @@
 Q(state, action) over the actions of section 4.3: columns 0..n_primitives-1 are the primitives
 repeated until the state changes; with target states (the "paper" action mode), column
 n_primitives + j is "go to state j" (eq. 2), offered in a state once j was seen to follow it.
+
+A finished action is kept as a `MacroTransition`, in sensor outputs rather than state numbers, so
+that `replay` can apply eq. 1 to it again after any re-segmentation (the backward replay of each
+trial, beyond the paper: Lin's backward experience replay; docs/design.md).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from issrl.segmentation.transfer import transfer_q
 
-__all__ = ["QValues", "q_learning_update"]
+if TYPE_CHECKING:
+    from issrl.learner.states import StateSpace
+
+__all__ = ["MacroTransition", "QValues", "q_learning_update", "replay"]
 
 
 def q_learning_update(q: float, reward: float, next_value: float, alpha: float, gamma: float, terminal: bool) -> float:
@@ -99,3 +109,40 @@ class QValues:
         values = cls(0, n_primitives, initial_q, with_targets)
         values.q, values.targets = q.astype(np.float64), targets.astype(bool)
         return values
+
+
+class MacroTransition(NamedTuple):
+    """One finished action (4.1), in sensor outputs so that it outlives re-segmentation."""
+
+    start: np.ndarray
+    primitive: int | None
+    """The primitive repeated, or None for a target-state action."""
+    target: np.ndarray | None
+    """The target state's representative (None for a primitive)."""
+    reward: float
+    end: np.ndarray
+    terminal: bool
+    steps: int
+    """Control steps it lasted."""
+
+
+Update = Callable[[int, int, float, int, np.ndarray, bool, int], None]
+"""Eq. 1 for (state, action, reward, next state, next sensor output, terminal, steps)."""
+
+
+def replay(transitions: Sequence[MacroTransition], states: StateSpace, values: QValues, update: Update) -> None:
+    """Eq. 1 again (`update`) for finished macro transitions, classified with the current states.
+
+    A target-state action counts as the target its representative now falls in, and is skipped
+    where that state is not (or no longer) offered as a target (docs/design.md).
+    """
+    for t in transitions:
+        state = states.classify(t.start)
+        if t.primitive is not None:
+            action = t.primitive
+        else:
+            target_state = states.classify(t.target)
+            if not values.targets[state, target_state]:
+                continue
+            action = values.n_primitives + target_state
+        update(state, action, t.reward, states.classify(t.end), t.end, t.terminal, t.steps)

@@ -11,9 +11,11 @@ the paper). States split, one region at a time, by:
   again (the paper's steps 1-3 and Fig. 2);
 - policy B (reward): the same primitive from the region led both to the goal and elsewhere, each
   at least `min_outcome_support` times; the region's data are divided by 2-means seeded at the
-  centroids of the goal-leading and of the other data (or, beyond the paper, by the threshold cut
-  along a feature or a difference of two that best separates the goals: `issrl.segmentation.cuts`),
-  and the split is kept only if the halves differ in how often that primitive reached the goal.
+  centroids of the goal-leading and of the other data, and the split is kept only if the halves
+  differ in how often that primitive reached the goal;
+- beyond the paper, the value split (after U-Tree: the returns that followed one primitive differ
+  between the halves) and the motion split (a sensor output's motion reverses or a primitive's
+  motion of it stops across a threshold, `issrl.segmentation.motion`).
 
 Re-segmentation is incremental: a new datum whose gradient its region's model mispredicts by more
 than `prediction_threshold` (or a region whose primitive has gathered enough data for a first or a
@@ -31,29 +33,20 @@ import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
 
-from issrl.segmentation.cuts import best_goal_cut
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.halves import best_primitives_differ, goal_counts_differ, goal_shares_differ, returns_differ
+from issrl.segmentation.halves import goal_shares_differ, returns_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
 from issrl.segmentation.motion import AxisCut, CutSide, best_motion_cut
 from issrl.segmentation.nearest import IncrementalNearest
 
-__all__ = ["RETURN_POLICIES", "REWARD_CUTS", "SPLIT_POLICIES", "Segmentation", "Split"]
+__all__ = ["SPLIT_POLICIES", "Segmentation", "Split"]
 
-REWARD_CUTS = ("two_means", "oblique")
-"""How policy B divides a state: 2-means seeded at the goal-leading and the other data's centroids
-(our reading of 4.2), or the best threshold along a feature or a difference of two (beyond the
-paper, `issrl.segmentation.cuts`)."""
-
-SPLIT_POLICIES = ("prediction", "reward", "value", "action", "motion")
-"""The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, two after
-U-Tree: "value" (V: the returns that followed one primitive differ between the halves) and
-"action" (the same candidate halves, kept only where they prefer different primitives); and
-"motion" (M: a sensor output moves one way on one side of a threshold and the other way on the
-other, or a primitive moves it on one side and not on the other, `issrl.segmentation.motion`)."""
-
-RETURN_POLICIES = ("value", "action")
-"""The split policies that need the returns recorded per datum (`DataStore.record_return`)."""
+SPLIT_POLICIES = ("prediction", "reward", "value", "motion")
+"""The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, "value"
+(V, after U-Tree: the returns that followed one primitive differ between the halves; it needs the
+returns recorded per datum, `DataStore.record_return`) and "motion" (M: a sensor output moves one
+way on one side of a threshold and the other way on the other, or a primitive moves it on one
+side and not on the other, `issrl.segmentation.motion`)."""
 
 
 @dataclass(frozen=True)
@@ -62,7 +55,7 @@ class Split:
 
     parent: int
     child: int
-    policy: str  # "A" (prediction), "B" (reward), "V" (the value or the action split) or "M" (motion)
+    policy: str  # "A" (prediction), "B" (reward), "V" (value) or "M" (motion)
 
 
 class Segmentation:
@@ -80,22 +73,15 @@ class Segmentation:
         max_states: the partition never grows past this many states.
         rng: the owner's random generator (2-means initialisation).
         split_by: the policies that split states (`SPLIT_POLICIES`): "prediction" (A) and
-            "reward" (B), the paper's two, and "value", "action" and "motion" beyond it. Without
+            "reward" (B), the paper's two, and "value" and "motion" beyond it. Without
             "prediction" a misfit no longer splits a state; the local models are still fitted if
             `fit_models`.
-        reward_split_p: None keeps a policy B split when the halves' goal shares differ by
-            `min_goal_share_gap`; a level instead keeps it when Fisher's exact test on the halves'
-            goal and other outcomes gives a p-value at most this (beyond the paper: a rare goal
-            still splits where it is significantly more frequent).
         value_split_p: the value split (policy "value") keeps a split when a two-sample
             Kolmogorov-Smirnov test on the halves' mean returns per datum (one primitive) gives a
             p-value at most this (McCallum's U-Tree test, on the halves of 2-means).
         fit_models: whether local models are fitted at all. Without policy A and without eq. 2
             (the primitive action mode) nothing reads them, and fitting them was the largest
             part of the learner's time per step.
-        reward_cut: how policy B divides a state (`REWARD_CUTS`): "two_means" or "oblique" (the
-            threshold cut with the largest two-proportion z, each side holding at least twice
-            `min_outcome_support` outcomes).
     """
 
     def __init__(
@@ -110,10 +96,8 @@ class Segmentation:
         max_states: int,
         rng: np.random.Generator,
         split_by: tuple[str, ...] = SPLIT_POLICIES,
-        reward_split_p: float | None = None,
         value_split_p: float = 0.001,
         fit_models: bool = True,
-        reward_cut: str = "two_means",
     ) -> None:
         self.store = store
         self.variance_threshold = variance_threshold
@@ -133,10 +117,6 @@ class Segmentation:
         if "prediction" in self.split_by and not fit_models:
             raise ValueError("policy A (prediction) splits by the local models: it needs fit_models=True")
         self.fit_models = fit_models
-        if reward_cut not in REWARD_CUTS:
-            raise ValueError(f"reward_cut={reward_cut!r} is not one of {list(REWARD_CUTS)}")
-        self.reward_cut = reward_cut
-        self.reward_split_p = reward_split_p
         self.value_split_p = value_split_p
         self._value_checked: dict[tuple[int, int], int] = {}
         self.labels = np.empty(len(store.s), dtype=np.int64)
@@ -422,16 +402,12 @@ class Segmentation:
             if not self._due((state, m), int(goals_by[flat] + others_by[flat]), self._reward_checked):
                 continue
             rows = np.flatnonzero(pair == flat)
-            goal_leading = goal[rows] > other[rows]
-            if self.reward_cut == "oblique":
-                halves = self._halves_cut_for_goals(state, rows, goal_leading)
-            else:
-                halves = self._halves_seeded_by(state, rows, goal_leading)
+            halves = self._halves_seeded_by(state, rows, goal[rows] > other[rows])
             if halves is None:
                 continue
             in_second = np.isin(rows, halves[1])
             table = [[int(goal[rows[side]].sum()), int(other[rows[side]].sum())] for side in (~in_second, in_second)]
-            if not self._reward_split_holds(table):
+            if not goal_shares_differ(table, self.min_goal_share_gap):
                 continue
             splits.append(self._keep_split(state, halves, "B", split_states))
         return splits
@@ -447,8 +423,7 @@ class Segmentation:
         """
         store = self.store
         splits: list[Split] = []
-        by_action = "action" in self.split_by
-        if not set(RETURN_POLICIES) & set(self.split_by):
+        if "value" not in self.split_by:
             return splits
         n, n_primitives = store.n, store.n_primitives
         labels, primitives, counts = self.labels[:n], store.primitive[:n], store.return_count[:n]
@@ -467,16 +442,11 @@ class Segmentation:
             halves = self._halves_seeded_by(state, rows, mean_return > np.median(mean_return))
             if halves is None:
                 continue
-            if by_action:
-                by_half = (self._returns_by_primitive(halves[0]), self._returns_by_primitive(halves[1]))
-                if not best_primitives_differ(by_half, self.value_split_p):
-                    continue
-            else:
-                in_second = np.isin(rows, halves[1])
-                if min(in_second.sum(), (~in_second).sum()) < self.min_outcome_support:
-                    continue
-                if not returns_differ(mean_return[in_second], mean_return[~in_second], self.value_split_p):
-                    continue
+            in_second = np.isin(rows, halves[1])
+            if min(in_second.sum(), (~in_second).sum()) < self.min_outcome_support:
+                continue
+            if not returns_differ(mean_return[in_second], mean_return[~in_second], self.value_split_p):
+                continue
             splits.append(self._keep_split(state, halves, "V", split_states))
         return splits
 
@@ -532,22 +502,6 @@ class Segmentation:
         seeds = np.stack([scaled[first].mean(axis=0), scaled[~first].mean(axis=0)])
         return self._two_means(self.members(state), seeds=seeds)
 
-    def _halves_cut_for_goals(self, state: int, rows: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        """The state's members on either side of the threshold cut that best separates the goal
-        outcomes of `rows` (one primitive's data; `issrl.segmentation.cuts`); None if `rows[first]`
-        (the goal-leading data) or the rest is empty, as for the 2-means seeds, if there is no such
-        cut, or if a half would be too small."""
-        store = self.store
-        if first.all() or not first.any() or self.n_states >= self.max_states:
-            return None
-        cut = best_goal_cut(store.scaled(store.s[rows]), store.goal_count[rows], store.other_count[rows],
-                            2 * self.min_outcome_support)
-        if cut is None:
-            return None
-        members = self.members(state)
-        beyond = cut.beyond(store.scaled(store.s[members]))
-        return self._halves_if_large(members[~beyond], members[beyond])
-
     def _keep_split(self, state: int, halves: tuple[np.ndarray, np.ndarray], policy: str, split_states: set[int],
                     cut: AxisCut | None = None) -> Split:
         """Give the second half to a new state (beyond `cut`, if the halves are its sides); both
@@ -556,22 +510,6 @@ class Segmentation:
         split_states.add(state)
         self._dirty.update((state, child))
         return Split(state, child, policy)
-
-    def _returns_by_primitive(self, half: np.ndarray) -> dict[int, np.ndarray]:
-        """Mean return per datum of each primitive with returns at `min_outcome_support` data or
-        more in `half`."""
-        store = self.store
-        rows = half[store.return_count[half] > 0]
-        means = store.return_sum[rows] / store.return_count[rows]
-        primitives = store.primitive[rows]
-        return {m: means[primitives == m] for m in range(store.n_primitives)
-                if np.count_nonzero(primitives == m) >= self.min_outcome_support}
-
-    def _reward_split_holds(self, table: list[list[int]]) -> bool:
-        """Whether halves with (goal, other) outcomes `table` differ enough to split (policy B)."""
-        if self.reward_split_p is not None:
-            return goal_counts_differ(table, self.reward_split_p)
-        return goal_shares_differ(table, self.min_goal_share_gap)
 
     def _two_means(self, members: np.ndarray, seeds: np.ndarray | None) -> tuple[np.ndarray, np.ndarray] | None:
         """2-means of the members' sensor outputs in the weighted norm; None if a half is too small."""

@@ -1,0 +1,201 @@
+"""State spaces of the macro-action Q-learner: what a "state" is (sections 4.1-4.2).
+
+The learner is one loop (`issrl.learner.agent.ISSAgent`) over a state-space strategy. A strategy
+is a small frozen configuration whose `build` makes the object the loop runs over, one of the
+`StateSpace` protocol:
+
+- `SegmentationConfig` (`issrl.learner.segmented`): the paper's data store (4.1) and its
+  segmentation by local models and rewards (4.2), growing as data come in;
+- `ReturnGridConfig` (`issrl.learner.return_grid`): one cell while the first trials' returns are
+  recorded, then the grid of the axis cuts they support (beyond the paper);
+- `FixedGridConfig` (here): any fixed partition (`issrl.baselines.Grid319`, `UniformGrid`), the
+  learner's values and actions over a hand-designed state space (the tabular baselines).
+
+A strategy configuration says what it offers the rest of the learner in two class attributes:
+`local_models` (whether its states have the local models and representatives that target-state
+actions, eq. 2, drive by) and `saved` (whether a model file can rebuild it); and it refuses, in
+`check_with`, the values and actions it cannot serve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, Protocol
+
+import numpy as np
+
+from issrl.learner.facts import TaskFacts
+
+if TYPE_CHECKING:
+    from issrl.learner.rewards import Rewards
+
+__all__ = ["BuildContext", "FinishedTrial", "FixedGridConfig", "FixedStates", "LocalModels", "Partition", "StateSpace"]
+
+LocalModels = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""(primitives, A stack, b stack) of a state's fitted local models sdot = A s + b, for eq. 2."""
+
+
+class FinishedTrial(NamedTuple):
+    """A trial just ended, as a state space hears of it."""
+
+    data: list[list[int]]
+    """The data each of its actions stored, in order."""
+    returns: list[float]
+    """The discounted return from each action on (`issrl.learner.rewards.action_returns`)."""
+    terminated: bool
+    """Whether it ended in a terminal state (else at the time limit)."""
+    success: bool
+    """Whether it reached the goal."""
+
+
+@dataclass(frozen=True)
+class BuildContext:
+    """What a strategy builds its state space from: the task and the learner's other parts."""
+
+    dim: int
+    n_primitives: int
+    weights: np.ndarray
+    """The norm's weights (`TaskFacts.weights`)."""
+    facts: TaskFacts
+    rewards: Rewards
+    rng: np.random.Generator
+    """The agent's one generator."""
+    models_read: bool
+    """Whether the actions read the states' local models (target states, eq. 2)."""
+
+
+class StateSpace(Protocol):
+    """What the macro-action loop needs of a state space."""
+
+    @property
+    def n_states(self) -> int:
+        """Number of states; state ids are `range(n_states)`."""
+
+    @property
+    def size(self) -> int:
+        """What the training log reports as states (a fixed grid: the states visited)."""
+
+    @property
+    def n_data(self) -> int:
+        """Data stored (0 where none are)."""
+
+    def classify(self, s: np.ndarray) -> int:
+        """The state of a sensor output."""
+
+    def classify_many(self, points: np.ndarray) -> np.ndarray:
+        """The states of many sensor outputs (rows), as `classify` gives them."""
+
+    def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
+        """Take in one control step from s (in `state`) to s_next; the datum it went to, if any."""
+
+    def end_action(self, data: list[int], success: bool) -> None:
+        """An action that stored `data` ended, reaching the goal or not."""
+
+    def end_trial(self, trial: FinishedTrial) -> None:
+        """A trial ended (before `resegment(end_of_trial=True)`)."""
+
+    def resegment(self, end_of_trial: bool) -> np.ndarray | None:
+        """Re-segment where the data ask for it; the count matrix T (old x new states) if the
+        states changed, else None."""
+
+    def local_models(self, state: int) -> LocalModels | None:
+        """The fitted local models of a state, for eq. 2 (None: none fitted)."""
+
+    def representative(self, state: int) -> np.ndarray:
+        """A state's representative sensor output (eq. 2's target s_d)."""
+
+    def data(self) -> tuple[np.ndarray, np.ndarray]:
+        """The stored sensor outputs (rows) and their states; empty where none are stored."""
+
+    def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """What a model file keeps of it: arrays, and a JSON-ready document."""
+
+    def restore(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        """Take up what `state_arrays` gave, on a state space built with the same settings."""
+
+
+class Partition(Protocol):
+    """A fixed partition of the observations: `state(observation)` in `range(n_states)`."""
+
+    @property
+    def n_states(self) -> int: ...
+
+    def state(self, observation: np.ndarray) -> int: ...
+
+
+@dataclass(frozen=True)
+class FixedGridConfig:
+    """The learner's values and actions over a fixed `partition` (the tabular baselines).
+
+    The partition is an object, not plain data, so a learner over it is not saved."""
+
+    strategy: ClassVar[str] = "fixed-grid"
+    local_models: ClassVar[bool] = False
+    saved: ClassVar[bool] = False
+
+    partition: Partition
+
+    def check_with(self, rewards: Rewards) -> None:
+        """Any rewards serve."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"strategy": self.strategy, "partition": type(self.partition).__name__}
+
+    def build(self, context: BuildContext) -> FixedStates:
+        return FixedStates(self.partition)
+
+
+class FixedStates:
+    """A fixed partition as the learner's state space: it has no local models (eq. 2 has nothing
+    to go by, so actions are primitives) and `size` counts the states visited so far."""
+
+    def __init__(self, partition: Partition) -> None:
+        self.partition = partition
+        self.visited = np.zeros(partition.n_states, dtype=bool)
+
+    @property
+    def n_states(self) -> int:
+        return self.partition.n_states
+
+    @property
+    def size(self) -> int:
+        return int(self.visited.sum())
+
+    @property
+    def n_data(self) -> int:
+        return 0
+
+    def classify(self, s: np.ndarray) -> int:
+        return self.partition.state(s)
+
+    def classify_many(self, points: np.ndarray) -> np.ndarray:
+        return np.array([self.partition.state(s) for s in points], dtype=np.int64)
+
+    def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
+        self.visited[state] = True
+        self.visited[self.partition.state(s_next)] = True
+        return None
+
+    def end_action(self, data: list[int], success: bool) -> None:
+        return None
+
+    def end_trial(self, trial: FinishedTrial) -> None:
+        return None
+
+    def resegment(self, end_of_trial: bool) -> np.ndarray | None:
+        return None
+
+    def local_models(self, state: int) -> LocalModels | None:
+        return None
+
+    def representative(self, state: int) -> np.ndarray:
+        raise ValueError("a fixed partition has no representatives: use the primitive action mode")
+
+    def data(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
+
+    def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        raise TypeError(f"a learner over a fixed {type(self.partition).__name__} is not saved: its partition is an object")
+
+    def restore(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
+        raise TypeError(f"a learner over a fixed {type(self.partition).__name__} is not saved: its partition is an object")
