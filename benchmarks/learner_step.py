@@ -22,8 +22,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from issrl.agent import ISSAgent
-from issrl.learner import ISSConfig, Macro, SegmentedStates
+from issrl.learner import ISSAgent, ISSConfig, Macro, SegmentedStates
 
 
 def filled_agent(n_data: int, seed: int = 0) -> ISSAgent:
@@ -33,11 +32,13 @@ def filled_agent(n_data: int, seed: int = 0) -> ISSAgent:
     2-means until the 32-state cap; every region's models are fitted on the way.
     """
     box = spaces.Box(low=np.array([-2, 0, -2, 0, -1.6]), high=np.array([2, 1, 2, 1, 1.6]), dtype=np.float64)
-    config = ISSConfig(eps=0.05, variance_threshold=1e-12, min_region_data=8, max_states=32, action_mode="paper")
+    config = ISSConfig.from_dict({"states": {"eps": 0.05, "variance_threshold": 1e-12, "min_region_data": 8,
+                                             "max_states": 32, "split_by": ["prediction"]},
+                                  "actions": {"mode": "paper"}})
     agent = ISSAgent(box, spaces.Discrete(7), config=config, seed=seed)
     agent.train(_NoTask(box), 0)  # builds the empty state space and values
     rng = np.random.default_rng(seed)
-    seg = agent.segmentation_
+    seg = agent.states_.segmentation
     for s, m in zip(rng.uniform(box.low, box.high, size=(n_data, 5)), rng.integers(7, size=n_data)):
         seg.add(int(m), s, rng.normal(size=5))
     t = agent.states_.resegment(end_of_trial=False)

@@ -18,8 +18,8 @@ import time
 
 import gymnasium as gym
 
-from issrl.agent import ISSAgent
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
+from issrl.learner import LEARNERS, ISSAgent
 
 
 class TimedEnv(gym.Wrapper):
@@ -48,7 +48,8 @@ def split(learner: str, start: str, trials: int, seed: int) -> tuple[float, floa
     """(environment seconds, learner seconds, control steps) of one run."""
     config = ShootConfig(learner=learner, start=start, trials=trials)
     env = TimedEnv(config.make_env())
-    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), task=config.task_facts,
+                     seed=seed)
     begin = time.perf_counter()
     agent.train(env, trials, reset_options=config.reset_options)
     total = time.perf_counter() - begin

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from issrl.agent import ISSAgent
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
+from issrl.experiments.config import DEFAULT_LEARNER, ShootConfig
+from issrl.learner import LEARNERS, ISSAgent
 
 
 def resident_mb() -> float:
@@ -33,7 +33,8 @@ def soak(learner: str, start: str, trials: int, every: int, seed: int = 0) -> li
     """Rows (trials done, resident MB, data, states, success over the block) every `every` trials."""
     config = ShootConfig(learner=learner, start=start, trials=trials)
     env = config.make_env()
-    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), task=config.task_facts,
+                     seed=seed)
     rows = []
     for done in range(every, trials + 1, every):
         log = agent.train(env, every, reset_options=config.reset_options)

@@ -55,9 +55,3 @@ def test_time_left_benchmark_by_hand():
     # Ten trials of 1 s, then ten of 3 s, by the mean pace: after 5 trials (the first band) 1 x 15
     # = 15 s are guessed and 5 + 30 = 35 s are left.
     assert abs(bench.errors_by_band([1.0] * 10 + [3.0] * 10, "mean")[0] - 20 / 35) < 1e-12
-
-
-def test_reactive_search_benchmark_runs():
-    bench = load("reactive_search")
-    last, greedy, policy = bench.search(0, "easy", trials=70, search_trials=65, batch=5)
-    assert 0.0 <= last <= 1.0 and 0.0 <= greedy <= 1.0 and len(policy) == 7

@@ -35,14 +35,6 @@ def test_calibrate_measures_a_start_range_of_its_own(capsys):
     assert "--clone-trials=0" in capsys.readouterr().err
 
 
-def test_agreement_prints_the_error_of_each_feature(capsys):
-    assert main(["agreement", "--placements", "20"]) == 0
-    out = capsys.readouterr().out
-    for feature in ("ball x", "ball size", "goal x", "goal size", "orientation"):
-        assert feature in out
-    assert "seen alike" in out
-
-
 def test_bad_trials_are_refused_with_the_value(capsys):
     assert main(["calibrate", "--trials", "0"]) == 2
     assert "--trials=0" in capsys.readouterr().err
@@ -51,42 +43,6 @@ def test_bad_trials_are_refused_with_the_value(capsys):
 def test_console_script_help_runs():
     done = subprocess.run([sys.executable, "-m", "issrl.cli", "demo", "--help"], capture_output=True, text=True)
     assert done.returncode == 0 and "--start" in done.stdout
-
-
-def test_diagnose_prints_one_row_per_state_space(capsys):
-    argv = ["diagnose", "--seeds", "0", "--trials", "4", "--freeze-after", "2", "--window", "2", "--jobs", "1",
-            "--greedy-trials", "1"]
-    assert main(argv) == 0
-    out = capsys.readouterr().out
-    for swap in ("learned", "grid319", "frozen", "policy", "reactive"):
-        assert swap in out
-    with pytest.raises(SystemExit) as exit_info:
-        main(["diagnose", "--seeds", "-1", "--trials", "2"])
-    assert exit_info.value.code == 2
-
-
-def test_diagnose_runs_the_chosen_swaps_with_the_learners_settings(capsys):
-    argv = ["diagnose", "--seeds", "0", "--trials", "3", "--window", "2", "--jobs", "1", "--greedy-trials", "1",
-            "--start", "paper", "--learner", "iss", "--swaps", "reactive", "--set", "agent.alpha=0.1"]
-    assert main(argv) == 0
-    out = capsys.readouterr().out
-    assert "reactive" in out and "grid319" not in out and "paper starts, iss alpha=0.1" in out
-    for bad, message in ((["--set", "env.sensor_noise_std=0.1"], "only the learner's settings"),
-                         (["--set", "agent.alpha=7"], "alpha")):
-        assert main(["diagnose", "--seeds", "0", "--trials", "1", "--jobs", "1", "--swaps", "reactive", *bad]) == 2
-        assert message in capsys.readouterr().err
-
-
-def test_diagnose_reports_the_cuts_each_runs_returns_support(capsys):
-    run = ["diagnose", "--seeds", "0", "--trials", "4", "--window", "2", "--jobs", "1", "--greedy-trials", "1",
-           "--start", "paper", "--swaps", "positions"]
-    assert main([*run, "--learner", "iss-persist-time", "--cut-support", "fit", "--cut-cells", "3"]) == 0
-    out = capsys.readouterr().out
-    assert "returns support (fit, up to 3 cells)" in out and "positions seed 0:" in out
-    assert main([*run, "--learner", "iss-persist-time", "--cut-support", "fit", "--cut-cells", "0"]) == 2
-    assert "--cut-cells=0" in capsys.readouterr().err
-    assert main([*run, "--learner", "iss", "--cut-support", "gain"]) == 2
-    assert "discount='per_step'" in capsys.readouterr().err
 
 
 def test_a_negative_seed_is_refused_before_anything_runs(tmp_path, capsys):

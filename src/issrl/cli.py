@@ -1,7 +1,7 @@
 """The `issrl` command: one handler per subcommand, and the parser that names them.
 
-Over 400 lines: ten subcommands, each a short handler that prints what an experiment function
-returns; the experiments themselves live in `issrl.experiments`.
+Over 400 lines: seven subcommands, each a short handler that prints what an experiment function
+returns, and the progress bars they share; the experiments themselves live in `issrl.experiments`.
 """
 
 from __future__ import annotations
@@ -30,11 +30,10 @@ from rich.text import Text
 from issrl import __version__ as issrl_version
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, REAL_ROBOT_LEARNER, ShootConfig, load_config
-from issrl.segmentation.cut_support import CRITERIA as CUT_CRITERIA
+from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER, ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
-from issrl.experiments.diagnosis import SWAPS
 from issrl.experiments.pace import Pace
+from issrl.learner import LEARNERS
 from issrl.interrupts import ComparisonInterrupted, Interrupted, deferred_interrupts
 from issrl.presets import CONDITIONS
 
@@ -92,81 +91,6 @@ def _calibrate(args: argparse.Namespace, console: Console) -> int:
     for start in starts:
         if isinstance(start, ManoeuvreStart):
             console.print(f"range: {start}")
-    return 0
-
-
-def _diagnose(args: argparse.Namespace, console: Console) -> int:
-    import joblib
-
-    from issrl.experiments.diagnosis import swap_run, swap_table
-
-    if min(args.seeds) < 0 or args.freeze_after < 1:
-        raise ValueError(f"--seeds {args.seeds} must be non-negative and --freeze-after={args.freeze_after} positive")
-    if args.cut_cells < 1:
-        raise ValueError(f"--cut-cells={args.cut_cells} must be positive")
-    settings = _parse_settings(args.set)
-    if any(not name.startswith("agent.") for name in settings):
-        raise ValueError(f"--set {sorted(settings)}: diagnose takes only the learner's settings, agent.NAME=VALUE")
-    settings = {name.removeprefix("agent."): value for name, value in settings.items()}
-    jobs = [(swap, seed) for swap in SWAPS if swap in args.swaps for seed in args.seeds]
-    with console.status(f"{len(jobs)} swap runs of {args.trials} {args.start} trials on {args.jobs} process(es)"):
-        results = joblib.Parallel(n_jobs=args.jobs)(
-            joblib.delayed(swap_run)(
-                swap, seed, args.trials, args.freeze_after, args.window, args.greedy_trials, args.start, args.learner,
-                settings, args.cut_support, args.cut_cells,
-            )
-            for swap, seed in jobs
-        )
-    learner = args.learner + "".join(f" {name}={value}" for name, value in settings.items())
-    table = Table(title=f"{args.start} starts, {learner}, success over the last {args.window} of {args.trials} trials")
-    table.add_column("state space", no_wrap=True, min_width=13)
-    for column in ("success", "per seed", "states", "splits A/B", "greedy", "changes", "back", "Q margin", "greedy ends"):
-        table.add_column(column)
-    for row in swap_table(results):
-        table.add_row(row["swap"], f"{100 * row['median']:.1f} %", " ".join(f"{100 * v:.0f}" for v in row["success"]),
-                      f"{min(row['states'])}-{max(row['states'])}",
-                      " ".join(f"{a}/{b}" for a, b in row["splits A / B"]), f"{100 * row['greedy']:.0f} %",
-                      f"{row['state changes']:.0f}", f"{row['revisits']:.0f}", f"{row['q margin']:.3f}",
-                      " ".join(f"{reason} {100 * share:.0f} %" for reason, share in row["ends"].items()))
-    console.print("success: median over seeds (and per seed, %); greedy: the trained values' greedy policy on other "
-                  "seeds, its state changes and changes back into the state just left per trial, and the best minus "
-                  "the second-best Q at its decisions (medians over seeds), and how its trials ended (over all seeds)")
-    console.print(table)
-    if args.cut_support is not None:
-        _print_cut_support(results, args.cut_support, args.cut_cells, console)
-    return 0
-
-
-def _print_cut_support(results: list[Any], criterion: str, cells: int, console: Console) -> None:
-    """Per run, the axis cuts its own returns support (`issrl.segmentation.cut_support`), best first."""
-    from issrl.envs.features import FEATURE_NAMES
-
-    console.print(f"cuts each run's own returns support ({criterion}, up to {cells} cells), best first, "
-                  "with the cross-validated improvement and the cells after it:")
-    for result in results:
-        cuts = "; ".join(f"{FEATURE_NAMES[c.feature]} {c.threshold:.3f} (+{c.improvement:.0f}, {c.cells})" for c in result.cuts)
-        console.print(f"  {result.swap} seed {result.seed}: {cuts or 'none'}")
-
-
-def _agreement(args: argparse.Namespace, console: Console) -> int:
-    from issrl.experiments.agreement import feature_agreement
-
-    columns = (TextColumn("comparing"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
-    with Progress(*columns, console=console, transient=True) as progress:
-        task = progress.add_task("placements", total=args.placements)
-        rows, summary = feature_agreement(args.placements, args.seed, on_placement=lambda: progress.advance(task))
-    table = Table(title=f"Image features against geometric ones, {args.placements} placements (seed {args.seed} on)")
-    for column in ("feature", "compared", "median error", "95th percentile", "95th pct / range"):
-        table.add_column(column)
-    for row in rows:
-        table.add_row(row.feature, str(row.compared), f"{row.median_error:.4f}", f"{row.p95_error:.4f}",
-                      f"{100 * row.p95_share_of_range:.2f} %")
-    console.print(table)
-    console.print(
-        f"seen alike: ball {100 * summary['ball seen alike']:.1f} %, goal {100 * summary['goal seen alike']:.1f} %; "
-        f"goal orientation sign agrees in {100 * summary['orientation sign']:.1f} % of "
-        f"{summary['orientation compared']:.0f} placements with |orientation| > 0.02 rad"
-    )
     return 0
 
 
@@ -426,14 +350,14 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
     parser.add_argument("--trials", type=int, help="trials per run (default: 1500)")
     parser.add_argument("--start", choices=START_PRESETS, help="start preset (default: paper)")
     parser.add_argument("--learner", choices=list(LEARNERS),
-                        help="named learner configuration, iss-faithful the paper as written "
-                             f"(default: {DEFAULT_LEARNER}; "
-                             f"{REAL_ROBOT_LEARNER} in the real-robot condition)")
+                        help="named learner: iss-faithful the paper as written, iss the default on any Gymnasium "
+                             f"task (default: {DEFAULT_LEARNER}; {REAL_ROBOT_LEARNER} in the real-robot condition)")
     parser.add_argument("--condition", choices=CONDITIONS,
                         help="simulation (section 6) or real-robot (section 7: image features, noise, delay, 30 ms)")
     parser.add_argument("--config", help="TOML file of ShootConfig settings")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                        help="override a setting, e.g. --set agent.variance_threshold=0.3 --set env.sensor_noise_std=0.01")
+                        help="override a setting, e.g. --set agent.states.eps=0.2 --set agent.values.alpha=0.1 "
+                             "--set env.sensor_noise_std=0.01")
 
 
 def _command(sub: Any, name: str, summary: str) -> argparse.ArgumentParser:
@@ -472,35 +396,6 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--seed", type=_seed, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 
-    agree = _command(sub, "agreement", "image features (rendered camera, colour detection) against geometric ones")
-    agree.add_argument("--placements", type=int, default=1000, help="random placements to compare (default: 1000)")
-    agree.add_argument("--seed", type=_seed, default=0, help="first placement seed (default: 0)")
-    agree.set_defaults(handler=_agreement)
-
-    diagnose = _command(sub, "diagnose",
-                        "swap experiments: the learner's values over learned, grid319, frozen, policy-B-only and reactive states")
-    diagnose.add_argument("--seeds", nargs="+", type=_seed, default=[0, 1, 2, 3, 4], help="seeds (default: 0-4)")
-    diagnose.add_argument("--trials", type=int, default=600, help="trials per run (default: 600)")
-    diagnose.add_argument("--start", choices=START_PRESETS, default="easy", help="start preset (default: easy)")
-    diagnose.add_argument("--learner", choices=list(LEARNERS), default="iss-primitive",
-                          help="the named learner whose values and actions run over each state space (default: iss-primitive)")
-    diagnose.add_argument("--swaps", nargs="+", choices=SWAPS, default=list(SWAPS), metavar="SWAP",
-                          help=f"state spaces (default: all of {', '.join(SWAPS)})")
-    diagnose.add_argument("--freeze-after", dest="freeze_after", type=int, default=100,
-                          help="trials the frozen partition is learned for (default: 100)")
-    diagnose.add_argument("--window", type=int, default=200, help="trials at the end the success is counted over (default: 200)")
-    diagnose.add_argument("--greedy-trials", dest="greedy_trials", type=int, default=100,
-                          help="greedy trials traced after training (default: 100)")
-    diagnose.add_argument("--set", action="append", default=[], metavar="agent.NAME=VALUE",
-                          help="a setting of the learner over the named one's, e.g. --set agent.alpha=0.1")
-    diagnose.add_argument("--cut-support", dest="cut_support", choices=CUT_CRITERIA, default=None,
-                          help="also grow, from each run's own control steps, the axis cuts its returns support: "
-                               "'fit' (the returns differ) or 'gain' (the best primitives differ)")
-    diagnose.add_argument("--cut-cells", dest="cut_cells", type=int, default=20,
-                          help="cells the supported cuts may make at most (default: 20, PositionGrid's states)")
-    diagnose.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
-    diagnose.set_defaults(handler=_diagnose)
-
     shoot = _command(sub, "shoot", "the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
     _add_experiment_arguments(shoot, [0])
     shoot.add_argument("--out", default="runs", help="folder of the run folders (default: runs)")
@@ -527,12 +422,10 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
     compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
-                              f"iss* the learner's named configurations ({DEFAULT_LEARNER} the default on the soccer "
-                              f"tasks, {REAL_ROBOT_LEARNER} on the real-robot ones, iss-faithful the paper as "
-                              "written; on the gymnasium tasks iss, the learner with "
-                              "no settings, is the default), grid319, uniform, "
-                              "tilecoding, fqi, dqn the baselines, reactive and scripted the ceilings. Choices: "
-                              + ", ".join(AGENTS))
+                              f"the named learners {', '.join(LEARNERS)} ({DEFAULT_LEARNER} the default on the "
+                              f"soccer tasks, {REAL_ROBOT_LEARNER} on the real-robot ones, iss on the gymnasium ones, "
+                              "iss-faithful the paper as written), grid319, uniform, tilecoding, fqi, dqn the "
+                              "baselines, reactive and scripted the ceilings. Choices: " + ", ".join(AGENTS))
     compare.add_argument("--seeds", nargs="+", type=_seed, default=list(range(10)), help="run seeds (default: 0..9)")
     compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 500 gymnasium)")
     compare.add_argument("--jobs", type=int, default=-1, help="parallel runs (default: -1, every core)")

@@ -4,7 +4,6 @@ import dataclasses
 import importlib.util
 import json
 import math
-from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -22,9 +21,11 @@ from issrl.experiments.compare_report import (
     trials_to_success,
     write_tables,
 )
-from issrl.experiments.config import DEFAULT_LEARNER, LEARNERS, ShootConfig
-from issrl.experiments.contenders import GYM_LEARNERS, TASKS, build_learner, run_setup
-from issrl.learner import ISSConfig
+from issrl.experiments import contenders
+from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER
+from issrl.experiments.contenders import TASKS, build_learner, run_setup
+from issrl.learner import LEARNERS, ISSConfig, named_learner
+from issrl.presets import task_facts
 from issrl.persistence import write_json
 
 
@@ -58,13 +59,16 @@ def test_summary_ratio_and_ceiling_by_hand():
     task = TASKS["soccer-easy"]
     fast = [1] * 40
     slow = [0] * 20 + [1] * 20
-    results = [_result("iss-paper", s, fast) for s in (0, 1)] + [_result("grid319", s, slow) for s in (0, 1)]
+    results = [_result("iss-faithful", s, fast) for s in (0, 1)] + [_result("grid319", s, slow) for s in (0, 1)]
     results += [_result("scripted", s, [1] * 40) for s in (0, 1)]
     results += [_result("reactive", s, [0, 1] * 20) for s in (0, 1)]
     rows = {row.agent: row for row in summarise(task, results)}
-    assert rows["iss-paper"].to_80.median == 16 and rows["grid319"].to_80.median == 36
+    assert rows["iss-faithful"].to_80.median == 16 and rows["grid319"].to_80.median == 36
     assert rows["grid319"].end_success == pytest.approx(0.5) and rows["grid319"].of_scripted == pytest.approx(0.5)
-    assert rows["grid319"].of_reactive == pytest.approx(1.0) and rows["iss-paper"].of_reactive == pytest.approx(2.0)
+    # One value over seeds: its median, and an interval of the mean that holds it alone.
+    assert rows["grid319"].end_success_median == pytest.approx(0.5)
+    assert rows["grid319"].end_success_interval == pytest.approx((0.5, 0.5))
+    assert rows["grid319"].of_reactive == pytest.approx(1.0) and rows["iss-faithful"].of_reactive == pytest.approx(2.0)
     top = headline(list(rows.values()))
     # The reactive controller learns nothing: it is a ceiling, not the best baseline.
     assert top["best_baseline"] == "grid319" and top["ratio_to_80"] == pytest.approx(16 / 36)
@@ -78,7 +82,7 @@ def test_summary_ratio_and_ceiling_by_hand():
 def test_on_a_gym_task_the_headline_is_the_defaults_not_the_best_named_learner():
     task = TASKS["MountainCar-v0"]
     fast, slow = [0] * 16 + [1] * 24, [0] * 20 + [1] * 20
-    results = [_result("iss-ab", s, fast, task=task.name) for s in (0, 1)]
+    results = [_result("iss-faithful", s, fast, task=task.name) for s in (0, 1)]
     results += [_result("iss", s, slow, task=task.name) for s in (0, 1)]
     results += [_result("tilecoding", s, slow, task=task.name) for s in (0, 1)]
     top = headline(summarise(task, results))
@@ -86,33 +90,38 @@ def test_on_a_gym_task_the_headline_is_the_defaults_not_the_best_named_learner()
     assert top["learner"] == "iss" and top["ratio_to_80"] == pytest.approx(1.0)
 
 
-def test_the_gym_learners_are_the_defaults_and_the_paper_s_two_split_policies():
-    task = TASKS["MountainCar-v0"]
+def test_a_named_learner_is_the_same_configuration_on_every_task_with_the_task_s_facts():
+    for name in LEARNERS:
+        configs = set()
+        for task in TASKS.values():
+            env = task.make_env()
+            agent = build_learner(name, task, env, seed=0)
+            env.close()
+            configs.add(agent.config)
+            assert agent.task == task.facts
+        assert configs == {named_learner(name)}, name
+    assert build_learner("iss", TASKS["MountainCar-v0"], TASKS["MountainCar-v0"].make_env(), 0).config == ISSConfig()
+    assert TASKS["soccer-real-paper"].facts == task_facts("real-robot") and TASKS["soccer-easy"].facts == task_facts()
+    assert TASKS["soccer-real-paper"].default_learner == REAL_ROBOT_LEARNER
+
+
+def test_the_tabular_baselines_are_the_learner_s_loop_over_a_fixed_grid():
+    task = TASKS["soccer-easy"]
     env = task.make_env()
-    defaults = build_learner("iss", task, env, seed=0).config
-    named = build_learner("iss-ab", task, env, seed=0).config
+    agent = build_learner("grid319", task, env, seed=0)
     env.close()
-    assert defaults == ISSConfig() and defaults.split_by == ("motion", "reward", "value")
-    assert defaults.replay_backward
-    assert {f.name for f in fields(ISSConfig) if getattr(named, f.name) != getattr(defaults, f.name)} == {
-        "split_by", "replay_backward"}
-    assert named.split_by == ("prediction", "reward") and not named.replay_backward
-    # The named variants of the defaults differ from them in the split policies alone.
-    for name, split_by in (("iss-prediction", ("prediction", "reward", "value")),
-                           ("iss-prediction-motion", ("prediction", "motion", "reward", "value")),
-                           ("iss-motion-b", ("motion", "reward"))):
-        config = build_learner(name, task, env, seed=0).config
-        assert config == ISSConfig(split_by=split_by)
-    with pytest.raises(ValueError, match="iss-ab"):
-        build_learner("iss-ab", TASKS["soccer-easy"], env, seed=0)
+    config = agent.config
+    assert type(config.states.partition).__name__ == "Grid319" and not agent.resumable
+    assert (config.values.rewards.gamma, config.values.rewards.failure, config.actions.epsilon) == (0.95, -1.0, 0.1)
 
 
-def test_the_soccer_learners_keep_the_paper_s_split_policies_and_one_update_per_action():
-    # The gym defaults' value split and backward replay were not measured on the soccer task.
-    for learner in ("iss-faithful", "iss-paper", "iss-primitive", "iss-plan"):
-        config = ShootConfig(learner=learner).agent_config()
-        assert config.split_by == ("prediction", "reward") and not config.replay_backward
-        assert config.value_split_p == 0.001
+def test_the_end_success_interval_is_a_bootstrap_of_the_seeds_mean_by_hand():
+    # Two seeds ending at 0 and at 1 (of the last 200): mean 0.5; resampled means are 0, 0.5 or 1,
+    # a quarter of draws each at the ends, so the 95 % interval spans [0, 1]; median 0.5.
+    task = TASKS["soccer-easy"]
+    results = [_result("grid319", 0, [0] * 200), _result("grid319", 1, [1] * 200)]
+    row = summarise(task, results)[0]
+    assert row.end_success == 0.5 and row.end_success_median == 0.5 and row.end_success_interval == (0.0, 1.0)
 
 
 def test_result_files_round_trip_and_corrupt_ones_are_named(tmp_path):
@@ -203,7 +212,7 @@ def test_every_run_s_setup_is_json_data_that_names_the_learner_s_settings():
             assert setup["task"]["env_id"] == task.env_id and setup["agent"] == agent
         env.close()
     env = TASKS["MountainCar-v0"].make_env()
-    assert run_setup("iss", TASKS["MountainCar-v0"], env)["learner"]["config"]["split_by"] == [
+    assert run_setup("iss", TASKS["MountainCar-v0"], env)["learner"]["config"]["states"]["split_by"] == [
         "motion", "reward", "value"]
     tiles = run_setup("tilecoding", TASKS["MountainCar-v0"], env)["learner"]
     assert (tiles["class"], tiles["gamma"], tiles["step_size"], tiles["coder"]["tilings"]) == ("SarsaLambdaAgent", 1.0, 0.5, 8)
@@ -212,9 +221,10 @@ def test_every_run_s_setup_is_json_data_that_names_the_learner_s_settings():
 def test_a_result_made_with_other_settings_is_refused_by_name(tmp_path, monkeypatch):
     # The same agent name, new defaults: the old result is not read as the new learner's.
     run_comparison(["MountainCar-v0"], ["iss"], [0], tmp_path, trials=1, n_jobs=1)
-    monkeypatch.setitem(GYM_LEARNERS, "iss", {"alpha": 0.5, "gamma": 0.8})
-    with pytest.raises(ValueError, match=r"seed0.json was made with other settings \(learner.config.alpha: 0.25 then, "
-                                         r"0.5 now; learner.config.gamma: 0.9 then, 0.8 now\)"):
+    changed = named_learner("iss", {"values": {"alpha": 0.5, "rewards": {"gamma": 0.8}}})
+    monkeypatch.setattr(contenders, "named_learner", lambda name: changed)
+    with pytest.raises(ValueError, match=r"seed0.json was made with other settings \(learner.config.values.alpha: 0.25 "
+                                         r"then, 0.5 now; learner.config.values.rewards.gamma: 0.9 then, 0.8 now\)"):
         run_comparison(["MountainCar-v0"], ["iss"], [0], tmp_path, trials=1, n_jobs=1)
     # A file from before results recorded their settings cannot be checked, so it is not used.
     path = result_path(tmp_path, "MountainCar-v0", "iss", 0)
@@ -226,8 +236,8 @@ def test_a_result_made_with_other_settings_is_refused_by_name(tmp_path, monkeypa
 
 
 @pytest.mark.parametrize(("agent", "option", "not_default", "message"), [
-    ("iss-lost-sides", ("config", "grid_action_cuts"), ("config", "grid_action_cuts", True),
-     "learner.config.grid_action_cuts: not recorded then, True now"),
+    ("iss-persist-time", ("config", "states", "min_goal_share_gap"), ("states", "min_goal_share_gap", 0.5),
+     "learner.config.states.min_goal_share_gap: not recorded then, 0.5 now"),
     ("tilecoding", ("epsilon",), ("failure_reward",), "learner.failure_reward: not recorded then, -1.0 now"),
 ])
 def test_a_result_from_before_an_option_existed_is_read_while_the_option_keeps_its_default(tmp_path, monkeypatch,
@@ -249,8 +259,9 @@ def test_a_result_from_before_an_option_existed_is_read_while_the_option_keeps_i
     drop(option)
     again = run_comparison(["soccer-easy"], [agent], [0], tmp_path, trials=1, n_jobs=1)["soccer-easy"][0]
     assert again.success.tolist() == first.success.tolist()
-    if agent.startswith("iss"):  # the same option, now set away from its default
-        monkeypatch.setitem(LEARNERS, agent, {**LEARNERS[agent], not_default[-2]: not_default[-1]})
+    if agent in LEARNERS:  # the same option, now set away from its default
+        changed = named_learner(agent, {not_default[0]: {not_default[1]: not_default[2]}})
+        monkeypatch.setattr(contenders, "named_learner", lambda name: changed)
     else:  # the soccer task sets tile coding's failure reward (-1) away from its constructor's (0)
         drop(not_default)
     with pytest.raises(ValueError, match=message):
@@ -284,11 +295,11 @@ def test_tiny_sweep_on_a_local_ray_instance(tmp_path):
 
 def test_cli_compare_prints_and_writes_the_table(tmp_path, capsys):
     out = tmp_path / "cmp"
-    argv = ["compare", "--tasks", "soccer-easy", "--agents", "iss-primitive", "scripted", "--seeds", "0", "--trials", "2",
+    argv = ["compare", "--tasks", "soccer-easy", "--agents", "iss-faithful", "scripted", "--seeds", "0", "--trials", "2",
             "--jobs", "1", "--out", str(out)]
     assert main(argv) == 0
     printed = capsys.readouterr().out
-    assert "iss-primitive" in printed and "scripted" in printed
+    assert "iss-faithful" in printed and "scripted" in printed
     assert (out / "soccer-easy" / "table.md").exists() and (out / "soccer-easy" / "curves.png").exists()
 
 

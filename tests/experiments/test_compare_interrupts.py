@@ -20,7 +20,7 @@ from issrl import interrupts
 from issrl.experiments import contenders
 from issrl.experiments import compare
 from issrl.experiments.compare import SeedResult, Stopped, checkpoint_path, result_path, run_seed
-from issrl.experiments.config import LEARNERS
+from issrl.learner import named_learner
 
 
 class _SignalAtReset(gym.Wrapper):
@@ -113,12 +113,13 @@ def test_a_seed_resumed_under_other_library_versions_records_both_and_runs_on(tm
 
 
 def test_a_checkpoint_made_with_other_settings_is_refused_by_name(tmp_path, monkeypatch):
-    # The iss learner stopped after trial 4; its soccer settings then change under the same name.
+    # The iss learner stopped after trial 4; its settings then change under the same name.
     out = tmp_path / "out"
     _interrupted(monkeypatch, out, "iss", 10, 3)
-    monkeypatch.setitem(LEARNERS, "iss", {**LEARNERS["iss"], "alpha": 0.5})
-    with pytest.raises(ValueError, match=r"seed0.checkpoint was made with other settings \(learner.config.alpha: 0.25 then, "
-                                         r"0.5 now\)"):
+    changed = named_learner("iss", {"values": {"alpha": 0.5}})
+    monkeypatch.setattr(contenders, "named_learner", lambda name: changed)
+    with pytest.raises(ValueError, match=r"seed0.checkpoint was made with other settings \(learner.config.values.alpha: "
+                                         r"0.25 then, 0.5 now\)"):
         run_seed("soccer-easy", "iss", 0, 10, out)
 
 

@@ -9,10 +9,10 @@ from issrl.experiments.contenders import TASKS, build_learner
 
 @pytest.mark.slow
 def test_the_default_learner_learns_easy_shots_with_few_states():
-    # Random play scores about 8 % of easy starts (README, calibration). The default learner scores
+    # Random play scores about 8 % of easy starts (docs/environment.md). The default learner scores
     # most of its first 300 trials in one cell, builds its grid from them, dips while the grid's
-    # values start afresh and scores nearly every shot again by trial 500, within 20 states (README,
-    # "The cuts the action needs": seed 1 scored 91, 100, 100, 74, 100 % per 100 trials, 12 states).
+    # values start afresh and scores nearly every shot again by trial 500, within 20 states (seed 1
+    # scored 91, 100, 100, 74, 100 % per 100 trials, 12 states).
     task = TASKS["soccer-easy"]
     env = task.make_env()
     agent = build_learner(DEFAULT_LEARNER, task, env, seed=1)
@@ -24,10 +24,10 @@ def test_the_default_learner_learns_easy_shots_with_few_states():
 
 
 def test_the_default_learner_prices_endless_acting_below_failing():
-    # With a cost per control step, acting forever is worth -time_cost / (1 - gamma). At or above
+    # With a cost per control step, acting forever is worth -step_cost / (1 - gamma). At or above
     # the failure reward (-1), idling to the time limit is as good as trying, and on `paper` starts,
     # where one state holds everything, the learner idled (docs/research-log.md, "Actions that outlast the step cap").
-    config = ShootConfig().agent_config()
-    assert config.discount == "per_step" and config.action_reward == 0.0
-    assert -config.time_cost / (1.0 - config.gamma) == pytest.approx(-2.0)
-    assert -config.time_cost / (1.0 - config.gamma) < config.failure_reward
+    rewards = ShootConfig().agent_config().values.rewards
+    assert rewards.scheme == "time"
+    assert -rewards.step_cost / (1.0 - rewards.gamma) == pytest.approx(-2.0)
+    assert -rewards.step_cost / (1.0 - rewards.gamma) < rewards.failure

@@ -38,7 +38,7 @@ def test_figures_4_5_6_and_10_from_tiny_runs(tmp_path):
     ten = figure_10(out, seed=0, config=TINY, runs_dir=runs, candidates=2)
     assert png_size(ten["png"])[0] > 400 and ten["gif"].exists()
     # The plane of a grid from the returns, which stores no data, is drawn without them.
-    grid = replace(TINY, learner="iss-return-grid", agent={"grid_after": 2})
+    grid = replace(TINY, agent={"states": {"after": 2}})
     grid_five = figure_5(out, seed=0, config=grid, runs_dir=runs, trial=3, resolution=20)
     assert grid_five["trial"] == 3 and png_size(grid_five["png"])[0] > 400
 
@@ -92,8 +92,8 @@ def test_shoot_runs_the_real_robot_condition_from_its_flag(tmp_path):
 
 
 def test_a_bad_setting_is_reported_by_the_command(tmp_path, capsys):
-    assert main(["shoot", "--trials", "2", "--out", str(tmp_path), "--set", "agent.alpha=7"]) == 2
-    assert "alpha=7" in capsys.readouterr().err
+    assert main(["shoot", "--trials", "2", "--out", str(tmp_path), "--set", "agent.values.alpha=7"]) == 2
+    assert "agent.values.alpha=7" in capsys.readouterr().err
 
 
 @pytest.mark.slow
@@ -101,7 +101,7 @@ def test_training_lifts_success_well_above_the_untrained_learner(tmp_path):
     # The untrained learner is the same learner with alpha = 0: its Q never moves from 0, so it
     # picks its actions at random.
     trained = ShootConfig(start="easy", trials=300, checkpoint_every=300, snapshot_trials=())
-    untrained = trained.with_overrides({"trials": 100, "agent.alpha": 0.0})
+    untrained = trained.with_overrides({"trials": 100, "agent.values.alpha": 0.0})
     learned = figure_4(tmp_path / "a", seeds=[0], config=trained, runs_dir=tmp_path / "a")["success_last20"]
     random = figure_4(tmp_path / "b", seeds=[0], config=untrained, runs_dir=tmp_path / "b")["success_last20"]
     untrained_rate = random[19::20].sum() / 100

@@ -1,14 +1,9 @@
-"""A learner of its own states rises past what random play and forward score on `paper` starts.
+"""The default learner rises past what random play and forward score on `paper` starts, and holds.
 
-The default preset's short seeded run of the learner issue, with the default learner
-(`iss-action-cuts`: one cell for 300 trials, then the grid of the axis cuts their returns support
-less those across which the return only shifts, and each lost object's side; values afresh):
-29.7 % over the last 200 trials, the mean of seeds 0-29, against the reactive ceiling's 84.7 %
-(README, "The cuts the action needs"). `iss-oblique` (policy B crediting whole trials and cutting
-along the alignment, at most 50 states), a learner of the paper's own split rules, does it
-modestly: 13.2 % over seeds 0-9 (docs/research-log.md, "Policy B along the alignment of ball and
-goal"). Seed 0 is the first seed, not a chosen one: it ends at 58.5 % and 13.5 %, against the
-seeds' medians of 27.5 % and 12.2 %.
+The default preset's seeded run with the default learner (`iss-action-cuts`: one cell for 300
+trials, then the grid of the axis cuts their returns support that the action needs, with each lost
+object's side; values afresh). Seed 0 is the first seed, not a chosen one: it ends at 58.5 % over
+the last 200 trials, where the seeds' mean is about 30 % (README, "Results").
 """
 
 import numpy as np
@@ -22,11 +17,10 @@ TRIALS, HELD, BLOCK = 1500, 500, 100
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("learner", [DEFAULT_LEARNER, "iss-oblique"])
-def test_a_learner_of_its_states_rises_well_past_random_and_forward_on_paper_starts_and_holds(learner):
+def test_the_default_learner_rises_well_past_random_and_forward_on_paper_starts_and_holds():
     task = TASKS["soccer-paper"]
     env = task.make_env()
-    agent = build_learner(learner, task, env, seed=0)
+    agent = build_learner(DEFAULT_LEARNER, task, env, seed=0)
     success = np.array(agent.train(env, TRIALS).success, dtype=float)
     env.close()
     # The two policies that learn nothing, on as many seeded `paper` starts.

@@ -1,7 +1,6 @@
 """Runs on disk: folders, metrics, checkpoints, resume, corrupt files."""
 
 import csv
-from dataclasses import asdict
 
 import pytest
 
@@ -76,7 +75,7 @@ def test_another_configuration_in_the_same_folder_is_refused(tmp_path):
     with pytest.raises(ValueError, match=r"another configuration \(env.sensor_noise_std: None -> 0.01\)"):
         run_shoot(TINY.with_overrides({"env.sensor_noise_std": 0.01}), seed=0, out_dir=tmp_path)
     # A changed learner setting is another run folder (its name says what changed), not a clash.
-    assert TINY.with_overrides({"agent.alpha": 0.5}).run_name(0) != TINY.run_name(0)
+    assert TINY.with_overrides({"agent.values.alpha": 0.5}).run_name(0) != TINY.run_name(0)
 
 
 @pytest.mark.parametrize(
@@ -84,7 +83,8 @@ def test_another_configuration_in_the_same_folder_is_refused(tmp_path):
     [({"env.nonexistent": 1}, 0, r"unknown environment setting\(s\) \['env.nonexistent'\]"),
      ({"env.sensor_noise_std": -1}, 0, "env.sensor_noise_std=-1"),
      ({"env.ball_radius_m": -1}, 0, "env.ball_radius_m=-1"),
-     ({"agent.gamma": "abc"}, 0, "agent.gamma='abc'"),
+     ({"agent.values.rewards.gamma": "abc"}, 0, "agent.values.rewards.gamma='abc'"),
+     ({"agent.states.sides": [0]}, 0, r"agent settings: unknown setting\(s\) \['states.sides'\]"),
      ({}, -1, "seed=-1")],
 )
 def test_a_bad_setting_is_named_and_leaves_no_folder_behind(tmp_path, overrides, seed, message):
@@ -120,53 +120,43 @@ def test_a_corrupt_checkpoint_or_config_is_a_clear_error_and_touches_nothing(tmp
 
 
 def test_config_overrides_and_toml_round_trip(tmp_path):
-    config = ShootConfig().with_overrides({"trials": 10, "agent.alpha": 0.5, "env.sensor_noise_std": 0.01})
-    assert config.trials == 10 and config.agent_config().alpha == 0.5 and config.env_kwargs()["sensor_noise_std"] == 0.01
+    config = ShootConfig().with_overrides({"trials": 10, "agent.values.alpha": 0.5, "env.sensor_noise_std": 0.01,
+                                           "agent.values.rewards.step_cost": 0.02})
+    learner = config.agent_config()
+    assert config.trials == 10 and learner.values.alpha == 0.5 and config.env_kwargs()["sensor_noise_std"] == 0.01
+    assert learner.values.rewards.step_cost == 0.02 and learner.values.rewards.gamma == 0.995
     save_config(config, tmp_path / "c.toml")
     assert load_config(tmp_path / "c.toml").to_document() == config.to_document()
     with pytest.raises(ValueError, match="tirals"):
         ShootConfig().with_overrides({"tirals": 3})
     with pytest.raises(ValueError, match="learning_rate"):
         ShootConfig(agent={"learning_rate": 1.0})
+    with pytest.raises(ValueError, match="agent.values.alpha=2"):
+        ShootConfig(agent={"values": {"alpha": 2}})
 
 
 def test_the_learner_and_its_changed_settings_name_the_run_and_rerun_it(tmp_path):
-    # `--set agent.action_mode=primitive` once trained in primitive mode in a folder named
-    # iss-paper whose saved config reran in paper mode (two owners of one setting).
-    config = ShootConfig(learner="iss-paper").with_overrides({"agent.action_mode": "primitive"})
-    assert config.run_name(0).endswith("__iss-paper+action_mode=primitive__seed0")
+    config = ShootConfig(learner="iss-faithful").with_overrides({"agent.actions.mode": "primitive"})
+    assert config.run_name(0).endswith("__iss-faithful+actions.mode=primitive__seed0")
     save_config(config, tmp_path / "c.toml")
     again = load_config(tmp_path / "c.toml")
-    assert again.agent_config().action_mode == "primitive" and again.run_name(0) == config.run_name(0)
+    assert again.agent_config().actions.mode == "primitive" and again.run_name(0) == config.run_name(0)
     with pytest.raises(ValueError, match="action_mode"):
         ShootConfig().with_overrides({"action_mode": "primitive"})
-    named = ShootConfig(learner="iss-reward")
-    assert named.agent_name == "iss-reward" and named.agent_config().split_by == ("reward",)
+    named = ShootConfig(learner="iss-persist-time")
+    assert named.agent_name == "iss-persist-time" and named.agent_config().states.split_by == ("reward",)
     # Setting what the learner already sets changes nothing, and the name says so.
-    assert ShootConfig(learner="iss-reward", agent={"split_by": ["reward"]}).agent_name == "iss-reward"
+    assert ShootConfig(learner="iss-persist-time", agent={"states": {"split_by": ["reward"]}}).agent_name == "iss-persist-time"
     with pytest.raises(ValueError, match="learner='iss-x' is not one of"):
         ShootConfig(learner="iss-x")
 
 
 def test_the_faithful_learner_is_section_4_as_written():
     config = ShootConfig(learner="iss-faithful").agent_config()
-    assert config.action_mode == "paper" and config.split_by == ("prediction", "reward")
-    assert config.goal_reward == 1.0 and config.action_reward == config.failure_reward == -0.1
-    assert config.epsilon == 0.1 and config.discount == "per_action" and config.plan_memory == 0
-
-
-def test_each_ablation_row_of_iss_oblique_drops_one_of_its_two_options():
-    both = asdict(ShootConfig(learner="iss-oblique").agent_config())
-    assert (both["reward_credit"], both["reward_cut"], both["max_states"]) == ("trial", "oblique", 50)
-    for learner, dropped in (("iss-trial-credit", {"reward_cut": "two_means"}), ("iss-oblique-cut", {"reward_credit": "action"})):
-        row = asdict(ShootConfig(learner=learner).agent_config())
-        assert {k: v for k, v in row.items() if both[k] != v} == dropped, learner
-
-
-def test_iss_motion_b_is_iss_persist_time_with_the_motion_split_within_50_states():
-    default = asdict(ShootConfig(learner="iss-persist-time").agent_config())
-    row = asdict(ShootConfig(learner="iss-motion-b").agent_config())
-    assert {k: v for k, v in row.items() if default[k] != v} == {"split_by": ("motion", "reward"), "max_states": 50}
+    assert config.actions.mode == "paper" and config.states.split_by == ("prediction", "reward")
+    rewards = config.values.rewards
+    assert rewards.scheme == "paper" and (rewards.goal, rewards.action, rewards.failure) == (1.0, -0.1, None)
+    assert config.actions.epsilon == 0.1 and not config.values.replay_backward
 
 
 def test_the_default_learner_is_the_condition_s_and_a_config_file_names_the_one_that_ran(tmp_path):
@@ -175,59 +165,22 @@ def test_the_default_learner_is_the_condition_s_and_a_config_file_names_the_one_
     assert ShootConfig().named_learner == DEFAULT_LEARNER == "iss-action-cuts"
     real = ShootConfig().with_overrides({"condition": "real-robot"})
     assert real.named_learner == REAL_ROBOT_LEARNER == "iss-persist-time" and real.learner is None
-    assert ShootConfig(condition="real-robot", learner="iss").named_learner == "iss"
+    assert ShootConfig(condition="real-robot", learner="iss-faithful").named_learner == "iss-faithful"
     save_config(ShootConfig(start="easy"), tmp_path / "config.toml")
     assert load_config(tmp_path / "config.toml").learner == DEFAULT_LEARNER  # the file alone reruns it
 
 
-def test_iss_motion_b_learns_easy_starts_within_50_states(tmp_path):
-    # Seed 0 of the README's 10 `easy` seeds: no goal in its first 12 trials, a goal in each of trials
-    # 13-40 with 10 states (80 % of the last 20 after 28 trials; 20 states at 1,500).
-    config = ShootConfig(learner="iss-motion-b", start="easy", trials=40, snapshot_trials=())
-    rows = run_shoot(config, 0, tmp_path).metrics
-    success = [row["success"] for row in rows]
-    assert sum(success[-10:]) >= 8 and sum(success[:10]) < sum(success[-10:])
-    assert 1 < rows[-1]["states"] <= 50
-
-
 def test_each_trial_resets_with_its_start_and_ball():
-    config = ShootConfig(start="wide", curriculum_trials=10, ball_change_trial=12)
-    assert config.reset_options(0) == {"start": "easy"}
+    config = ShootConfig(start="wide", ball_change_trial=12)
     assert config.reset_options(11) == {"start": "wide"}
     assert config.reset_options(12) == {"start": "wide", "ball_radius": 0.16}
-
-
-def test_curriculum_moves_from_easy_to_the_chosen_start():
-    config = ShootConfig(start="paper", curriculum_trials=200)
-    starts = [config.start_for(t) for t in range(300)]
-    assert config.task == "SoccerShoot-paper-from-easy200"
-    easy_per_block = [starts[i : i + 50].count("easy") for i in range(0, 300, 50)]
-    assert easy_per_block[0] >= 40 and easy_per_block == sorted(easy_per_block, reverse=True)
-    assert easy_per_block[-2:] == [0, 0]
-    assert ShootConfig().start_for(0) == "paper"
-    with pytest.raises(ValueError, match="curriculum_trials=-1"):
-        ShootConfig(curriculum_trials=-1)
-
-
-def test_a_curriculum_run_with_replay_resumes_to_the_straight_result(tmp_path):
-    config = TINY.with_overrides({
-        "start": "paper", "curriculum_trials": 4,
-        "agent.replay_backward": True, "agent.replay_memory": 40, "agent.replay_samples": 10,
-    })
-    run_shoot(config, seed=2, out_dir=tmp_path / "straight")
-    with pytest.raises(Interrupt):
-        run_shoot(config, seed=2, out_dir=tmp_path / "resumed", on_trial=stop_after(3))
-    run_shoot(config, seed=2, out_dir=tmp_path / "resumed", resume=True)
-    name = config.run_name(2)
-    assert without_wall_time(tmp_path / "resumed" / name / "metrics.csv") == without_wall_time(
-        tmp_path / "straight" / name / "metrics.csv"
-    )
+    assert config.task == "SoccerShoot-wide-ballx2at12"
 
 
 def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
     config = TINY.with_overrides({"condition": "real-robot", "trials": 3})
     assert config.env_id == "issrl/SoccerShootReal-v0" and config.env_kwargs()["observation_mode"] == "image"
-    assert config.agent_config().dt_s == 0.03, "the learner's time step follows the 30 ms sampling"
+    assert config.task_facts.dt_s == 0.03, "the learner's time step follows the 30 ms sampling"
     result = run_shoot(config, seed=0, out_dir=tmp_path)
     assert result.run_dir.name == f"SoccerShootReal-easy__{REAL_ROBOT_LEARNER}__seed0"
     assert len(result.metrics) == 3 and result.agent.n_data > 0
@@ -236,11 +189,12 @@ def test_the_real_robot_condition_learns_from_camera_images(tmp_path):
         ShootConfig(condition="lab")
 
 
-def test_the_real_robot_condition_windows_the_default_learners_gradients_but_not_the_papers():
-    real = ShootConfig(condition="real-robot")
-    assert real.agent_config().gradient_window == 20 and ShootConfig().agent_config().gradient_window == 1
-    assert ShootConfig(condition="real-robot", learner="iss-faithful").agent_config().gradient_window == 1
-    assert real.with_overrides({"agent.gradient_window": 3}).agent_config().gradient_window == 3
+def test_the_real_robot_condition_windows_every_learner_s_gradients():
+    # The window is the condition's, a fact of its noisy 30 ms samples, not a learner's setting.
+    for learner in ("iss-persist-time", "iss-faithful"):
+        assert ShootConfig(condition="real-robot", learner=learner).task_facts.gradient_window == 20
+        assert ShootConfig(learner=learner).task_facts.gradient_window == 1
+    assert ShootConfig(env={"control_dt_s": 0.05}).task_facts.dt_s == 0.05
 
 
 @pytest.mark.slow

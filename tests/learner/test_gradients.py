@@ -1,12 +1,10 @@
-"""Gradients that survive noise: a windowed slope on a noisy ramp, exact lines, broken runs, and
-the sensor noise read back from data."""
+"""Gradients that survive noise: a windowed slope on a noisy ramp, exact lines and broken runs."""
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from issrl.learner.gradients import GradientWindow, slope_noise_factor
-from issrl.learner.noise import sensor_noise
 
 DT = 0.03  # the real robot's sampling
 
@@ -53,49 +51,3 @@ def test_another_primitive_or_a_jump_starts_a_new_run():
     assert w.push(1, line[7], line[8]) is None  # not from the last s_next: a new run
     w.reset()
     assert w.push(1, line[8], line[9]) is None
-
-
-def test_the_sensor_noise_is_read_back_per_feature_from_a_moving_trial():
-    rng = np.random.default_rng(1)
-    t = np.arange(600) * DT
-    clean = np.column_stack([np.sin(t), 0.3 + 0.1 * t, np.zeros_like(t)])
-    sigma = np.array([0.02, 0.01, 0.0])
-    noisy = clean + rng.normal(0.0, 1.0, clean.shape) * sigma
-    found = sensor_noise(noisy, np.ones(len(t) - 2, dtype=bool))
-    np.testing.assert_allclose(found[:2], sigma[:2], rtol=0.1)
-    assert found[2] == 0.0
-    assert np.all(sensor_noise(clean, np.ones(len(t) - 2, dtype=bool)) < 1e-3)  # the curvature alone
-    assert sensor_noise(noisy[:11], np.zeros(9, dtype=bool)) is None  # no unbroken triple
-
-
-def test_the_learner_reads_the_real_robot_conditions_noise_from_its_first_trial():
-    from issrl import ISSAgent
-    from issrl.experiments.config import ShootConfig
-    from issrl.presets import REAL_ROBOT_ENV_KWARGS
-
-    for condition, seed in (("real-robot", 0), ("real-robot", 2), ("simulation", 0)):
-        config = ShootConfig(condition=condition, start="easy", learner="iss-persist-time", agent={"noise_aware": True})
-        env = config.make_env()
-        agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=seed)
-        agent.train(env, 1)
-        if condition == "simulation":
-            assert np.all(agent.noise_ < 0.002)  # the motion's curvature only
-        else:  # image features carry a little more than the noise put on them (pixels, stray pixels)
-            ratio = agent.noise_ / np.array(REAL_ROBOT_ENV_KWARGS["sensor_noise_std"])
-            assert np.all((ratio > 0.6) & (ratio < 1.4)), ratio
-
-
-def test_a_saved_learner_keeps_its_noise_and_widened_thresholds(tmp_path):
-    from issrl import ISSAgent
-    from issrl.experiments.config import ShootConfig
-
-    config = ShootConfig(condition="real-robot", start="easy", agent={"noise_aware": True, "gradient_window": 5})
-    env = config.make_env()
-    agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), seed=0)
-    agent.train(env, 2)
-    loaded = ISSAgent.load(agent.save(tmp_path / "model"))
-    np.testing.assert_array_equal(loaded.noise_, agent.noise_)
-    assert loaded.store_.eps == agent.store_.eps > config.agent_config().eps
-    assert loaded.segmentation_.variance_threshold == agent.segmentation_.variance_threshold
-    # and it goes on as the original does
-    assert loaded.train(env, 1).rows()[0]["n_data"] == agent.train(env, 1).rows()[0]["n_data"]

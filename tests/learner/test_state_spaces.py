@@ -1,23 +1,29 @@
-"""The learner's loop over other state spaces: fixed partitions (the tabular baselines) and a
-frozen learned one (swap experiments as constructor arguments)."""
+"""The learner's loop over a fixed partition (the tabular baselines' strategy), and the action
+rules that every state space shares: the step cap, a cut primitive going on, policy B's credit."""
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from issrl.agent import ISSAgent
 from issrl.baselines import UniformGrid
 from issrl.experiments.contenders import TASKS, build_learner
-from issrl.learner import FixedStates, FrozenStates, ISSConfig, LostObjects
+from issrl.learner import (
+    ActionsConfig, FixedGridConfig, ISSAgent, ISSConfig, LostObjects, PaperRewards, Persist, ValuesConfig,
+)
 from tests.tasks import Corridor, PointRobot2D
 
-PRIMITIVE = {"action_mode": "primitive", "gamma": 0.95, "failure_reward": -1.0, "epsilon": 0.1}
 
-
-def on_grid(env, grid, seed=0, **settings):
-    config = ISSConfig(**{**PRIMITIVE, **settings})
-    return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed, states=FixedStates(grid))
+def on_grid(env, grid, seed=0, *, epsilon=0.1, failure=-1.0, max_macro_steps=60, replay_backward=True, margin=None):
+    """The learner over a fixed grid with section 6's rewards at gamma 0.95; with `margin`, a cut
+    primitive that moved at all goes on (`Persist`)."""
+    config = ISSConfig(
+        states=FixedGridConfig(grid),
+        values=ValuesConfig(rewards=PaperRewards(gamma=0.95, failure=failure), replay_backward=replay_backward),
+        actions=ActionsConfig(epsilon=epsilon, max_macro_steps=max_macro_steps,
+                              persist=None if margin is None else Persist(margin=margin, moved=0.0)),
+    )
+    return ISSAgent(env.observation_space, env.action_space, config=config, seed=seed)
 
 
 def test_one_update_per_macro_action_by_hand():
@@ -38,7 +44,7 @@ def test_the_step_cap_ends_an_action_that_never_leaves_its_state():
     # One bin for the whole corridor: the action is cut after 3 steps and bootstraps on itself.
     env = Corridor(step=0.1, max_steps=10)
     agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
-                    failure_reward=None, replay_backward=False)
+                    failure=None, replay_backward=False)
     agent.train(env, 1)
     # Four actions (3 + 3 + 3 + 1 steps, the last truncated), each -0.1 + 0.95 Q(s) from the current Q.
     q = 0.0
@@ -60,27 +66,10 @@ def test_same_seed_same_q_table():
 def test_learns_the_point_task_on_a_grid():
     # "stay" or a wall holds the state: a short step cap keeps such actions from eating the trial.
     env = PointRobot2D()
-    agent = on_grid(env, UniformGrid(low=(0.0, 0.0), high=(1.0, 1.0), bins=5), failure_reward=None,
-                    max_macro_steps=10, success_when="terminated")
+    agent = on_grid(env, UniformGrid(low=(0.0, 0.0), high=(1.0, 1.0), bins=5), failure=None, max_macro_steps=10)
     success = np.array(agent.train(env, 200).success, dtype=float)
     assert success[:20].mean() <= 0.5
     assert success[-50:].mean() >= 0.85
-
-
-def test_a_frozen_partition_keeps_its_states_and_data_while_values_learn():
-    env = PointRobot2D()
-    settings = ISSConfig(variance_threshold=1e-5, eps=0.04, action_mode="primitive", success_when="terminated")
-    learned = ISSAgent(env.observation_space, env.action_space, config=settings)
-    learned.train(env, 30)
-    frozen = ISSAgent(env.observation_space, env.action_space, config=settings, seed=1,
-                      states=FrozenStates(learned.states_))
-    log = frozen.train(env, 20)
-    assert set(log.n_states) == {learned.n_states} and set(log.n_data) == {learned.n_data}
-    assert frozen.q_.shape == (learned.n_states, env.action_space.n) and np.any(frozen.q_ != 0.0)
-    probe = np.array([0.3, 0.6])
-    assert frozen.classify(probe) == learned.classify(probe)
-    with pytest.raises(TypeError, match="FrozenStates"):
-        frozen.save("unused")
 
 
 def test_bad_settings_are_refused():
@@ -88,10 +77,14 @@ def test_bad_settings_are_refused():
     grid = UniformGrid(low=(0.0,), high=(4.0,), bins=4)
     with pytest.raises(ValueError, match="epsilon=1.5"):
         on_grid(env, grid, epsilon=1.5)
-    with pytest.raises(ValueError, match="success_when='sometimes'"):
-        on_grid(env, grid, success_when="sometimes")
     with pytest.raises(ValueError, match="trials=-1"):
         on_grid(env, grid).train(env, -1)
+    with pytest.raises(ValueError, match="actions.mode='paper'.*'fixed-grid'"):
+        ISSConfig(states=FixedGridConfig(grid), actions=ActionsConfig(mode="paper"))
+    with pytest.raises(TypeError, match="is not saved"):
+        agent = on_grid(env, grid)
+        agent.train(env, 1)
+        agent.save("unused")
 
 
 @pytest.mark.slow
@@ -128,7 +121,7 @@ def test_a_cut_margin_lets_a_primitive_outlast_the_step_cap():
     for margin in (None, 0.1):
         env = Corridor(step=0.1, n_actions=2, max_steps=60)
         agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
-                        failure_reward=None, success_when="terminated", cut_margin=margin)
+                        failure=None, margin=margin)
         results[margin] = agent.train(env, 20)
     assert not any(results[None].success)
     assert all(results[0.1].success[1:]) and set(results[0.1].steps[1:]) == {28}
@@ -137,7 +130,7 @@ def test_a_cut_margin_lets_a_primitive_outlast_the_step_cap():
 def test_the_greedy_policy_goes_on_past_a_cut_as_training_did():
     env = Corridor(step=0.1, n_actions=2, max_steps=60)
     agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
-                    failure_reward=None, success_when="terminated", cut_margin=0.1)
+                    failure=None, margin=0.1)
     agent.train(env, 5)
     obs, _ = env.reset()
     agent.reset_policy()
@@ -155,24 +148,20 @@ def test_a_cut_primitive_that_left_the_output_where_it_was_stops_whatever_the_ma
     # (x >= 3) after 3 + 30 steps. Going on by the margin alone would back into the wall all trial.
     env = Corridor(step=0.1, start=0.0, n_actions=2, max_steps=60)
     agent = on_grid(env, UniformGrid(low=(0.0,), high=(4.0,), bins=1), epsilon=0.0, max_macro_steps=3,
-                    failure_reward=None, success_when="terminated", cut_margin=10.0)
+                    failure=None, margin=10.0)
     agent.train(env, 0)
     agent.values_.q[0] = [-0.02, 0.0]
     log = agent.train(env, 1)
     assert log.success == [True] and log.steps == [33]
 
 
-@pytest.mark.parametrize("credit", ["action", "trial"])
-def test_policy_b_credits_the_last_action_or_the_whole_trial(credit):
-    # One forward primitive cut every 3 steps: a shot of 28 steps is 10 actions in one state. With
-    # the paper's credit only the last action's data saw the goal; with trial credit all of them.
+def test_policy_b_credits_the_data_of_the_action_that_reached_the_goal():
+    # One forward primitive cut every 3 steps: a shot of 28 steps is 10 actions in one state, and
+    # only the last action's data saw the goal (our reading of 4.2).
     env = Corridor(step=0.1, n_actions=1, max_steps=60)
-    config = ISSConfig(split_by=("reward",), max_macro_steps=3, success_when="terminated", reward_credit=credit)
+    config = ISSConfig.from_dict({"states": {"split_by": ["reward"]}, "actions": {"max_macro_steps": 3}})
     agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=0)
     assert agent.train(env, 1).success == [True]
     store = agent.states_.store
     goals, others = store.goal_count[: store.n], store.other_count[: store.n]
-    if credit == "trial":
-        assert np.all(goals == 1) and np.all(others == 0)
-    else:
-        assert 0 < np.count_nonzero(goals) <= 3 < store.n and np.count_nonzero(others) == store.n - np.count_nonzero(goals)
+    assert 0 < np.count_nonzero(goals) <= 3 < store.n and np.count_nonzero(others) == store.n - np.count_nonzero(goals)

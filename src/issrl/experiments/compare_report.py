@@ -3,8 +3,9 @@
 Per agent and task: trials to reach 50 % and 80 % success (successes in the last 20 trials, the
 paper's Fig. 4 measure, reaching 10 and 16), as the median and interquartile range over seeds,
 with "not reached" counted as worse than any trial count; success over the task's last
-`end_window` trials, also as a fraction of the scripted ceiling (ground truth) and of the reactive
-ceiling (`reactive`, the five features alone) where the task has them; states or
+`end_window` trials, as the mean over seeds with a 95 % bootstrap interval of that mean and the
+median, also as a fraction of the scripted ceiling (ground truth) and of the reactive ceiling
+(`reactive`, the five features alone) where the task has them; states or
 parameters; environment steps used; wall time. Tasks with a registry reward threshold add the
 episodes until the mean return over `threshold_window` episodes first reaches it.
 
@@ -113,6 +114,9 @@ class AgentSummary:
     end_success: float
     """Mean over seeds of the success rate over the task's last `end_window` trials."""
     end_success_iqr: tuple[float, float]
+    end_success_median: float
+    end_success_interval: tuple[float, float]
+    """95 % bootstrap interval of the mean end success over seeds (`curves.bootstrap_band`)."""
     of_scripted: float | None
     """end_success / the scripted agent's end_success (None: no such ceiling on this task)."""
     of_reactive: float | None
@@ -147,6 +151,8 @@ def summarise(task: CompareTask, results: Sequence[SeedResult]) -> list[AgentSum
             to_80=Quartiles.of([trials_to_success(r.success, 0.8) for r in runs]),
             end_success=end,
             end_success_iqr=(float(np.quantile(ends[agent], 0.25)), float(np.quantile(ends[agent], 0.75))),
+            end_success_median=float(np.median(ends[agent])),
+            end_success_interval=tuple(float(x) for x in bootstrap_band(np.array(ends[agent]))),  # type: ignore[arg-type]
             of_scripted=end / ceilings["scripted"] if ceilings["scripted"] else None,
             of_reactive=end / ceilings["reactive"] if ceilings["reactive"] else None,
             to_threshold=threshold,
@@ -187,7 +193,8 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
 
 _CSV_COLUMNS = (
     "task", "agent", "seeds", "trials", "to50_median", "to50_q25", "to50_q75", "to50_reached", "to80_median",
-    "to80_q25", "to80_q75", "to80_reached", "end_success", "end_success_q25", "end_success_q75", "of_scripted", "of_reactive",
+    "to80_q25", "to80_q75", "to80_reached", "end_success", "end_success_q25", "end_success_q75", "end_success_median", "end_success_low",
+    "end_success_high", "of_scripted", "of_reactive",
     "to_threshold_median", "to_threshold_q25", "to_threshold_q75", "to_threshold_reached", "end_return", "size",
     "size_unit", "env_steps", "wall_time_s",
 )
@@ -197,7 +204,8 @@ def _csv_row(row: AgentSummary) -> dict[str, object]:
     values: dict[str, object] = {
         "task": row.task, "agent": row.agent, "seeds": row.seeds, "trials": row.trials,
         "end_success": round(row.end_success, 4), "end_success_q25": round(row.end_success_iqr[0], 4),
-        "end_success_q75": round(row.end_success_iqr[1], 4),
+        "end_success_q75": round(row.end_success_iqr[1], 4), "end_success_median": round(row.end_success_median, 4),
+        "end_success_low": round(row.end_success_interval[0], 4), "end_success_high": round(row.end_success_interval[1], 4),
         "of_scripted": "" if row.of_scripted is None else round(row.of_scripted, 4),
         "of_reactive": "" if row.of_reactive is None else round(row.of_reactive, 4), "end_return": round(row.end_return, 3),
         "size": row.size, "size_unit": row.size_unit, "env_steps": row.env_steps, "wall_time_s": round(row.wall_time_s, 2),
@@ -209,8 +217,8 @@ def _csv_row(row: AgentSummary) -> dict[str, object]:
 
 
 def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
-    end_label = f"success, last {task.end_window}"
-    header = ["agent", "trials to 50 %", "trials to 80 %", end_label]
+    end_label = f"success, last {task.end_window}: mean [95 % interval]"
+    header = ["agent", "trials to 50 %", "trials to 80 %", end_label, "median"]
     ceilings = [name for name in NOT_LEARNERS if any(getattr(r, f"of_{name}") is not None for r in rows)]
     header += [f"of {name}" for name in ceilings]
     if task.reward_threshold is not None:
@@ -220,13 +228,16 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
         f"### {task.name}: {rows[0].seeds} seeds x {rows[0].trials} trials" if rows else f"### {task.name}",
         "",
         "Trials to a success rate: median [interquartile range] (seeds that reached it / seeds), success counted over "
-        f"the last {SUCCESS_WINDOW} trials; end success: mean over seeds.",
+        f"the last {SUCCESS_WINDOW} trials; end success: mean over seeds [95 % bootstrap interval of the mean], "
+        "and median over seeds.",
         "",
         "| " + " | ".join(header) + " |",
         "|" + "---|" * len(header),
     ]
     for row in rows:
-        cells = [row.agent, row.to_50.text(), row.to_80.text(), f"{100 * row.end_success:.1f} %"]
+        low, high = row.end_success_interval
+        cells = [row.agent, row.to_50.text(), row.to_80.text(),
+                 f"{100 * row.end_success:.1f} % [{100 * low:.1f}, {100 * high:.1f}]", f"{100 * row.end_success_median:.1f} %"]
         for name in ceilings:
             share = getattr(row, f"of_{name}")
             cells.append("" if share is None else f"{share:.2f}")

@@ -9,7 +9,7 @@ from gymnasium import spaces
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from issrl.baselines.policy_search import RacingSearch
+from research.policy_search import RacingSearch
 
 
 class TwoRooms(gym.Env):
@@ -98,3 +98,10 @@ def test_bad_settings_raise_naming_the_setting(field, value):
     settings_ = {"n_states": 2, "n_actions": 3, "batch": 5, "search_trials": 10, field: value}
     with pytest.raises(ValueError, match=field):
         RacingSearch(_room, **settings_)
+
+
+def test_the_search_over_the_reactive_states_runs():
+    from research.reactive_search import search
+
+    last, greedy, policy = search(0, "easy", trials=70, search_trials=65, batch=5)
+    assert 0.0 <= last <= 1.0 and 0.0 <= greedy <= 1.0 and len(policy) == 7

@@ -1,14 +1,11 @@
-"""The axis cuts a run's returns support: returns to go, recording, the two cross-validated ratings, and the
-cuts the action needs."""
+"""The axis cuts a run's returns support: returns to go, the two cross-validated ratings, and the cuts
+the action needs."""
 
-import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium import spaces
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from issrl.experiments.cut_support import StepRecorder
 from issrl.segmentation.cut_support import RecordedSteps, SupportedCut, needed_cuts, returns_to_go, supported_cuts
 
 
@@ -23,43 +20,6 @@ def test_returns_to_go_by_hand_over_two_trials():
         returns_to_go(rewards, np.array([False, True, False]), 0.5, tail)
     with pytest.raises(ValueError, match="one length"):
         returns_to_go(rewards, ends[:2], 0.5, tail)
-
-
-class _Scripted(gym.Env):
-    """Observation = the step's index in the trial; each trial's (reward, terminated, truncated) are scripted."""
-
-    observation_space = spaces.Box(0.0, 10.0, shape=(1,), dtype=np.float64)
-    action_space = spaces.Discrete(2)
-
-    def __init__(self, trials):
-        self.trials, self.trial, self.t = trials, -1, 0
-
-    def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        self.trial, self.t = self.trial + 1, 0
-        return np.array([0.0]), {}
-
-    def step(self, action):
-        reward, terminated, truncated = self.trials[self.trial][self.t]
-        self.t += 1
-        return np.array([float(self.t)]), reward, terminated, truncated, {}
-
-
-def test_the_recorder_values_goals_failures_and_time_limits_and_drops_an_unfinished_trial():
-    goal = [(0.0, False, False), (1.0, True, False)]
-    failure = [(0.0, True, False)]
-    cut = [(0.0, False, True)]
-    unfinished = [(0.0, False, False), (0.0, False, False)]
-    env = StepRecorder(_Scripted([goal, failure, cut, unfinished]))
-    for trial in range(4):
-        env.reset()
-        for _ in range(2 if trial in (0, 3) else 1):
-            env.step(trial % 2)
-    steps = env.steps(gamma=0.5, step_cost=0.1, goal_reward=1.0, failure_reward=-1.0)
-    assert steps.points[:, 0].tolist() == [0.0, 1.0, 0.0, 0.0]  # the output each step started from
-    assert steps.primitives.tolist() == [0, 0, 1, 0] and steps.trials.tolist() == [0, 0, 1, 2]
-    endless = -0.1 / (1 - 0.5)
-    assert steps.returns == pytest.approx([-0.1 + 0.5 * 0.9, 0.9, -1.1, -0.1 + 0.5 * endless])
 
 
 def _grid_steps(returns_of, n=4000, seed=0):

@@ -5,6 +5,8 @@ sees is compared with what colour detection and pixel moments find in the render
 per feature the median and 95th percentile of the absolute error, in feature units and as a share
 of the feature's visible range, how often the two agree on whether the object is seen at all,
 and how often the goal's orientation has the same sign where it is clearly not frontal.
+
+Run: `python -m research.agreement --placements 1000` (docs/research-log.md, "Camera images").
 """
 
 from __future__ import annotations
@@ -91,3 +93,37 @@ def feature_agreement(
         "orientation compared": float(len(signs)),
     }
     return rows, summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m research.agreement`: the per-feature table and the summary shares."""
+    import argparse
+
+    from rich.console import Console
+    from rich.table import Table
+
+    parser = argparse.ArgumentParser(prog="python -m research.agreement", description=__doc__.splitlines()[0])
+    parser.add_argument("--placements", type=int, default=1000, help="random placements to compare (default: 1000)")
+    parser.add_argument("--seed", type=int, default=0, help="first placement seed (default: 0)")
+    args = parser.parse_args(argv)
+    if args.placements < 1 or args.seed < 0:
+        parser.error(f"--placements {args.placements} must be positive and --seed {args.seed} non-negative")
+    rows, summary = feature_agreement(args.placements, args.seed)
+    table = Table(title=f"Image features against geometric ones, {args.placements} placements (seed {args.seed} on)")
+    for column in ("feature", "compared", "median error", "95th percentile", "95th pct / range"):
+        table.add_column(column)
+    for row in rows:
+        table.add_row(row.feature, str(row.compared), f"{row.median_error:.4f}", f"{row.p95_error:.4f}",
+                      f"{100 * row.p95_share_of_range:.2f} %")
+    console = Console()
+    console.print(table)
+    console.print(
+        f"seen alike: ball {100 * summary['ball seen alike']:.1f} %, goal {100 * summary['goal seen alike']:.1f} %; "
+        f"goal orientation sign agrees in {100 * summary['orientation sign']:.1f} % of "
+        f"{summary['orientation compared']:.0f} placements with |orientation| > 0.02 rad"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

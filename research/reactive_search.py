@@ -1,13 +1,13 @@
 """What a policy search reaches over the reactive shooter's states, where Q-learning settles near 0.6.
 
-Usage: python benchmarks/reactive_search.py [--start paper] [--trials 1500] [--search-trials 1300]
+Usage: python -m research.reactive_search [--start paper] [--trials 1500] [--search-trials 1300]
        [--batch 5] [--seeds 0 1 2 ...] [--jobs 2]
 
-`issrl.baselines.RacingSearch` over `ControllerPartition(FeatureController(), 7)`, the states
-`issrl diagnose --swaps reactive` gives the learner's values (docs/research-log.md, "Over the reactive states the
+`research.policy_search.RacingSearch` over `ControllerPartition(FeatureController(), 7)`, the states
+`python -m research.diagnosis --swaps reactive` gives the learner's values (docs/research-log.md, "Over the reactive states the
 values settle below the reactive policy"): it searches for `--search-trials` trials and keeps its
 policy for the rest. Printed per seed: success over the last 200 trials, the kept policy's success
-over the 100 starts `issrl diagnose` traces greedy policies on (seeds 10,000 on), and the policy (one
+over the 100 starts `research.diagnosis` traces greedy policies on (seeds 10,000 on), and the policy (one
 primitive per state; states the shooter never names keep 0); then medians, and both over the
 shooter's own success on those 100 starts.
 """
@@ -22,8 +22,8 @@ import numpy as np
 from joblib import Parallel, delayed
 
 import issrl
-from issrl.baselines.discretisers import ControllerPartition
-from issrl.baselines.policy_search import RacingSearch
+from research.partitions import ControllerPartition
+from research.policy_search import RacingSearch
 from issrl.envs.car import Primitive
 from issrl.envs.reactive import FeatureController
 from issrl.experiments.calibration import success_rate

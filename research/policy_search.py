@@ -1,6 +1,6 @@
 """Racing coordinate search over the deterministic policies of a fixed state space (beyond the paper).
 
-An instrument beside the swap experiments of `issrl.experiments.diagnosis`, which run Q-learning over
+An instrument beside the swap experiments of `research.diagnosis`, which run Q-learning over
 fixed states. Over aliased states Q-learning need not settle on the best memoryless policy, even where
 the states can express it (Singh, Jaakkola and Jordan, 1994); over the reactive shooter's states on
 `paper` starts it settles near 0.6 of the ceiling (docs/research-log.md, "Over the reactive states the values settle

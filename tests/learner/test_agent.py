@@ -7,16 +7,27 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from issrl.agent import ISSAgent, ISSConfig, eq2_primitive, q_learning_update
 from issrl.experiments.compare_report import trials_to_success
-from issrl.learner import MacroTransition
+from issrl.learner import (
+    LEARNERS, ActionsConfig, FixedGridConfig, ISSAgent, ISSConfig, MacroTransition, PaperRewards, Persist,
+    ReturnGridConfig, TaskFacts, TimeRewards, ValuesConfig, eq2_primitive, named_learner, q_learning_update,
+)
+from issrl.learner.config import merged
+from issrl.learner.rewards import action_returns
+from issrl.learner.states import FinishedTrial
+from issrl.learner.values import replay
 from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
 
-POINT_SETTINGS = {"variance_threshold": 1e-5, "eps": 0.04, "action_mode": "paper", "epsilon": 0.1,
-                  "split_by": ("prediction", "reward"), "replay_backward": False}
+POINT = {"states": {"split_by": ["prediction", "reward"], "eps": 0.04, "variance_threshold": 1e-5},
+         "values": {"replay_backward": False}, "actions": {"mode": "paper", "epsilon": 0.1}}
 """The paper's method (target states, policies A and B, one update per action, 10 % random
 actions) at the point task's scale."""
+
+
+def point_config(**parts) -> ISSConfig:
+    """`POINT` with the nested `parts` put in."""
+    return ISSConfig.from_dict(merged(POINT, parts))
 
 
 def _rows(log) -> list[dict]:
@@ -24,9 +35,9 @@ def _rows(log) -> list[dict]:
     return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in log.rows()]
 
 
-def trained(trials=20, seed=0, **settings) -> tuple[ISSAgent, PointRobot2D]:
+def trained(trials=20, seed=0, **parts) -> tuple[ISSAgent, PointRobot2D]:
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**{**POINT_SETTINGS, **settings}), seed=seed)
+    agent = ISSAgent(env.observation_space, env.action_space, config=point_config(**parts), seed=seed)
     agent.train(env, trials)
     return agent, env
 
@@ -81,30 +92,31 @@ def test_queries_before_training_are_clear_errors():
 
 def test_hyperparameters_are_stored_as_given():
     env = PointRobot2D()
-    config = ISSConfig(alpha=0.5, action_mode="primitive")
-    agent = ISSAgent(env.observation_space, env.action_space, config=config, seed=3)
-    assert agent.seed == 3 and agent.config is config and agent.states is None
+    config, task = ISSConfig(values=ValuesConfig(alpha=0.5)), TaskFacts(dt_s=0.5)
+    agent = ISSAgent(env.observation_space, env.action_space, config=config, task=task, seed=3)
+    assert agent.seed == 3 and agent.config is config and agent.task is task
     assert not hasattr(agent, "values_")
+    assert ISSAgent(env.observation_space, env.action_space).config == ISSConfig() == named_learner("iss")
 
 
 def test_same_seed_same_log_and_q_table():
     logs = []
     for _ in range(2):
         env = PointRobot2D()
-        agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS), seed=4)
+        agent = ISSAgent(env.observation_space, env.action_space, config=point_config(), seed=4)
         logs.append(_rows(agent.train(env, 30)))
     assert logs[0] == logs[1]
     a, _ = trained(trials=30, seed=4)
     b, _ = trained(trials=30, seed=4)
     assert a.q_.shape == b.q_.shape and np.array_equal(a.q_, b.q_)
-    assert np.array_equal(a.store_.s[: a.n_data], b.store_.s[: b.n_data])
+    assert np.array_equal(a.states_.store.s[: a.n_data], b.states_.store.s[: b.n_data])
     c, _ = trained(trials=30, seed=5)
     assert not (c.q_.shape == a.q_.shape and np.array_equal(c.q_, a.q_))
 
 
 def test_training_log_has_one_row_per_trial():
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS))
+    agent = ISSAgent(env.observation_space, env.action_space, config=point_config())
     log = agent.train(env, 7)
     assert len(log) == 7 and log.trial == list(range(7))
     row = log.rows()[0]
@@ -114,7 +126,7 @@ def test_training_log_has_one_row_per_trial():
 
 def test_callback_sees_every_trial_and_can_stop_training():
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS))
+    agent = ISSAgent(env.observation_space, env.action_space, config=point_config())
     seen = []
     log = agent.train(env, 10, callback=lambda trial, row: seen.append(trial) or trial < 3)
     assert seen == [0, 1, 2, 3] and len(log) == 4
@@ -122,7 +134,7 @@ def test_callback_sees_every_trial_and_can_stop_training():
 
 def test_split_states_inherit_their_parents_q():
     agent, _ = trained(trials=10)
-    seg = agent.segmentation_
+    seg = agent.states_.segmentation
     parent = int(np.argmax(np.bincount(seg.labels[: agent.n_data])))
     agent.q_[parent, :5] = [0.1, 0.2, 0.3, 0.4, 0.5]
     old_labels, n_old = seg.labels[: agent.n_data].copy(), seg.n_states
@@ -134,10 +146,10 @@ def test_split_states_inherit_their_parents_q():
 
 
 def test_steps_across_a_visibility_change_never_enter_the_models():
-    settings = {"lost_position_features": (0,), "lost_position_threshold": 1.5}
+    task = TaskFacts(lost_position_features=(0,), lost_position_threshold=1.5)
     for lost, stored in ((True, False), (False, True)):
         env = Flicker(lost=lost)
-        agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**settings))
+        agent = ISSAgent(env.observation_space, env.action_space, task=task)
         agent.train(env, 2)
         assert (agent.n_data > 0) == stored
 
@@ -150,42 +162,29 @@ def test_act_follows_the_learned_policy():
     assert env.action_space.contains(action)
 
 
-def test_backward_replay_carries_the_goal_back_along_the_trial_by_hand():
-    """Two macro actions in one state, the second reaching the goal (alpha 0.25, gamma 0.9).
-
-    Replayed last to first: Q(0, 1) = 0.25 * 1 = 0.25, then Q(0, 0) = 0.25 * (-0.1 + 0.9 * 0.25)
-    = 0.03125. Replayed first to last, Q(0, 0) would be 0.25 * -0.1 = -0.025.
-    """
+def _replayed(rewards) -> np.ndarray:
+    """Two macro actions in one state of the point task, the second reaching the goal, replayed
+    last to first through the agent's eq. 1 (alpha 0.25): the Q of primitives 0 and 1."""
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(alpha=0.25, gamma=0.9, replay_backward=True))
+    agent = ISSAgent(env.observation_space, env.action_space,
+                     config=ISSConfig(values=ValuesConfig(alpha=0.25, rewards=rewards)))
     agent.train(env, 0)
     a, b, c = np.array([0.1, 0.1]), np.array([0.15, 0.1]), np.array([0.9, 0.9])
-    agent._replay_after_trial([MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, c, True, 7)])
-    assert agent.q_[0, :2] == pytest.approx([0.03125, 0.25])
+    trial = [MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, c, True, 7)]
+    replay(trial[::-1], agent.states_, agent.values_, agent._q_update)
+    return agent.q_[0, :2]
+
+
+def test_backward_replay_carries_the_goal_back_along_the_trial_by_hand():
+    # Replayed last to first: Q(0, 1) = 0.25 * 1 = 0.25, then Q(0, 0) = 0.25 * (-0.1 + 0.9 * 0.25)
+    # = 0.03125. Replayed first to last, Q(0, 0) would be 0.25 * -0.1 = -0.025.
+    assert _replayed(PaperRewards(gamma=0.9)) == pytest.approx([0.03125, 0.25])
 
 
 def test_per_step_discount_raises_gamma_to_the_action_duration_by_hand():
-    """The same two actions with discount "per_step": Q(0, 1) = 0.25, then Q(0, 0) = 0.25 *
-    (-0.1 + 0.9**5 * 0.25) = 0.25 * (-0.1 + 0.1476225) = 0.011905625."""
-    env = PointRobot2D()
-    config = ISSConfig(alpha=0.25, gamma=0.9, discount="per_step", replay_backward=True)
-    agent = ISSAgent(env.observation_space, env.action_space, config=config)
-    agent.train(env, 0)
-    a, b, c = np.array([0.1, 0.1]), np.array([0.15, 0.1]), np.array([0.9, 0.9])
-    agent._replay_after_trial([MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, c, True, 7)])
-    assert agent.q_[0, :2] == pytest.approx([0.011905625, 0.25])
-
-
-def test_replay_memory_keeps_the_newest_transitions_and_resumes_exactly(tmp_path):
-    settings = {"replay_backward": True, "replay_memory": 30, "replay_samples": 20}
-    agent, env = trained(trials=15, **settings)
-    assert len(agent.memory_) == 30 and agent.memory_.appended > 30
-    agent.save(tmp_path / "model")
-    loaded = ISSAgent.load(tmp_path / "model")
-    assert np.array_equal(loaded.memory_.arrays()["replay_start"], agent.memory_.arrays()["replay_start"])
-    straight = _rows(agent.train(env, 10))
-    resumed = _rows(loaded.train(env, 10))
-    assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
+    # The same two actions, gamma per control step: Q(0, 1) = 0.25, then Q(0, 0) = 0.25 *
+    # (-0.1 + 0.9**5 * 0.25) = 0.25 * (-0.1 + 0.1476225) = 0.011905625.
+    assert _replayed(TimeRewards(gamma=0.9)) == pytest.approx([0.011905625, 0.25])
 
 
 def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
@@ -194,11 +193,11 @@ def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
     env = gym.make("MountainCar-v0")
     agent = ISSAgent(env.observation_space, env.action_space, seed=3)
     agent.train(env, 5)
-    sides = [agent.segmentation_.cut_sides(k) for k in range(agent.n_states)]
+    sides = [agent.states_.segmentation.cut_sides(k) for k in range(agent.n_states)]
     assert any(sides)
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
-    assert [loaded.segmentation_.cut_sides(k) for k in range(loaded.n_states)] == sides
+    assert [loaded.states_.segmentation.cut_sides(k) for k in range(loaded.n_states)] == sides
     straight = _rows(agent.train(env, 5))
     resumed = _rows(loaded.train(env, 5))
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
@@ -206,8 +205,7 @@ def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
 
 def test_replay_changes_learning_only_when_asked():
     plain, _ = trained(trials=15)
-    replayed, _ = trained(trials=15, replay_backward=True)
-    assert plain.memory_ is None and replayed.memory_ is None
+    replayed, _ = trained(trials=15, values={"replay_backward": True})
     assert not (plain.q_.shape == replayed.q_.shape and np.allclose(plain.q_, replayed.q_))
 
 
@@ -216,9 +214,9 @@ def test_save_and_load_give_back_exactly_what_was_saved(tmp_path):
     agent, env = trained(trials=25)
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
-    assert loaded.config == agent.config and loaded.trials_done_ == agent.trials_done_
+    assert loaded.config == agent.config and loaded.task == agent.task and loaded.trials_done_ == agent.trials_done_
     assert np.array_equal(loaded.q_, agent.q_) and np.array_equal(loaded.targets_, agent.targets_)
-    assert np.array_equal(loaded.segmentation_.labels[: agent.n_data], agent.segmentation_.labels[: agent.n_data])
+    assert np.array_equal(loaded.states_.data()[1], agent.states_.data()[1])
     for probe in np.random.default_rng(0).uniform(0, 1, size=(20, 2)):
         assert loaded.classify(probe) == agent.classify(probe)
     # Training on from the loaded copy is training on from the original.
@@ -230,7 +228,8 @@ def test_saved_model_is_plain_json_and_pickle_free_npz(tmp_path):
     agent, _ = trained(trials=5)
     agent.save(tmp_path)
     document = json.loads((tmp_path / "agent.json").read_text())
-    assert document["format"] == "issrl.ISSAgent/2"
+    assert document["format"] == "issrl.ISSAgent/3"
+    assert ISSConfig.from_dict(document["config"]) == agent.config
     with np.load(tmp_path / "agent.npz", allow_pickle=False) as archive:
         assert "q" in archive.files
 
@@ -272,32 +271,53 @@ def test_spaces_must_be_box_and_discrete():
 
 
 def test_unknown_hyperparameter_is_named():
-    with pytest.raises(ValueError, match="learning_rate"):
+    with pytest.raises(ValueError, match=r"\['learning_rate'\]"):
         ISSConfig.from_dict({"learning_rate": 0.1})
+    with pytest.raises(ValueError, match=r"\['values.learning_rate'\].*values.alpha"):
+        ISSConfig.from_dict({"values": {"learning_rate": 0.1}})
     with pytest.raises(TypeError, match="ISSConfig"):
         ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), config={"alpha": 0.1})
+    with pytest.raises(TypeError, match="TaskFacts"):
+        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), task={"dt_s": 0.1})
 
 
 @pytest.mark.parametrize(
     "settings, message",
     [
-        ({"alpha": 1.5}, "alpha=1.5"),
-        ({"beta": 1.0}, "beta=1.0"),
-        ({"action_mode": "macro"}, "'macro'"),
-        ({"eps": float("nan")}, "eps=nan"),
-        ({"min_region_data": 0}, "min_region_data=0"),
-        ({"feature_weights": (1.0, -1.0)}, "feature_weights"),
-        ({"feature_weights": (1.0,)}, "feature_weights has 1"),
-        ({"lost_position_features": (5,)}, "entry 5"),
-        ({"replay_samples": 10}, "needs replay_memory"),
-        ({"replay_memory": -1}, "replay_memory=-1"),
-        ({"discount": "per_second"}, "'per_second'"),
-        ({"gamma": "abc"}, "gamma='abc' is not a number"),
+        ({"values": {"alpha": 1.5}}, "values.alpha=1.5"),
+        ({"states": {"beta": 1.0}}, "states.beta=1.0"),
+        ({"actions": {"mode": "macro"}}, "actions.mode='macro'"),
+        ({"states": {"eps": float("nan")}}, "states.eps=nan"),
+        ({"states": {"min_region_data": 0}}, "states.min_region_data=0"),
+        ({"states": {"split_by": ["reward", "action"]}}, "split_by="),
+        ({"values": {"rewards": {"scheme": "per_second"}}}, "values.rewards.scheme='per_second'"),
+        ({"values": {"rewards": {"gamma": "abc"}}}, "values.rewards.gamma='abc' is not a number"),
+        ({"values": {"rewards": {"scheme": "time", "step_cost": -0.1}}}, "values.rewards.step_cost=-0.1"),
+        ({"values": {"rewards": {"scheme": "time", "action": -0.1}}}, r"\['values.rewards.action'\]"),
+        ({"actions": {"persist": {"margin": float("nan")}}}, "actions.persist.margin=nan"),
+        ({"actions": {"persist": {"margin": "0.1"}}}, "actions.persist.margin='0.1'"),
+        ({"states": {"strategy": "return-grid", "eps": 0.1}}, r"\['states.eps'\]"),
     ],
 )
 def test_bad_hyperparameter_values_are_named(settings, message):
-    with pytest.raises(ValueError, match=message.replace("(", r"\(")):
-        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), config=ISSConfig.from_dict(settings))
+    with pytest.raises(ValueError, match=message):
+        ISSConfig.from_dict(settings)
+
+
+@pytest.mark.parametrize(
+    "facts, message",
+    [
+        ({"feature_weights": (1.0, -1.0)}, "feature_weights"),
+        ({"feature_weights": (1.0,)}, "feature_weights has 1"),
+        ({"lost_position_features": (5,)}, "entry 5"),
+        ({"dt_s": 0.0}, "dt_s=0.0"),
+        ({"gradient_window": 0}, "gradient_window=0"),
+        ({"success_when": "sometimes"}, "success_when='sometimes'"),
+    ],
+)
+def test_bad_task_facts_are_named(facts, message):
+    with pytest.raises(ValueError, match=message):
+        ISSAgent(spaces.Box(0, 1, (2,)), spaces.Discrete(2), task=TaskFacts(**facts))
 
 
 def test_nan_and_wrongly_shaped_observations_are_refused():
@@ -314,7 +334,7 @@ def test_nan_and_wrongly_shaped_observations_are_refused():
 def test_unbounded_observations_need_explicit_weights():
     env = gym.make("CartPole-v1")
     agent = ISSAgent(env.observation_space, env.action_space)
-    with pytest.raises(ValueError, match="feature_weights"):
+    with pytest.raises(ValueError, match=r"TaskFacts\(feature_weights="):
         agent.train(env, 1)
 
 
@@ -324,11 +344,22 @@ def test_an_environment_with_other_spaces_is_refused():
         agent.train(PointRobot2D(), 1)
 
 
-def test_config_round_trips_through_a_dict():
-    config = ISSConfig(feature_weights=(1.0, 2.0), lost_position_features=(0,))
-    from dataclasses import asdict
+@pytest.mark.parametrize("name", LEARNERS)
+def test_every_named_learner_round_trips_through_plain_data(name):
+    config = named_learner(name)
+    assert ISSConfig.from_dict(json.loads(json.dumps(config.to_dict()))) == config
+    facts = TaskFacts(feature_weights=(1.0, 2.0), lost_position_features=(0,))
+    assert TaskFacts.from_dict(json.loads(json.dumps(facts.to_dict()))) == facts
 
-    assert ISSConfig.from_dict(json.loads(json.dumps(asdict(config)))) == config
+
+def test_a_named_learner_takes_settings_over_its_own():
+    config = named_learner("iss-persist-time", {"states": {"eps": 0.2}, "actions": {"persist": {"margin": 0.3}}})
+    assert config.states.eps == 0.2 and config.states.split_by == ("reward",)
+    assert config.actions.persist == Persist(margin=0.3, moved=0.1)
+    grid = named_learner("iss-action-cuts", {"states": {"after": 50}})
+    assert grid.states == ReturnGridConfig(after=50)
+    with pytest.raises(ValueError, match="'iss-magic' is not one of"):
+        named_learner("iss-magic")
 
 
 # ---------------------------------------------------------------- learning
@@ -336,7 +367,7 @@ def test_config_round_trips_through_a_dict():
 def test_learns_the_point_task_with_far_fewer_states_than_a_grid():
     # Random play scores a few per cent; the 0.05 resolution grid of the unit square has 400 cells.
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(**POINT_SETTINGS))
+    agent = ISSAgent(env.observation_space, env.action_space, config=point_config())
     log = agent.train(env, 300)
     success = np.array(log.success, dtype=float)
     assert success[:20].mean() <= 0.2
@@ -351,8 +382,8 @@ def test_mountain_car_reaches_the_goal_and_episodes_shorten():
     # value split). With the motion split added too these thresholds do not shorten the episodes
     # within 150 (176 steps over episodes 51-150 against 159 over the first 50); the defaults'
     # data-scaled thresholds do (`test_mountain_car_is_learned_with_no_settings`).
-    config = ISSConfig(success_when="terminated", variance_threshold=1e-6, eps=0.02,
-                       split_by=("prediction", "reward", "value"))
+    config = ISSConfig.from_dict({"states": {"variance_threshold": 1e-6, "eps": 0.02,
+                                             "split_by": ["prediction", "reward", "value"]}})
     agent = ISSAgent(env.observation_space, env.action_space, config=config)
     log = agent.train(env, 150)
     steps = np.array(log.steps)
@@ -362,32 +393,17 @@ def test_mountain_car_reaches_the_goal_and_episodes_shorten():
 
 def test_the_model_data_rule_has_one_owner_by_hand():
     # 2 (dim + 1) by default; never below dim + 2, where the unbiased residual variance exists.
-    assert ISSConfig().model_data(5) == 12
-    assert ISSConfig(min_model_data=3).model_data(5) == 7
-    assert ISSConfig(min_model_data=20).model_data(5) == 20
+    from issrl.learner import SegmentationConfig
+
+    assert SegmentationConfig().model_data(5) == 12
+    assert SegmentationConfig(min_model_data=3).model_data(5) == 7
+    assert SegmentationConfig(min_model_data=20).model_data(5) == 20
 
 
-def returns_recorded(config, transitions):
-    """What `_record_returns` adds to the returns of one fresh datum per action (at x = 3, 6, 9, ...
-    on the point task, after one trial), and to their counts."""
-    env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=config)
-    agent.train(env, 1)
-    store = agent.store_
-    data = [store.observe(0, np.array([3.0 * (k + 1), 5.0]), np.zeros(2))[0] for k in range(len(transitions))]
-    sums, counts = store.return_sum[data].copy(), store.return_count[data].copy()
-    agent._record_returns([[d] for d in data], transitions)
-    return store.return_sum[data] - sums, store.return_count[data] - counts
-
-
-def test_each_action_s_data_get_the_discounted_return_to_the_trial_s_end_by_hand():
+def test_each_action_s_return_to_the_trial_s_end_by_hand():
     # Two actions: -0.1 over 5 steps, then +1 over 7 steps; per-step gamma 0.9:
     # G_2 = 1, G_1 = -0.1 + 0.9**5 * 1 = 0.49049.
-    a, b = np.zeros(2), np.ones(2)
-    transitions = [MacroTransition(a, 0, None, -0.1, b, False, 5), MacroTransition(b, 1, None, 1.0, a, True, 7)]
-    added, counted = returns_recorded(ISSConfig(discount="per_step", split_by=("value",)), transitions)
-    assert added == pytest.approx([-0.1 + 0.9**5, 1.0])
-    assert counted.tolist() == [1, 1]
+    assert action_returns([-0.1, 1.0], [0.9**5, 0.9**7], terminated=True) == pytest.approx([-0.1 + 0.9**5, 1.0])
 
 
 def test_a_trial_cut_by_the_time_limit_goes_on_as_endless_acting_by_hand():
@@ -395,25 +411,38 @@ def test_a_trial_cut_by_the_time_limit_goes_on_as_endless_acting_by_hand():
     # per-step gamma 0.9, so the discounts are 0.9 and 0.729, their mean 0.8145, and the mean
     # reward -0.2. The tail after the cut is -0.2 / (1 - 0.8145) = -1.0781671...;
     # G_2 = -0.3 + 0.729 * tail = -1.0859838..., G_1 = -0.1 + 0.9 * G_2 = -1.0773854...
-    # (with the tail at 0, the old rule, G_2 would be -0.3, above every other return of the trial).
-    a, b = np.zeros(2), np.ones(2)
-    transitions = [MacroTransition(a, 0, None, -0.1, b, False, 1), MacroTransition(b, 1, None, -0.3, a, False, 3)]
-    added, _ = returns_recorded(ISSConfig(discount="per_step", split_by=("value",)), transitions)
-    assert added == pytest.approx([-1.0773854, -1.0859838], abs=1e-6)
+    # (with the tail at 0, G_2 would be -0.3, above every other return of the trial).
+    found = action_returns([-0.1, -0.3], [0.9, 0.729], terminated=False)
+    assert found == pytest.approx([-1.0773854, -1.0859838], abs=1e-6)
 
 
 def test_the_cut_trial_s_tail_is_endless_failure_at_the_defaults_by_hand():
     # Per action, gamma 0.9, every action -0.1: the tail is -0.1 / 0.1 = -1, so every return of
     # the cut trial is -0.1 + 0.9 * -1 = -1, wherever in the trial it was recorded.
-    a = np.zeros(2)
-    transitions = [MacroTransition(a, 0, None, -0.1, a, False, steps) for steps in (2, 7, 1)]
-    added, _ = returns_recorded(ISSConfig(split_by=("value",)), transitions)
-    assert added == pytest.approx([-1.0, -1.0, -1.0])
+    assert action_returns([-0.1] * 3, [0.9] * 3, terminated=False) == pytest.approx([-1.0, -1.0, -1.0])
+    assert action_returns([], [], terminated=False) == []
+
+
+def test_the_value_split_s_data_get_their_action_s_return():
+    # One fresh datum per action (at x = 3, 6 on the point task, after one trial): each gets the
+    # return of its action once; the other split policies record none.
+    for split_by, recorded in ((["value"], True), (["reward"], False)):
+        env = PointRobot2D()
+        agent = ISSAgent(env.observation_space, env.action_space,
+                         config=ISSConfig.from_dict({"states": {"split_by": split_by}}))
+        agent.train(env, 1)
+        store = agent.states_.store
+        data = [store.observe(0, np.array([3.0 * (k + 1), 5.0]), np.zeros(2))[0] for k in range(2)]
+        sums, counts = store.return_sum[data].copy(), store.return_count[data].copy()
+        agent.states_.end_trial(FinishedTrial([[d] for d in data], [0.5, -0.25], True, True))
+        added, counted = store.return_sum[data] - sums, store.return_count[data] - counts
+        assert added.tolist() == ([0.5, -0.25] if recorded else [0.0, 0.0])
+        assert counted.tolist() == ([1, 1] if recorded else [0, 0])
 
 
 def test_the_value_split_learns_and_resumes_exactly(tmp_path):
-    agent, env = trained(trials=30, seed=2, split_by=("reward", "value"), action_mode="primitive")
-    assert agent.store_.return_count[: agent.n_data].sum() > 0
+    agent, env = trained(trials=30, seed=2, states={"split_by": ["reward", "value"]}, actions={"mode": "primitive"})
+    assert agent.states_.store.return_count[: agent.n_data].sum() > 0
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
     straight = _rows(agent.train(env, 10))
@@ -425,18 +454,19 @@ def test_unset_thresholds_follow_the_first_trial_and_are_saved(tmp_path):
     # No eps, no variance threshold: nothing merges and nothing splits by prediction in the first
     # trial; after it both come from its steps (`issrl.learner.scales`), and a saved model keeps them.
     corridor = Corridor()
-    agent = ISSAgent(corridor.observation_space, corridor.action_space, config=ISSConfig())
+    agent = ISSAgent(corridor.observation_space, corridor.action_space)
     agent.train(corridor, 1)
     # Six steps of +0.5 on [0, 4] (weight 1/4): each 0.125 long, all six stored apart (eps 0 in the
     # first trial); eps = 2 x 0.125, variance threshold (0.1 x 0.125)^2.
     assert agent.n_data == 6
-    assert agent.scales_.eps == pytest.approx(0.25) and agent.scales_.variance_threshold == pytest.approx(1.5625e-4)
+    scales = agent.states_.scales
+    assert scales.eps == pytest.approx(0.25) and scales.variance_threshold == pytest.approx(1.5625e-4)
     env = PointRobot2D()
-    agent = ISSAgent(env.observation_space, env.action_space, config=ISSConfig(), seed=1)
+    agent = ISSAgent(env.observation_space, env.action_space, seed=1)
     agent.train(env, 5)
     agent.save(tmp_path / "model")
     loaded = ISSAgent.load(tmp_path / "model")
-    assert loaded.scales_ == agent.scales_ and loaded.store_.eps == agent.store_.eps
+    assert loaded.states_.scales == agent.states_.scales and loaded.states_.store.eps == agent.states_.store.eps
     straight = _rows(agent.train(env, 5))
     resumed = _rows(loaded.train(env, 5))
     assert resumed == straight
@@ -444,7 +474,7 @@ def test_unset_thresholds_follow_the_first_trial_and_are_saved(tmp_path):
 
 def test_set_thresholds_are_used_as_given():
     agent, _ = trained(trials=2)
-    assert agent.scales_ is None and agent.store_.eps == POINT_SETTINGS["eps"]
+    assert agent.states_.scales is None and agent.states_.store.eps == POINT["states"]["eps"]
 
 
 def learned_with_no_settings(env_id, seed, episodes):
@@ -498,12 +528,14 @@ def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_moun
     # defaults' Q-learning, macro actions and backward replay over two states, v <= 0 and v > 0,
     # the cut no split test of the learner finds. Seed 0 (measured): 80 % of 20 episodes at
     # episode 25, every episode from then on; the partition policy A learned took 43, tile coding 41.
-    from issrl.baselines import ControllerPartition
-    from issrl.learner import FixedStates
+    class VelocitySign:
+        n_states = 2
+
+        def state(self, s):
+            return int(s[1] > 0)
 
     env = gym.make("MountainCar-v0")
-    states = FixedStates(ControllerPartition(lambda s: int(s[1] > 0), n_states=2))
-    agent = ISSAgent(env.observation_space, env.action_space, seed=0, states=states)
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0, config=ISSConfig(states=FixedGridConfig(VelocitySign())))
     success = np.array(agent.train(env, 60).success, dtype=float)
     assert success[:10].mean() <= 0.3
     assert trials_to_success(success, 0.8) <= 30 and success[-20:].mean() >= 0.9
@@ -511,38 +543,29 @@ def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_moun
 
 def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():
     """Corridor from x = 0.25 by +0.5 a step over bins of width 1: forward crosses bins 0, 1 and 2
-    in two steps each, the last step reaching the goal (x = 3.25). With time_cost 0.1, gamma 0.9
-    per step and no action reward, an action of two steps pays -0.1 (1 + 0.9) = -0.19:
+    in two steps each, the last step reaching the goal (x = 3.25). With a cost of 0.1 a step and
+    gamma 0.9 per step, an action of two steps pays -0.1 (1 + 0.9) = -0.19:
     Q(0, 0) = 0.25 (-0.19 + 0.9**2 * 0) = -0.0475 = Q(1, 0), and Q(2, 0) = 0.25 (1 - 0.19) = 0.2025."""
     from issrl.baselines import UniformGrid
-    from issrl.learner import FixedStates
-    from tests.tasks import Corridor
 
     env = Corridor(n_actions=2)
-    config = ISSConfig(alpha=0.25, gamma=0.9, discount="per_step", action_reward=0.0, time_cost=0.1, epsilon=0.0,
-                       replay_backward=False)
-    agent = ISSAgent(env.observation_space, env.action_space, config=config,
-                     states=FixedStates(UniformGrid(low=(0.0,), high=(4.0,), bins=4)))
+    config = ISSConfig(
+        states=FixedGridConfig(UniformGrid(low=(0.0,), high=(4.0,), bins=4)),
+        values=ValuesConfig(alpha=0.25, rewards=TimeRewards(gamma=0.9, goal=1.0, failure=0.0, step_cost=0.1),
+                            replay_backward=False),
+        actions=ActionsConfig(epsilon=0.0),
+    )
+    agent = ISSAgent(env.observation_space, env.action_space, config=config)
     agent.train(env, 0)
     agent.values_.q[:, 1] = -10.0  # backward is never chosen
     agent.train(env, 1)
     assert agent.q_[:3, 0] == pytest.approx([-0.0475, -0.0475, 0.2025])
 
 
-@pytest.mark.parametrize("settings, message", [
-    ({"time_cost": -0.1, "discount": "per_step"}, "time_cost"),
-    ({"time_cost": 0.01}, "per_step"),
-    ({"time_cost": 0.01, "discount": "per_step", "plan_memory": 100}, "plan_memory"),
-])
-def test_a_time_cost_is_refused_where_it_would_not_mean_what_it_says(settings, message):
-    with pytest.raises(ValueError, match=message):
-        ISSConfig(**settings)
-
-
 def test_a_cut_primitive_goes_on_while_within_the_margin_by_hand():
-    """Offered values (0.5, 0.45, 0.3): primitive 1, cut in its own state, goes on with a margin
-    of 0.1 (0.45 >= 0.5 - 0.1) but not with 0.01 (then the best, 0); in another state, or without
-    a margin, the choice is fresh."""
+    """Offered values (0.5, 0.45, 0.3): primitive 1, cut in its own state after moving the output by
+    1, goes on with a margin of 0.1 (0.45 >= 0.5 - 0.1) but not with 0.01 (then the best, 0); in
+    another state, without a margin, or having moved no more than `moved`, the choice is fresh."""
     from issrl.learner import LostObjects
     from issrl.learner.action_generation import ActionGenerator, Macro
     from issrl.learner.values import QValues
@@ -550,24 +573,15 @@ def test_a_cut_primitive_goes_on_while_within_the_margin_by_hand():
     values = QValues(n_states=2, n_primitives=3, initial_q=0.0, with_targets=False)
     values.q[0] = [0.5, 0.45, 0.3]
     s, rng = np.zeros(1), np.random.default_rng(0)
-    cut = Macro(0, 1, s, steps=60)
-    lost = LostObjects(())
-    choose = lambda margin, state: ActionGenerator("primitive", 3, 0.0, lost, np.ones(1), margin).choose(  # noqa: E731
-        values, None, state, s, rng, explore=True, cut=cut).action
+
+    def choose(margin, state, moved=0.5):
+        persist = None if margin is None else Persist(margin=margin, moved=moved)
+        generator = ActionGenerator(ActionsConfig(persist=persist), 3, LostObjects(()), np.ones(1))
+        return generator.choose(values, None, state, s, rng, explore=True, previous=Macro(0, 1, np.ones(1), steps=60)).action
+
     assert choose(0.1, 0) == 1
     assert choose(0.01, 0) == 0
     assert choose(None, 0) == 0
+    assert choose(0.1, 0, moved=1.0) == 0
     values.q[1] = [0.5, 0.45, 0.3]
     assert choose(0.1, 1) == 0
-
-
-@pytest.mark.parametrize("margin", [-0.1, float("nan"), "0.1"])
-def test_a_bad_cut_margin_is_refused(margin):
-    with pytest.raises(ValueError, match="cut_margin"):
-        ISSConfig(cut_margin=margin)
-
-
-@pytest.mark.parametrize("name, value", [("reward_credit", "episode"), ("reward_cut", "kmeans"), ("reward_cut", None)])
-def test_a_bad_reward_credit_or_cut_is_refused_by_name(name, value):
-    with pytest.raises(ValueError, match=f"{name}={value!r} is not one of"):
-        ISSConfig(**{name: value})

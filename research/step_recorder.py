@@ -1,4 +1,5 @@
-"""Recording a run's control steps for the cut support (docs/research-log.md, "Cuts that a run's returns support").
+"""Recording a run's control steps for the swap experiments' cut support (docs/research-log.md, "Cuts
+that a run's returns support").
 
 `StepRecorder` wraps an environment and keeps every step taken through it; `StepRecorder.steps`
 turns them into the `issrl.segmentation.cut_support.RecordedSteps` that `supported_cuts` rates.

@@ -2,7 +2,7 @@
 
 import pytest
 
-from issrl.experiments.agreement import FEATURE_RANGES, feature_agreement
+from research.agreement import FEATURE_RANGES, feature_agreement, main
 
 
 def test_agreement_compares_every_feature_and_the_errors_are_small():
@@ -19,3 +19,9 @@ def test_agreement_is_reproducible_and_refuses_no_placements():
     assert feature_agreement(placements=5, seed=1) == feature_agreement(placements=5, seed=1)
     with pytest.raises(ValueError, match="placements=0"):
         feature_agreement(placements=0)
+
+
+def test_the_command_prints_the_table(capsys):
+    assert main(["--placements", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "ball x" in out and "seen alike" in out
