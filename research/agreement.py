@@ -6,7 +6,7 @@ per feature the median and 95th percentile of the absolute error, in feature uni
 of the feature's visible range, how often the two agree on whether the object is seen at all,
 and how often the goal's orientation has the same sign where it is clearly not frontal.
 
-Run: `python -m research.agreement --placements 1000` (docs/research-log.md, "Camera images").
+Run: `python -m research.agreement --placements 1000` (docs/environment.md, "Camera images").
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ class Grid319:
     """Asada et al. (1995)'s 319 hand-designed states over the soccer task's five features.
 
     The thresholds are this task's, chosen so that each class holds roughly a third of the views
-    seen while the scripted shooter (with 30 % random primitives) plays easy and paper starts
+    seen while the scripted shooter (a random primitive three steps in ten) plays easy and paper starts
     (33,374 steps; 33rd / 67th percentiles measured: visible ball size 0.170 / 0.304, goal size
     0.276 / 0.425, goal orientation -0.0087 / 0.0109 rad), rounded:
 

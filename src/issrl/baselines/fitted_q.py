@@ -16,9 +16,9 @@ between refits the primitives are epsilon-greedy in the current model (uniformly
 the first).
 
 The defaults (a refit every 10 trials of 10 iterations, 10 trees with leaves of 5 or more, 50,000
-transitions) were the best of six settings tried on the soccer task's `easy` starts (seed 0, 300
-trials; README, "Fitted Q iteration"): what counts is the number of iterations in all and the
-data kept; each halving of either cost success. A refit costs about 6 s on a full buffer.
+transitions) were the best of six settings tried on the soccer task's `easy` starts
+(docs/research-log.md, "Fitted Q iteration"): what counts is the number of iterations in all and
+the data kept.
 """
 
 from __future__ import annotations

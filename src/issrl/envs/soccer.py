@@ -105,13 +105,13 @@ class SoccerShootEnv(gym.Env[np.ndarray, np.int64]):
     - `paper` (default): ball 0.4-1.6 m before the goal; robot 0.35-1.0 m from the ball, facing it
       within 30 degrees, with ball and goal both in view, and not lined up: the robot->ball and
       ball->goal directions differ by 20 to 90 degrees, so it must manoeuvre (the paper's Fig. 10).
-      Chosen by measurement (`issrl calibrate`, 500 seeds): one primitive alone scores 5.6 % and
-      random primitives 2.8 %, while a controller that sees only the five features scores 86 %, so
-      what the robot must do is visible to it. The README's "Choosing the `paper` starts" gives the
-      trade-off against other ranges.
+      Chosen by measurement (`issrl calibrate`): one primitive alone and random primitives score
+      a few per cent, while a controller that sees only the five features scores most shots, so
+      what the robot must do is visible to it (docs/environment.md, "Choosing the `paper` starts",
+      gives the trade-off against other ranges).
     - `wide`: as `paper`, but 20-150 degrees off the line, 0.35-1.5 m from the ball and facing
-      anywhere: ball and goal are often out of view at the start (the feature-only controller
-      scores about 74 %): the stress test for what a policy without memory cannot know.
+      anywhere: ball and goal are often out of view at the start: the stress test for what a
+      policy without memory cannot know.
     - `anywhere`: ball and robot pose uniform over the field; objects often out of view.
 
     ## Episode End

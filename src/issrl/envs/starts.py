@@ -88,8 +88,8 @@ MANOEUVRE_STARTS: dict[str, ManoeuvreStart] = {
     "wide": ManoeuvreStart(off_line_deg=(20.0, 150.0), robot_distance_m=(0.35, 1.5), heading_deg=180.0, in_view=False),
 }
 """The manoeuvre presets. `paper`: the robot 20-90 degrees off the ball-goal line, 0.35-1.0 m from
-the ball, facing it within 30 degrees; measured within the features' reach (README, "Choosing the
-`paper` starts": a feature-only controller scores 86 % there, always-forward 5.6 %). `wide`: farther
+the ball, facing it within 30 degrees; measured within the features' reach (docs/environment.md,
+"Choosing the `paper` starts"). `wide`: farther
 off the line (up to 150 degrees, beside and ahead of the ball), up to 1.5 m away and facing
 anywhere, so ball and goal are often out of view at the start: the stress test for what a
 reactive policy cannot remember."""

@@ -38,8 +38,8 @@ Policy = Callable[[np.ndarray], int]
 Start = str | ManoeuvreStart
 
 CLONE_TRIALS = 800
-"""Expert trials the clone learns from: success stops rising by then (README, "Calibration:
-is the task solvable": 25-400 trials measured with `issrl calibrate --policy clone --clone-trials N`)."""
+"""Expert trials the clone learns from: success stops rising by then (docs/environment.md,
+"Calibration: is the task solvable", measured with `issrl calibrate --policy clone --clone-trials N`)."""
 
 
 def _scripted(env: gym.Env, start: Start, seed: int) -> Policy:

@@ -52,10 +52,8 @@ BACKENDS = ("joblib", "ray")
 
 SOFTWARE = ("numpy", "scipy", "gymnasium", "pymunk", "scikit-learn", "stable-baselines3", "torch")
 """The libraries whose versions a result records (`software_versions`): those a run's numbers go
-through. DQN's `soccer-paper` seeds 0-4 scored 20.2 % in the first comparison tables and 13.6 %
-with the same code later (the comparison's first commit replays today's seed 0 step for step), so
-the difference lay in what the code ran on (or in code never committed), which results did not
-record then (README, "`paper` over 10 seeds, beside DQN")."""
+through. The same code gave DQN other results on other builds of these libraries
+(docs/research-log.md, "`paper` over 10 seeds, beside DQN")."""
 
 
 def software_versions() -> dict[str, str]:
@@ -173,7 +171,7 @@ def read_result(path: str | Path) -> SeedResult:
 
 @dataclass
 class _Progress:
-    """The trials of one seed so far, across interrupted sessions."""
+    """The trials of one seed so far, across interrupted runs of it."""
 
     success: list[bool]
     steps: list[int]

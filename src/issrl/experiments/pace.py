@@ -3,10 +3,9 @@
 A run's trials are not paced alike: they get shorter as the learner starts to score (a goal ends a
 trial early) and a learner's cost per step changes as it learns. The pace is an exponentially
 weighted mean of the trials' durations whose span grows with the trials seen (a fifth of them, at
-least 5), so it follows the recent trials but steadies as the run goes on. Measured on 15 runs
-(`benchmarks/time_left.py`, README "Reproducing the paper"): the median error of the time left is
-28 % in the first twentieth of a run, 15 % from a fifth to half-way and 10 % after, against 25 %,
-17.5 % and 17 % for the mean pace of every trial so far. An estimate, then, not a promise.
+least 5), so it follows the recent trials but steadies as the run goes on; `benchmarks/time_left.py`
+replays finished runs to measure its error against the mean pace of every trial so far
+(docs/experiments.md, "Runs on disk"). An estimate, then, not a promise.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """States from the returns: one cell while the first trials are recorded, then the product grid
-of the axis cuts their returns support (beyond the paper; docs/research-log.md, findings 14-17).
+of the axis cuts their returns support (beyond the paper; docs/research-log.md, F16-F20).
 
 The paper grows its states from the local models' prediction errors (policy A) and the reward
 outcomes (policy B). On `paper` starts neither finds the cuts a shot needs: the learner pushes

@@ -1,5 +1,5 @@
 """Which axis cuts does a run's own experience support? (beyond the paper; docs/research-log.md, "Cuts that a
-run's returns support", and the learner's `grid_after`, "States from the returns").
+run's returns support", and the grid from the returns, `issrl.learner.return_grid`).
 
 The learner issue asks for states that cut where the action or the value differs. This module
 reads that off recorded control steps without any learner's partition: every step's return to
