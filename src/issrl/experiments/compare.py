@@ -1,5 +1,8 @@
 """`issrl compare`: agents side by side on the same tasks, seeds and trial budgets, in parallel.
 
+Over 400 lines: one seed's job with its checkpoints and result file, and the sweep over jobs on its
+two backends, which share the stop request and the result files' checks.
+
 Each (task, agent, seed) is one job: build the task and the learner (`contenders`), train for the
 budget, and write `{out}/{task}/{agent}/seed{n}.json` atomically the moment it finishes, with the
 run's setup (`contenders.run_setup`: the task's environment, the learner's class and settings). A

@@ -39,7 +39,7 @@ import numpy as np
 
 from issrl.learner.checks import check_count
 from issrl.learner.rewards import Rewards, TimeRewards
-from issrl.learner.states import BuildContext, FinishedTrial, LocalModels
+from issrl.learner.states import BuildContext, Cells, FinishedTrial
 from issrl.segmentation.cut_support import RecordedSteps, grid_cells, needed_cuts, step_returns, supported_cuts
 
 __all__ = ["GRID_CELLS", "GRID_CUTS_PER_FEATURE", "GRID_KEEP_T", "GRID_MIN_T", "ReturnGrid", "ReturnGridConfig"]
@@ -91,7 +91,7 @@ class ReturnGridConfig:
                           sides=context.facts.lost_position_features)
 
 
-class ReturnGrid:
+class ReturnGrid(Cells):
     """One cell while recording the first `after` trials, then the grid their returns support.
 
     Args:
@@ -127,14 +127,6 @@ class ReturnGrid:
         return int(np.prod([len(c) + 1 for c in self.cuts]))
 
     @property
-    def size(self) -> int:
-        return int(self.visited.sum())
-
-    @property
-    def n_data(self) -> int:
-        return 0
-
-    @property
     def built(self) -> bool:
         """Whether the grid has replaced the one cell."""
         return self._built
@@ -153,18 +145,6 @@ class ReturnGrid:
             self._trial_of.append(self.trials)
             self._open += 1
         return None
-
-    def end_action(self, data: list[int], success: bool) -> None:
-        return None
-
-    def local_models(self, state: int) -> LocalModels | None:
-        return None
-
-    def representative(self, state: int) -> np.ndarray:
-        raise ValueError("a grid of cuts has no representatives: use the primitive action mode")
-
-    def data(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.zeros((0, self.dim)), np.zeros(0, dtype=np.int64)
 
     # ------------------------------------------------------------------ recording and building
     def end_trial(self, trial: FinishedTrial) -> None:

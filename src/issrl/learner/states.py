@@ -29,7 +29,9 @@ from issrl.learner.facts import TaskFacts
 if TYPE_CHECKING:
     from issrl.learner.rewards import Rewards
 
-__all__ = ["BuildContext", "FinishedTrial", "FixedGridConfig", "FixedStates", "LocalModels", "Partition", "StateSpace"]
+__all__ = [
+    "BuildContext", "Cells", "FinishedTrial", "FixedGridConfig", "FixedStates", "LocalModels", "Partition", "StateSpace",
+]
 
 LocalModels = tuple[np.ndarray, np.ndarray, np.ndarray]
 """(primitives, A stack, b stack) of a state's fitted local models sdot = A s + b, for eq. 2."""
@@ -145,17 +147,13 @@ class FixedGridConfig:
         return FixedStates(self.partition)
 
 
-class FixedStates:
-    """A fixed partition as the learner's state space: it has no local models (eq. 2 has nothing
-    to go by, so actions are primitives) and `size` counts the states visited so far."""
+class Cells:
+    """The part of the `StateSpace` protocol shared by state spaces of cells that store no data (a
+    fixed partition, the grid from the returns): `size` counts the cells visited so far
+    (`visited`), and there are no local models or representatives, so actions are primitives
+    (eq. 2 has nothing to go by)."""
 
-    def __init__(self, partition: Partition) -> None:
-        self.partition = partition
-        self.visited = np.zeros(partition.n_states, dtype=bool)
-
-    @property
-    def n_states(self) -> int:
-        return self.partition.n_states
+    visited: np.ndarray
 
     @property
     def size(self) -> int:
@@ -164,6 +162,30 @@ class FixedStates:
     @property
     def n_data(self) -> int:
         return 0
+
+    def end_action(self, data: list[int], success: bool) -> None:
+        return None
+
+    def local_models(self, state: int) -> LocalModels | None:
+        return None
+
+    def representative(self, state: int) -> np.ndarray:
+        raise ValueError(f"{type(self).__name__} has no representatives: use the primitive action mode")
+
+    def data(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
+
+
+class FixedStates(Cells):
+    """A fixed partition as the learner's state space."""
+
+    def __init__(self, partition: Partition) -> None:
+        self.partition = partition
+        self.visited = np.zeros(partition.n_states, dtype=bool)
+
+    @property
+    def n_states(self) -> int:
+        return self.partition.n_states
 
     def classify(self, s: np.ndarray) -> int:
         return self.partition.state(s)
@@ -176,23 +198,11 @@ class FixedStates:
         self.visited[self.partition.state(s_next)] = True
         return None
 
-    def end_action(self, data: list[int], success: bool) -> None:
-        return None
-
     def end_trial(self, trial: FinishedTrial) -> None:
         return None
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
         return None
-
-    def local_models(self, state: int) -> LocalModels | None:
-        return None
-
-    def representative(self, state: int) -> np.ndarray:
-        raise ValueError("a fixed partition has no representatives: use the primitive action mode")
-
-    def data(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.zeros((0, 0)), np.zeros(0, dtype=np.int64)
 
     def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         raise TypeError(f"a learner over a fixed {type(self.partition).__name__} is not saved: its partition is an object")

@@ -1,5 +1,9 @@
 """Incremental segmentation of the sensor space into states, section 4.2.
 
+Over 400 lines: one class, because every split policy reads and rewrites the same labels, local
+models and motion-cut sides that the NN lookup classifies by; the tests of a split's halves live in
+`halves.py` and `motion.py`.
+
 One partition of sensor space is shared by every primitive (Q-learning needs states that do not
 depend on the action; docs/design.md). Each stored datum belongs to one state; a state is the
 set of sensor outputs whose nearest stored representative belongs to it (NN classification, as in
