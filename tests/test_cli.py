@@ -86,10 +86,10 @@ def test_the_time_left_follows_the_recent_pace_from_the_fifth_trial():
 def test_the_progress_bar_says_estimating_until_it_knows_the_pace():
     from rich.progress import Progress
 
-    from issrl.cli import _TimeLeft
+    from issrl.cli.progress import TimeLeft
 
     progress = Progress()
     bar = progress.add_task("seed 0", total=100, left=None)
-    assert _TimeLeft().render(progress.tasks[0]).plain == "estimating"
+    assert TimeLeft().render(progress.tasks[0]).plain == "estimating"
     progress.update(bar, left=79.4)
-    assert _TimeLeft().render(progress.tasks[0]).plain == "~0:01:19 left"
+    assert TimeLeft().render(progress.tasks[0]).plain == "~0:01:19 left"

@@ -9,9 +9,10 @@ sampling; its trials are 15 s (500 steps of 30 ms) and the paper's experiment is
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from issrl.learner.facts import TaskFacts
+if TYPE_CHECKING:
+    from issrl.learner.facts import TaskFacts
 
 __all__ = [
     "CONDITIONS", "REAL_ROBOT_ENV_KWARGS", "REAL_ROBOT_GRADIENT_WINDOW", "REAL_ROBOT_MAX_EPISODE_STEPS",
@@ -66,6 +67,8 @@ def task_facts(condition: str = "simulation", dt_s: float | None = None) -> Task
     >>> task_facts("real-robot").dt_s, task_facts("real-robot").gradient_window
     (0.03, 20)
     """
+    from issrl.learner.facts import TaskFacts
+
     if condition not in CONDITIONS:
         raise ValueError(f"condition={condition!r} is not one of {list(CONDITIONS)}")
     real = condition == "real-robot"

@@ -1,13 +1,13 @@
-"""The `issrl` command: one handler per subcommand, and the parser that names them.
+"""The subcommands of `issrl`: each one's arguments and the handler that prints what an
+experiment function returns (`issrl.cli` parses and turns errors into lines).
 
-Over 400 lines: seven subcommands, each a short handler that prints what an experiment function
-returns, and the progress bars they share; the experiments themselves live in `issrl.experiments`.
+Over 400 lines: seven subcommands, each its arguments and a short handler; the experiments
+themselves live in `issrl.experiments` and the progress bars in `issrl.cli.progress`.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 import tomllib
 from collections.abc import Sequence
 from contextlib import nullcontext
@@ -16,28 +16,18 @@ from typing import Any
 
 import numpy as np
 from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    ProgressColumn,
-    TextColumn,
-    TimeRemainingColumn,
-)
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
-from rich.text import Text
 
-from issrl import __version__ as issrl_version
+from issrl.cli.progress import TrialProgress
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER, ShootConfig, load_config
 from issrl.experiments.demo import run_scripted_demo
-from issrl.experiments.pace import Pace
 from issrl.learner import LEARNERS
-from issrl.interrupts import ComparisonInterrupted, Interrupted, deferred_interrupts
 from issrl.presets import CONDITIONS
 
-__all__ = ["main"]
+__all__ = ["add_arguments"]
 
 
 def _demo(args: argparse.Namespace, console: Console) -> int:
@@ -130,65 +120,12 @@ def _shoot_config(args: argparse.Namespace) -> ShootConfig:
     return config.with_overrides(overrides)
 
 
-class _TimeLeft(ProgressColumn):
-    """The time left of a run at its recent pace (`issrl.experiments.pace`), once it is known."""
-
-    def render(self, task: Any) -> Text:
-        seconds = task.fields.get("left")
-        if seconds is None:
-            return Text("estimating", style="progress.remaining")
-        seconds = int(seconds)
-        return Text(f"~{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d} left", style="progress.remaining")
-
-
-class _TrialProgress:
-    """A rich progress bar per run: trial, successes in the last 20, states, data, time left."""
-
-    def __init__(self, console: Console) -> None:
-        columns = (
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[info]}"),
-            _TimeLeft(),
-        )
-        self.progress = Progress(*columns, console=console)
-        self.tasks: dict[tuple[str, int], Any] = {}
-        self.recent: dict[tuple[str, int], list[bool]] = {}
-        self.paces: dict[tuple[str, int], Pace] = {}
-
-    def __enter__(self) -> _TrialProgress:
-        self.progress.__enter__()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.progress.__exit__(*exc)
-
-    def callback(self, total: int, label: str = "") -> Any:
-        """A per-trial callback drawing one bar per seed (and per `label`, e.g. a condition)."""
-
-        def on_trial(seed: int, row: dict[str, Any]) -> None:
-            key = (label, seed)
-            if key not in self.tasks:
-                # One plain line as well: a piped or logged run shows no bar, yet says what it runs.
-                self.progress.console.print(f"{label}seed {seed}: running trials {row['trial'] + 1}-{total}")
-                self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="", left=None)
-                self.recent[key] = []
-                self.paces[key] = Pace()
-            recent = self.recent[key]
-            recent.append(bool(row["success"]))
-            del recent[:-20]
-            self.paces[key].update(row["wall_time_s"])
-            info = f"last 20: {sum(recent):2d} | states {row['states']} | data {row['data']}"
-            left = self.paces[key].time_left(total - row["trial"] - 1)
-            self.progress.update(self.tasks[key], completed=row["trial"] + 1, info=info, left=left)
-
-        return on_trial
-
-
 def _shoot(args: argparse.Namespace, console: Console) -> int:
     from issrl.experiments.figures import figure_4
     from issrl.experiments.runner import run_shoot
 
     config = _shoot_config(args)
-    with _TrialProgress(console) as progress:
+    with TrialProgress(console) as progress:
         on_trial = progress.callback(config.trials)
         for seed in args.seeds:
             run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
@@ -233,7 +170,7 @@ def _figure(args: argparse.Namespace, console: Console) -> int:
     from issrl.experiments import figures
 
     config = _shoot_config(args)
-    with _TrialProgress(console) as progress:
+    with TrialProgress(console) as progress:
         on_trial = progress.callback(config.trials)
         for number in args.numbers:
             common = {"config": config, "runs_dir": args.runs, "on_trial": on_trial}
@@ -360,27 +297,15 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
                              "--set env.sensor_noise_std=0.01")
 
 
-def _command(sub: Any, name: str, summary: str) -> argparse.ArgumentParser:
-    """A subcommand whose one-line summary is both its entry in `issrl --help` and its own help's
-    description."""
-    return sub.add_parser(name, help=summary, description=summary)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="issrl", description="Incremental state space segmentation RL (IROS 1996).")
-    parser.add_argument("--version", action="version", version=f"issrl {issrl_version}")
-    sub = parser.add_subparsers(dest="command", required=True)
-
-    demo = _command(sub, "demo", "run the scripted shooter and save top-down pictures and animations")
+def _demo_arguments(demo: argparse.ArgumentParser) -> None:
     demo.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
     demo.add_argument("--start", nargs="+", choices=START_PRESETS, default=["paper"], help="start preset(s) (default: paper)")
     demo.add_argument("--seed", type=_seed, default=0, help="trial seed (default: 0)")
     demo.add_argument("--no-animation", action="store_true", help="skip the GIF")
     demo.set_defaults(handler=_demo)
 
-    cal = _command(
-        sub, "calibrate", "success per start preset of the scripted shooter and of the feature-only policies (the reactive ceiling)"
-    )
+
+def _calibrate_arguments(cal: argparse.ArgumentParser) -> None:
     cal.add_argument("--trials", type=int, default=500, help="seeded trials per preset and policy (default: 500)")
     cal.add_argument("--start", nargs="+", choices=START_PRESETS, default=list(START_PRESETS), help="start presets (default: all)")
     cal.add_argument("--policy", nargs="+", choices=list(POLICIES), default=list(POLICIES),
@@ -396,29 +321,33 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--seed", type=_seed, default=0, help="first trial seed (default: 0)")
     cal.set_defaults(handler=_calibrate)
 
-    shoot = _command(sub, "shoot", "the paper's shooting simulation (section 6): learn, save runs, plot Fig. 4")
+
+def _shoot_arguments(shoot: argparse.ArgumentParser) -> None:
     _add_experiment_arguments(shoot, [0])
     shoot.add_argument("--out", default="runs", help="folder of the run folders (default: runs)")
     shoot.add_argument("--resume", action="store_true", help="continue interrupted runs from their checkpoints")
     shoot.set_defaults(handler=_shoot)
 
-    figure = _command(sub, "figure", "make the paper's figures from runs on disk (running what is missing)")
+
+def _figure_arguments(figure: argparse.ArgumentParser) -> None:
     figure.add_argument("numbers", nargs="+", choices=["4", "5", "6", "8", "9", "10"], help="figure number(s)")
     _add_experiment_arguments(figure, [0, 1, 2, 3, 4])
     figure.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     figure.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
     figure.set_defaults(handler=_figure)
 
-    reproduce = _command(sub, "reproduce", "all of the paper's figures: 4, 5, 6, 8, 9 and 10")
+
+def _reproduce_arguments(reproduce: argparse.ArgumentParser) -> None:
     _add_experiment_arguments(reproduce, [0, 1, 2, 3, 4])
     reproduce.add_argument("--runs", default="runs", help="folder of the run folders (default: runs)")
     reproduce.add_argument("--out", default="runs/figures", help="folder for the figures (default: runs/figures)")
     reproduce.set_defaults(handler=_figure, numbers=["4", "5", "6", "8", "9", "10"])
 
+
+def _compare_arguments(compare: argparse.ArgumentParser) -> None:
     from issrl.experiments.compare import BACKENDS
     from issrl.experiments.contenders import AGENTS, TASKS
 
-    compare = _command(sub, "compare", "the learner against the baselines on the same seeds: table and figure")
     compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
     compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
@@ -435,43 +364,22 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", default="runs/compare", help="folder of results and tables (default: runs/compare)")
     compare.set_defaults(handler=_compare)
 
-    play = _command(sub, "play", "run a saved learner in the task, in a window or to a video")
+
+def _play_arguments(play: argparse.ArgumentParser) -> None:
     play.add_argument("model", help="a saved model folder, or a run folder (its model/), e.g. runs/<run>/model")
     play.add_argument("--episodes", type=int, default=3, help="episodes to play (default: 3)")
     play.add_argument("--seed", type=_seed, default=0, help="seed of the first episode's start (default: 0)")
     play.add_argument("--start", choices=START_PRESETS, default="paper", help="start preset (default: paper)")
     play.add_argument("--video", help="write a .gif or .mp4 instead of opening a window")
     play.set_defaults(handler=_play)
-    return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the `issrl` console script."""
-    args = build_parser().parse_args(argv)
-    trials = getattr(args, "trials", None)
-    if trials is not None and trials < 1:
-        print(f"issrl: error: --trials={trials} must be at least 1", file=sys.stderr)
-        return 2
-    # The commands that run trials stop between two of them, with a checkpoint (issrl.interrupts).
-    stops_safely = args.command in ("shoot", "figure", "reproduce", "compare")
-    try:
-        with deferred_interrupts() if stops_safely else nullcontext():
-            return args.handler(args, Console())
-    except (ValueError, FileNotFoundError, FileExistsError, ImportError) as exc:
-        print(f"issrl: error: {exc}", file=sys.stderr)
-        return 2
-    except Interrupted as stop:
-        again = "the same command with --resume" if args.command == "shoot" else "the same command"
-        print(f"issrl: interrupted: {stop}; run {again} to continue from trial {stop.trials}", file=sys.stderr)
-        return 130
-    except ComparisonInterrupted as stop:
-        print(f"issrl: interrupted: {stop}; run the same command to continue", file=sys.stderr)
-        return 130
-    except KeyboardInterrupt:
-        kept = f"; finished seeds are kept in {args.out}, the same command runs the rest" if args.command == "compare" else ""
-        print(f"issrl: interrupted{kept}", file=sys.stderr)
-        return 130
+_ARGUMENTS = {
+    "demo": _demo_arguments, "calibrate": _calibrate_arguments, "shoot": _shoot_arguments, "figure": _figure_arguments,
+    "reproduce": _reproduce_arguments, "compare": _compare_arguments, "play": _play_arguments,
+}
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
+    """Give `command`'s parser its arguments and its handler."""
+    _ARGUMENTS[command](parser)

@@ -1,0 +1,7 @@
+"""`python -m issrl.cli`: the `issrl` command."""
+
+import sys
+
+from issrl.cli import main
+
+sys.exit(main())
