@@ -48,7 +48,7 @@ def main() -> None:
         code, _ = _issrl("shoot", "--trials", "3", "--start", "easy", "--out", str(runs))
         if code != 0:
             raise RuntimeError(f"issrl shoot exited with {code}")
-        model = runs / "SoccerShoot-easy__iss__seed0" / "model"
+        model = next(runs.glob("SoccerShoot-easy__*__seed0")) / "model"
         first = None
         for episodes in args.episodes:
             frames, size, peak = peak_memory(model, episodes, Path(folder) / f"clip{episodes}{args.suffix}")

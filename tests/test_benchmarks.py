@@ -1,6 +1,7 @@
 """The benchmark scripts still run against the current code (tiny sizes; nothing is timed here)."""
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -55,3 +56,8 @@ def test_time_left_benchmark_by_hand():
     # Ten trials of 1 s, then ten of 3 s, by the mean pace: after 5 trials (the first band) 1 x 15
     # = 15 s are guessed and 5 + 30 = 35 s are left.
     assert abs(bench.errors_by_band([1.0] * 10 + [3.0] * 10, "mean")[0] - 20 / 35) < 1e-12
+
+
+def test_cli_start_benchmark_measures_a_child_process():
+    wall, memory = load("cli_start").measure([sys.executable, "-m", "issrl.cli", "--version"], repeats=1)
+    assert wall > 0.0 and memory > 0.0

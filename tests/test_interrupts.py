@@ -4,7 +4,6 @@ import csv
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -23,10 +22,8 @@ def _interrupted_run(tmp_path, signal_number):
                "--set", "checkpoint_every=1000"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     run_dir = out / f"SoccerShoot-easy__{DEFAULT_LEARNER}__seed0"
-    deadline = time.monotonic() + 60
-    while not (run_dir / "config.toml").exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    time.sleep(2.0)  # some trials, far fewer than 5,000 and than the first regular checkpoint
+    # The run says so once its first trial is done: some trials, far fewer than the first checkpoint's 1,000.
+    assert process.stdout.readline().startswith("seed 0: running trials 1-5000")
     process.send_signal(signal_number)
     _, err = process.communicate(timeout=60)
     return process.returncode, err, run_dir

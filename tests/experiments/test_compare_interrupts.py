@@ -9,7 +9,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -19,8 +18,9 @@ import pytest
 from issrl import interrupts
 from issrl.experiments import contenders
 from issrl.experiments import compare
-from issrl.experiments.compare import SeedResult, Stopped, checkpoint_path, result_path, run_seed
+from issrl.experiments.compare import SeedResult, Stopped, checkpoint_path, result_path, run_seed, running_path
 from issrl.learner import named_learner
+from tests.waiting import wait_for
 
 
 class _SignalAtReset(gym.Wrapper):
@@ -129,10 +129,9 @@ def test_the_command_line_stops_its_workers_with_checkpoints_and_the_same_comman
     command = [sys.executable, "-m", "issrl.cli", "compare", "--tasks", "soccer-easy", "--agents", "iss-faithful", "tilecoding",
                "--seeds", "0", "--trials", "300", "--jobs", "2", "--out", str(out)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while not out.exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    time.sleep(5.0)  # the two workers start and run some trials, far fewer than 300
+    # Both workers are running their seed's trials (each marks it), far fewer than 300 done.
+    running = [running_path(out, "soccer-easy", agent, 0) for agent in ("iss-faithful", "tilecoding")]
+    wait_for(lambda: all(path.exists() for path in running), "both workers to start their trials")
     process.send_signal(signal.SIGTERM)  # to this process alone: the workers hear of it by the stop file
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130
@@ -142,6 +141,7 @@ def test_the_command_line_stops_its_workers_with_checkpoints_and_the_same_comman
     assert not list(out.glob(".stop-*"))
     for agent in ("iss-faithful", "tilecoding"):
         assert checkpoint_path(out, "soccer-easy", agent, 0).is_dir()
+    assert not any(path.exists() for path in running)  # a stopped worker leaves no mark behind
     again = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr
     said = " ".join(again.stdout.split())  # rich wraps lines at the terminal's width

@@ -42,6 +42,7 @@ _ADVICE = {
     errno.EDQUOT: "the disk quota is used up: free some space or choose another folder",
     errno.ENOTDIR: "a part of that path is a file, not a folder: choose another path",
     errno.EISDIR: "that is a folder, not a file: name a file",
+    errno.EEXIST: "a file is where a folder should be: choose another path",
     errno.ENOENT: "a folder on that path does not exist and cannot be made: choose another path",
 }
 
@@ -100,14 +101,13 @@ def _run(args: Any) -> int:
             with deferred_interrupts():
                 return int(args.handler(args, Console()))
         return int(args.handler(args, Console()))
-    except (ValueError, FileExistsError, ImportError) as exc:
+    except (ValueError, ImportError) as exc:
         print(f"issrl: error: {exc}", file=sys.stderr)
         return 2
-    except FileNotFoundError as exc:
-        # Ours name the file in their message; the system's carry it as `filename`.
-        print(f"issrl: error: {file_system_error(exc) if exc.errno else exc}", file=sys.stderr)
-        return 2
     except OSError as exc:
+        if exc.errno is None:  # ours (a missing input file, an unfinished run): the message names it
+            print(f"issrl: error: {exc}", file=sys.stderr)
+            return 2
         print(f"issrl: error: {file_system_error(exc)}", file=sys.stderr)
         return 1
     except Interrupted as stop:

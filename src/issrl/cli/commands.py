@@ -8,6 +8,8 @@ themselves live in `issrl.experiments` and the progress bars in `issrl.cli.progr
 from __future__ import annotations
 
 import argparse
+import sys
+import time
 import tomllib
 from collections.abc import Sequence
 from contextlib import nullcontext
@@ -19,7 +21,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from issrl.cli.progress import TrialProgress
+from issrl.cli.progress import TimeLeft, TrialProgress
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
 from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER, ShootConfig, load_config
@@ -128,19 +130,34 @@ def _shoot(args: argparse.Namespace, console: Console) -> int:
     with TrialProgress(console) as progress:
         on_trial = progress.callback(config.trials)
         for seed in args.seeds:
-            run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
-                      on_start=lambda run_dir, first: first and console.print(f"resuming {run_dir} from trial {first}"))
+            run = run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
+                            on_start=lambda run_dir, done, note: _said_resuming(console, run_dir, done, note))
+            if run.reused:
+                console.print(f"{run.run_dir} is finished ({len(run.metrics)} trials): reused, not run again "
+                              "(remove it, or choose another --out, to run it anew)")
         result = figure_4(args.out, args.seeds, config, runs_dir=args.out)
     _summarise(config, args.seeds, Path(args.out), console)
     console.print(f"wrote {result['png']} and the run folders under {args.out}/")
     return 0
 
 
+def _said_resuming(console: Console, run_dir: Path, done: int, note: str) -> None:
+    """The line a resumed run starts with (a new one, `done` 0, needs none)."""
+    if done:
+        console.print(f"resuming {run_dir} after trial {done}" + (f"; {note}" if note else ""))
+
+
 def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, console: Console) -> None:
     from issrl.experiments.curves import success_last
     from issrl.experiments.runner import read_metrics
 
-    table = Table(title=f"{config.task}, {config.agent_name}: {config.trials} trials")
+    from issrl.experiments.contenders import TASKS
+
+    caption = "data: what the state space stores (a grid from the returns stores none)"
+    task = f"soccer-{'real-' if config.condition == 'real-robot' else ''}{config.start}"
+    if len(seeds) == 1 and task in TASKS:
+        caption += f"; one seed is no result: `issrl compare --tasks {task}` runs ten beside the baselines"
+    table = Table(title=f"{config.task}, {config.agent_name}: {config.trials} trials", caption=caption)
     for column in ("seed", "trials to 80 % (last 20)", "success, last 200", "states", "data", "wall time"):
         table.add_column(column)
     summary = []
@@ -215,13 +232,20 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
                       for path in Path(args.out).glob(f"{task}/*/seed*.checkpoint"))
     if resuming:
         console.print(f"continuing interrupted seeds from their checkpoints: {', '.join(resuming)}")
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeLeft())
+    started = time.monotonic()
     with Progress(*columns, console=console) as progress:
-        bar = progress.add_task("agent x seed runs", total=None)
+        bar = progress.add_task("agent x seed runs", total=None, left=None)
 
         def finished(result: Any) -> None:
             progress.advance(bar)
-            window = TASKS[result.task].end_window
+            task = progress.tasks[0]
+            # Seeds finish in waves of parallel jobs, so the time left is the mean pace of the
+            # seeds so far times those left: an estimate, shown once a seed has finished.
+            if task.total is not None and task.completed:
+                spent = time.monotonic() - started
+                progress.update(bar, left=spent / task.completed * (task.total - task.completed))
+            window = min(TASKS[result.task].end_window, len(result.success))
             progress.console.print(
                 f"{result.task} {result.agent} seed {result.seed}: success over the last {window} trials "
                 f"{100 * result.success[-window:].mean():.1f} %, {result.wall_time_s:.0f} s"
@@ -240,46 +264,64 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
 
 
 def _play(args: argparse.Namespace, console: Console) -> int:
+    import os
+
     import gymnasium as gym
 
-    import issrl
-    from issrl.learner import ISSAgent
     from issrl.envs.rendering import ANIMATION_SUFFIXES, AnimationWriter
+    from issrl.learner import ISSAgent
 
     if args.episodes < 1:
         raise ValueError(f"--episodes={args.episodes} must be at least 1")
     if args.video and Path(args.video).suffix.lower() not in ANIMATION_SUFFIXES:
         raise ValueError(f"--video {args.video}: use a {' or '.join(ANIMATION_SUFFIXES)} file")
+    if not args.video and sys.platform.startswith("linux") and not any(
+            os.environ.get(name) for name in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")):
+        raise ValueError("no display to open a window on: write the episodes to a file with --video FILE.gif")
     model = Path(args.model)
     if not (model / "agent.json").exists() and (model / "model" / "agent.json").exists():
         model = model / "model"  # a run folder: its final model
     if not (model / "agent.json").exists():
         raise FileNotFoundError(f"{args.model} holds no saved model (agent.json), nor does {Path(args.model) / 'model'}")
     agent = ISSAgent.load(model)
-    mode = "rgb_array" if args.video else "human"
-    env = gym.make(issrl.SOCCER_ENV_ID, render_mode=mode, start=args.start)
+    config, said = _run_config_of(model)
+    overrides = {name: getattr(args, name) for name in ("start", "condition") if getattr(args, name) is not None}
+    config = config.with_overrides(overrides)
+    console.print(f"playing {model} on `{config.start}` starts in the {config.condition} condition ({said}"
+                  + (f"; {', '.join(f'--{k} {v}' for k, v in overrides.items())} given" if overrides else "") + ")")
+    env = gym.make(config.env_id, render_mode="rgb_array" if args.video else "human", **config.env_kwargs())
     # Frames go to the file as they are drawn: memory stays flat however many episodes play.
     writer = AnimationWriter(args.video, fps=30) if args.video else None
     goals = 0
-    with writer if writer is not None else nullcontext():
-        for episode in range(args.episodes):
-            obs, _ = env.reset(seed=args.seed + episode)
-            agent.reset_policy()
-            if writer is not None:
-                writer.append(env.render())
-            while True:
-                obs, reward, terminated, truncated, _ = env.step(agent.act(obs))
+    try:
+        with writer if writer is not None else nullcontext():
+            for episode in range(args.episodes):
+                obs, _ = env.reset(seed=args.seed + episode)
+                agent.reset_policy()
                 if writer is not None:
                     writer.append(env.render())
-                if terminated or truncated:
-                    break
-            goals += int(float(reward) > 0)
-    env.close()
+                while True:
+                    obs, reward, terminated, truncated, _ = env.step(agent.act(obs))
+                    if writer is not None:
+                        writer.append(env.render())
+                    if terminated or truncated:
+                        break
+                goals += int(float(reward) > 0)
+    finally:
+        env.close()
     console.print(f"{goals} goal(s) in {args.episodes} episode(s)")
     if writer is not None:
         console.print(f"wrote {writer.path}")
     return 0
 
+
+def _run_config_of(model: Path) -> tuple[ShootConfig, str]:
+    """The experiment a saved model came from: the `config.toml` of its run folder (beside the
+    model, or above a snapshot or checkpoint), and how it was found; with none, the defaults."""
+    for folder in (model, *list(model.parents)[:3]):
+        if (folder / "config.toml").exists():
+            return load_config(folder / "config.toml"), f"from {folder / 'config.toml'}"
+    return ShootConfig(), "no config.toml beside the model: assumed"
 
 def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Sequence[int]) -> None:
     shown = ", ".join(map(str, seeds_default))
@@ -369,7 +411,8 @@ def _play_arguments(play: argparse.ArgumentParser) -> None:
     play.add_argument("model", help="a saved model folder, or a run folder (its model/), e.g. runs/<run>/model")
     play.add_argument("--episodes", type=int, default=3, help="episodes to play (default: 3)")
     play.add_argument("--seed", type=_seed, default=0, help="seed of the first episode's start (default: 0)")
-    play.add_argument("--start", choices=START_PRESETS, default="paper", help="start preset (default: paper)")
+    play.add_argument("--start", choices=START_PRESETS, help="start preset (default: the run's, from its config.toml)")
+    play.add_argument("--condition", choices=CONDITIONS, help="simulation or real-robot (default: the run's)")
     play.add_argument("--video", help="write a .gif or .mp4 instead of opening a window")
     play.set_defaults(handler=_play)
 

@@ -266,26 +266,36 @@ class AnimationWriter:
         self.frames += 1
 
     def close(self) -> Path:
-        """Finish the file and give it its name; the path written."""
-        if self._mp4 is not None:
-            self._mp4.close()
-        elif self._gif is not None:
-            self._gif.write(b";")  # the GIF trailer
-            self._gif.close()
-        self._mp4 = self._gif = None
-        if not self.frames:
-            self._partial.unlink(missing_ok=True)
-            raise ValueError(f"no frames to write to {self.path}")
-        os.replace(self._partial, self.path)
+        """Finish the file and give it its name; the path written. Whatever fails on the way (a
+        full disk at the last write) leaves no file behind."""
+        try:
+            if self._mp4 is not None:
+                self._mp4.close()
+            elif self._gif is not None:
+                self._gif.write(b";")  # the GIF trailer
+                self._gif.close()
+            self._mp4 = self._gif = None
+            if not self.frames:
+                raise ValueError(f"no frames to write to {self.path}")
+            os.replace(self._partial, self.path)
+        except BaseException:
+            self.abandon()
+            raise
         return self.path
 
     def abandon(self) -> None:
-        """Stop without a file (after an error or an interrupt)."""
-        for handle in (self._mp4, self._gif):
-            if handle is not None:
-                handle.close()
-        self._mp4 = self._gif = None
-        self._partial.unlink(missing_ok=True)
+        """Stop without a file (after an error or an interrupt): the partial file is removed even
+        when closing it fails (a full disk refuses the buffer's last bytes)."""
+        handles, self._mp4, self._gif = (self._mp4, self._gif), None, None
+        try:
+            for handle in handles:
+                if handle is not None:
+                    try:
+                        handle.close()
+                    except OSError:
+                        pass
+        finally:
+            self._partial.unlink(missing_ok=True)
 
     def __enter__(self) -> AnimationWriter:
         return self
@@ -318,12 +328,15 @@ class Window:
         self._clock: Any = None
 
     def show(self, frame: np.ndarray) -> None:
+        os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
         try:
             import pygame
         except ImportError as exc:
             raise ImportError('render_mode="human" needs pygame: pip install "issrl[window]"') from exc
         if self._display is None:
-            pygame.init()
+            # A window needs a display; sound is not used, and its drivers' warnings are noise.
+            os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+            pygame.display.init()
             self._display = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
             pygame.display.set_caption(self.title)
             self._clock = pygame.time.Clock()

@@ -42,8 +42,8 @@ from issrl.experiments.contenders import TASKS, CompareTask, build_learner, chec
 from issrl.persistence import read_json, read_npz, write_json, write_npz
 
 __all__ = [
-    "BACKENDS", "FORMAT", "SeedResult", "Stopped", "checkpoint_path", "result_path",
-    "run_comparison", "run_seed",
+    "BACKENDS", "FORMAT", "SeedResult", "Stopped", "checkpoint_path", "result_path", "run_comparison", "run_seed",
+    "running_path",
 ]
 
 FORMAT = "issrl.compare.SeedResult/1"
@@ -168,6 +168,12 @@ def checkpoint_path(out_dir: str | Path, task: str, agent: str, seed: int) -> Pa
     return result_path(out_dir, task, agent, seed).with_suffix(".checkpoint")
 
 
+def running_path(out_dir: str | Path, task: str, agent: str, seed: int) -> Path:
+    """The mark of a seed whose trials are running, beside where its result will be (removed when
+    its worker finishes or stops)."""
+    return result_path(out_dir, task, agent, seed).with_suffix(".running")
+
+
 def read_result(path: str | Path) -> SeedResult:
     return SeedResult.from_document(read_json(path), str(path))
 
@@ -254,7 +260,12 @@ def run_seed(
         resumed_at = len(progress.success)
         if resumed_at < trials and not stopping():
             started = time.perf_counter()
-            log = learner.train(env, trials - resumed_at, callback=lambda trial, row: not stopping())
+            running = running_path(out_dir, task_name, agent, seed)
+            write_json(running, {"pid": os.getpid(), "trials done": resumed_at, "trials": trials})
+            try:
+                log = learner.train(env, trials - resumed_at, callback=lambda trial, row: not stopping())
+            finally:
+                running.unlink(missing_ok=True)
             progress.wall_time_s += time.perf_counter() - started
             progress.success += [bool(x) for x in log.success]
             progress.steps += [int(x) for x in log.steps]

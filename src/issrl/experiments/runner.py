@@ -41,6 +41,8 @@ class RunResult:
     run_dir: Path
     metrics: list[dict[str, Any]]
     agent: ISSAgent
+    reused: bool = False
+    """Whether the run was found finished on disk and not run again."""
 
 
 def metrics_csv(rows: list[dict[str, Any]]) -> bytes:
@@ -80,27 +82,58 @@ def _save_checkpoint(run_dir: Path, agent: ISSAgent, rows: list[dict[str, Any]])
     folder = run_dir / "checkpoints" / f"trial-{len(rows):06d}"
     if folder.exists():
         shutil.rmtree(folder)
-    agent.save(folder)
-    atomic_write_bytes(folder / "metrics.csv", metrics_csv(rows))
+    try:
+        agent.save(folder)
+        atomic_write_bytes(folder / "metrics.csv", metrics_csv(rows))
+    except BaseException:
+        # A folder cut short (a full disk, an interrupt) is no checkpoint: the latest stays the last whole one.
+        shutil.rmtree(folder, ignore_errors=True)
+        raise
     write_json(run_dir / "checkpoints" / "latest.json", {"trials": len(rows), "folder": folder.name})
     older = sorted(p for p in (run_dir / "checkpoints").glob("trial-*") if p.is_dir())[:-_KEPT_CHECKPOINTS]
     for stale in older:
         shutil.rmtree(stale)
 
 
-def _load_checkpoint(run_dir: Path) -> tuple[ISSAgent, list[dict[str, Any]]] | None:
-    pointer = run_dir / "checkpoints" / "latest.json"
-    if not pointer.exists():
-        return None
-    latest = read_json(pointer)
-    if not isinstance(latest, dict) or not isinstance(latest.get("folder"), str) or "/" in latest["folder"]:
-        raise ValueError(f"{pointer} is not a valid checkpoint pointer")
-    folder = run_dir / "checkpoints" / latest["folder"]
+def _checkpoint_in(folder: Path, trials: int | None) -> tuple[ISSAgent, list[dict[str, Any]]]:
+    """The learner and metrics of one checkpoint folder, checked to fit together (and to hold
+    `trials` trials, where the pointer names them); a damaged one raises naming what is wrong."""
     agent = ISSAgent.load(folder)
     rows = read_metrics(folder / "metrics.csv")
-    if len(rows) != agent.trials_done_ or len(rows) != latest.get("trials"):
+    if len(rows) != agent.trials_done_ or (trials is not None and len(rows) != trials):
         raise ValueError(f"checkpoint {folder} is inconsistent: {len(rows)} metric rows for {agent.trials_done_} trials")
     return agent, rows
+
+
+def _load_checkpoint(run_dir: Path) -> tuple[ISSAgent, list[dict[str, Any]], str] | None:
+    """The newest whole checkpoint of a run (None: the run has none yet) and a note on any newer
+    one found damaged, which is passed over; if none is whole, a ValueError says what to remove."""
+    checkpoints = run_dir / "checkpoints"
+    pointer = checkpoints / "latest.json"
+    if not pointer.exists():
+        return None
+    damaged: list[str] = []
+    named: tuple[Path, int | None] | None = None
+    try:
+        latest = read_json(pointer)
+        if not isinstance(latest, dict) or not isinstance(latest.get("folder"), str) or "/" in latest["folder"]:
+            raise ValueError(f"{pointer} is not a valid checkpoint pointer")
+        named = (checkpoints / latest["folder"], latest.get("trials"))
+    except ValueError as exc:
+        damaged.append(str(exc))
+    candidates = [] if named is None else [named]
+    candidates += [(folder, None) for folder in sorted(checkpoints.glob("trial-*"), reverse=True)
+                   if folder.is_dir() and (named is None or folder != named[0])]
+    for folder, trials in candidates:
+        try:
+            agent, rows = _checkpoint_in(folder, trials)
+        except (ValueError, FileNotFoundError) as exc:
+            damaged.append(str(exc))
+            continue
+        note = f"passed over a damaged checkpoint ({'; '.join(damaged)})" if damaged else ""
+        return agent, rows, note
+    raise ValueError(f"{run_dir} has no whole checkpoint to resume from ({'; '.join(damaged)}); remove {run_dir} "
+                     "to run it again from the start")
 
 
 def run_shoot(
@@ -109,7 +142,7 @@ def run_shoot(
     out_dir: str | Path = "runs",
     resume: bool = False,
     on_trial: Callable[[dict[str, Any]], None] | None = None,
-    on_start: Callable[[Path, int], None] | None = None,
+    on_start: Callable[[Path, int, str], None] | None = None,
 ) -> RunResult:
     """Run (or resume, or reuse) one seed of the shooting experiment.
 
@@ -120,8 +153,9 @@ def run_shoot(
         resume: continue an interrupted run from its latest checkpoint. Without it an existing
             finished run is reused as it is, and an unfinished one is an error.
         on_trial: called with each new metrics row (for progress bars).
-        on_start: called with the run folder and the first trial to run when trials are about to
-            run (0 for a new run, the checkpoint's trials for a resumed one; never for a finished run).
+        on_start: called with the run folder, the trials already done (0 for a new run, the
+            checkpoint's for a resumed one) and a note ("" or what was passed over: a damaged
+            checkpoint) when trials are about to run; never for a finished run.
 
     Within `issrl.interrupts.deferred_interrupts()`, a SIGINT or SIGTERM stops the run after the
     trial in progress: a checkpoint is written and `issrl.interrupts.Interrupted` raised.
@@ -137,13 +171,14 @@ def run_shoot(
 
 def _run_in(
     env: gym.Env, config: ShootConfig, seed: int, out_dir: Path, resume: bool,
-    on_trial: Callable[[dict[str, Any]], None] | None, on_start: Callable[[Path, int], None] | None,
+    on_trial: Callable[[dict[str, Any]], None] | None, on_start: Callable[[Path, int, str], None] | None,
 ) -> RunResult:
     agent = ISSAgent(env.observation_space, env.action_space, config=config.agent_config(), task=config.task_facts,
                      seed=seed)
     run_dir = out_dir / config.run_name(seed)
     saved_config = run_dir / "config.toml"
     rows: list[dict[str, Any]] = []
+    note = ""
     if saved_config.exists():
         previous = load_config(saved_config).to_document()
         if previous != config.to_document():
@@ -151,18 +186,24 @@ def _run_in(
             raise ValueError(f"{run_dir} holds a run with another configuration ({changed}); choose another folder or remove it")
         if (run_dir / "model" / "agent.json").exists() and (run_dir / "metrics.csv").exists():
             # Finished: reused as it is, with or without resume, and not written again.
-            return RunResult(run_dir, read_metrics(run_dir / "metrics.csv"), ISSAgent.load(run_dir / "model"))
+            return RunResult(run_dir, read_metrics(run_dir / "metrics.csv"), ISSAgent.load(run_dir / "model"), reused=True)
         if not resume:
             raise FileExistsError(f"{run_dir} holds an unfinished run: pass resume=True (--resume) to continue it")
         checkpoint = _load_checkpoint(run_dir)
         if checkpoint is not None:
-            agent, rows = checkpoint
+            agent, rows, note = checkpoint
     else:
-        run_dir.mkdir(parents=True, exist_ok=True)
-        save_config(config, saved_config)
+        made = not run_dir.exists()
+        try:
+            run_dir.mkdir(parents=True, exist_ok=True)
+            save_config(config, saved_config)
+        except BaseException:
+            if made:
+                shutil.rmtree(run_dir, ignore_errors=True)  # nothing of a run that never began is left
+            raise
 
     if on_start is not None:
-        on_start(run_dir, len(rows))
+        on_start(run_dir, len(rows), note)
     while len(rows) < config.trials:
         trial = len(rows)
         log = agent.train(env, 1, reset_options=config.reset_options).rows()[0]
