@@ -95,6 +95,25 @@ def test_a_bad_setting_is_named_and_leaves_no_folder_behind(tmp_path, overrides,
     assert len(run_shoot(TINY, seed=0, out_dir=tmp_path).metrics) == TINY.trials
 
 
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda run: (run / "checkpoints" / "latest.json").write_text("{oops"),
+        lambda run: sorted(run.glob("checkpoints/trial-*/agent.npz"))[-1].write_bytes(b"zip?"),
+    ],
+)
+def test_a_damaged_checkpoint_is_passed_over_and_the_run_ends_as_a_straight_one(tmp_path, damage):
+    with pytest.raises(Interrupt):
+        run_shoot(TINY, seed=0, out_dir=tmp_path, on_trial=stop_after(5))
+    damage(tmp_path / TINY.run_name(0))
+    said = []
+    run_shoot(TINY, seed=0, out_dir=tmp_path, resume=True, on_start=lambda *args: said.append(args[2]))
+    assert "passed over a damaged checkpoint" in said[0]
+    run_shoot(TINY, seed=0, out_dir=tmp_path / "straight")
+    name = TINY.run_name(0)
+    assert without_wall_time(tmp_path / name / "metrics.csv") == without_wall_time(tmp_path / "straight" / name / "metrics.csv")
+
+
 def snapshot(folder):
     return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
@@ -102,13 +121,11 @@ def snapshot(folder):
 @pytest.mark.parametrize(
     "damage, message",
     [
-        (lambda run: (run / "checkpoints" / "latest.json").write_text("{oops"), "not a valid JSON"),
-        (lambda run: next(run.glob("checkpoints/trial-*/agent.npz")).write_bytes(b"zip?"), "not a valid .npz"),
         (lambda run: (run / "config.toml").write_text("trials = [unclosed"), "not valid TOML"),
         (lambda run: (run / "config.toml").write_text("trials = 6\ncolour = 'red'"), "colour"),
     ],
 )
-def test_a_corrupt_checkpoint_or_config_is_a_clear_error_and_touches_nothing(tmp_path, damage, message):
+def test_a_corrupt_config_is_a_clear_error_and_touches_nothing(tmp_path, damage, message):
     with pytest.raises(Interrupt):
         run_shoot(TINY, seed=0, out_dir=tmp_path, on_trial=stop_after(3))
     run = tmp_path / TINY.run_name(0)

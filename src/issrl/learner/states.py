@@ -14,7 +14,7 @@ is a small frozen configuration whose `build` makes the object the loop runs ove
 A strategy configuration says what it offers the rest of the learner in two class attributes:
 `local_models` (whether its states have the local models and representatives that target-state
 actions, eq. 2, drive by) and `saved` (whether a model file can rebuild it); and it refuses, in
-`check_with`, the values and actions it cannot serve.
+`check_with`, the rewards it cannot serve.
 """
 
 from __future__ import annotations
