@@ -6,7 +6,7 @@ Usage: python benchmarks/soak.py [--learner iss] [--start easy] [--trials 10000]
 One seeded run (the learner of `issrl shoot --learner L`, in this process, no run folder), printing
 after every `--every` trials the resident memory of this process (Linux: /proc/self/statm), the
 data stored, the states and the success over those trials; with `--png` the memory and data
-curves are drawn. The data store is capped (`ISSConfig.max_data`), so after it fills, memory
+curves are drawn. The data store is capped (`SegmentationConfig.max_data`), so after it fills, memory
 should flatten: what grows without bound is a leak.
 """
 

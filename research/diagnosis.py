@@ -7,8 +7,9 @@ starts (`easy` unless told) over six state spaces, each a strategy of `ISSConfig
 - `grid319`: the predecessor's 319 fixed states (`FixedGridConfig(Grid319())`);
 - `frozen`: a state space learned for `freeze_after` trials, then frozen (a fixed partition that
   classifies as it did), with values learned afresh on it;
-- `policy B only`: the segmentation with policy A switched off (`variance_threshold` = 1e9), so
-  states split only where one primitive led both to the goal and elsewhere;
+- `policy B only`: the paper's segmentation split by policy B alone (`split_by = ["reward"]`,
+  `variance_threshold` = 1e9), so states split only where one primitive led both to the goal and
+  elsewhere (a learner over another strategy is refused);
 - `reactive`: the reactive shooter's choices as the states (`ControllerPartition(
   FeatureController(), 7)`): seven states that cut exactly where that controller's action
   changes, so the values have only to learn which primitive each state names;
@@ -20,6 +21,7 @@ With `cut_support`, each run also records its control steps and reports the axis
 own returns support (`issrl.segmentation.cut_support`): which states the experience of that
 run's policy points to.
 
+Over the fixed partitions the actions are primitives (eq. 2 has no local models there to drive by).
 If the values over a fixed or frozen partition learn where the growing one does not, the
 partition's growth is what fails; if they learn over the reactive states and not over any
 other, states that cut where the action changes are what the learner lacks; if they fail there
@@ -42,7 +44,7 @@ from issrl.baselines import Grid319
 from issrl.envs.car import Primitive
 from issrl.envs.reactive import FeatureController
 from issrl.envs.soccer import START_PRESETS
-from issrl.experiments.config import ShootConfig
+from issrl.experiments.config import ShootConfig, parse_settings
 from issrl.learner import LEARNERS, FixedGridConfig, ISSAgent, SegmentedStates, TimeRewards
 from issrl.segmentation.cut_support import CRITERIA, SupportedCut, supported_cuts
 from research.partitions import ControllerPartition, PositionGrid
@@ -124,7 +126,10 @@ def swap_agent(swap: str, env: gym.Env, seed: int, start: str = "easy", learner:
     _check_names(swap, start, learner)
     shoot = ShootConfig(learner=learner, start=start, agent=dict(settings or {}))
     if swap == "policy B only":
-        shoot = shoot.with_overrides({"agent.states.variance_threshold": 1e9})
+        if shoot.agent_config().states.strategy != "segmentation":
+            raise ValueError(f"the swap 'policy B only' splits the paper's segmentation; {learner} learns over "
+                             f"states.strategy={shoot.agent_config().states.strategy!r}")
+        shoot = shoot.with_overrides({"agent.states.split_by": ["reward"], "agent.states.variance_threshold": 1e9})
     config, facts = shoot.agent_config(), shoot.task_facts
     partition: Any = None
     if swap == "grid319":
@@ -138,7 +143,7 @@ def swap_agent(swap: str, env: gym.Env, seed: int, start: str = "easy", learner:
         trained.train(env, freeze_after)
         partition = FrozenPartition(trained)
     if partition is not None:
-        config = replace(config, states=FixedGridConfig(partition))
+        config = replace(config, states=FixedGridConfig(partition), actions=replace(config.actions, mode="primitive"))
     return ISSAgent(env.observation_space, env.action_space, config=config, task=facts, seed=seed)
 
 
@@ -256,28 +261,6 @@ def swap_table(results: Sequence[SwapResult]) -> list[dict[str, object]]:
     return rows
 
 
-def _settings(pairs: Sequence[str]) -> dict[str, Any]:
-    """`--set agent.PART.NAME=VALUE` pairs as nested tables of the learner's settings (values read
-    as TOML)."""
-    import tomllib
-
-    settings: dict[str, Any] = {}
-    for pair in pairs:
-        name, sep, text = pair.partition("=")
-        if not sep or not name.startswith("agent."):
-            raise ValueError(f"--set {pair!r} is not agent.PART.NAME=VALUE")
-        try:
-            value: Any = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
-            value = text
-        *parts, last = name.removeprefix("agent.").split(".")
-        table = settings
-        for part in parts:
-            table = table.setdefault(part, {})
-        table[last] = value
-    return settings
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """`python -m research.diagnosis`: the swap runs in parallel, their table and the cut support."""
     import argparse
@@ -313,7 +296,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if min(args.seeds) < 0 or args.freeze_after < 1 or args.cut_cells < 1:
         parser.error(f"--seeds {args.seeds} must be non-negative, --freeze-after and --cut-cells positive")
     try:
-        settings = _settings(args.set)
+        given = parse_settings(args.set)
+        if any(not name.startswith("agent.") for name in given):
+            raise ValueError(f"--set {sorted(given)}: the swap runs take the learner's settings only, agent.PART.NAME=VALUE")
+        settings = ShootConfig(learner=args.learner).with_overrides(given).agent
     except ValueError as exc:
         parser.error(str(exc))
     console = Console()

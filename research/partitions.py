@@ -18,6 +18,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from issrl.baselines.discretisers import check_observation
+
 __all__ = ["ControllerPartition", "PositionGrid"]
 
 
@@ -41,7 +43,7 @@ class PositionGrid:
         return 20
 
     def state(self, observation: np.ndarray) -> int:
-        ball_x, ball_size, goal_x, _, _ = _five_features(observation)
+        ball_x, ball_size, goal_x, _, _ = check_observation(observation, 5)
         if ball_size == 0.0:
             return 0 if ball_x < 0.0 else 1
         i = int(np.searchsorted(self.BALL_EDGES, ball_x))
@@ -71,9 +73,3 @@ class ControllerPartition:
             raise ValueError(f"the controller chose {choice}, outside the partition's {self.n_states} states")
         return choice
 
-
-def _five_features(observation: np.ndarray) -> np.ndarray:
-    s = np.asarray(observation, dtype=np.float64)
-    if s.shape != (5,):
-        raise ValueError(f"observation has shape {s.shape}, expected (5,)")
-    return s

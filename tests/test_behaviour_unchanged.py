@@ -19,5 +19,5 @@ def test_a_comparison_run_replays_its_recorded_trials(task, agent, seed, trials)
     assert compare_fingerprint(task, agent, seed, trials) == RECORDED[f"{task}/{agent}/seed{seed}/{trials}"]
 
 
-def test_a_shoot_run_with_curriculum_and_ball_change_replays(tmp_path):
+def test_a_shoot_run_with_the_ball_change_replays(tmp_path):
     assert shoot_fingerprint(tmp_path) == RECORDED["shoot"]

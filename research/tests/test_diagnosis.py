@@ -125,3 +125,19 @@ def test_the_command_refuses_a_setting_outside_the_learner_in_one_line(capsys):
     with pytest.raises(SystemExit):
         main(["--set", "env.start=easy"])
     assert "agent.PART.NAME=VALUE" in capsys.readouterr().err
+
+
+def test_policy_b_only_splits_by_rewards_alone_and_refuses_a_grid_learner():
+    import gymnasium as gym
+
+    import issrl
+    from research.diagnosis import swap_agent
+
+    env = gym.make(issrl.SOCCER_ENV_ID, start="easy")
+    only_b = swap_agent("policy B only", env, seed=0, learner="iss")
+    assert only_b.config.states.split_by == ("reward",) and only_b.config.states.variance_threshold == 1e9
+    with pytest.raises(ValueError, match="'return-grid'"):
+        swap_agent("policy B only", env, seed=0, learner="iss-action-cuts")
+    # Over a fixed partition the paper's target-state actions have no local models: primitives.
+    assert swap_agent("grid319", env, seed=0, learner="iss-faithful").config.actions.mode == "primitive"
+    env.close()

@@ -3,7 +3,7 @@
 An agent is trained trial by trial (`train(env, trials)`): trial k is reset with
 `issrl.seeding.trial_seed(seed, k)`, so every agent meets the same starts on the same seed and a
 resumed run replays exactly; `reset_options(k)` may give each trial reset options of its own
-(a start preset for a curriculum, Fig. 6's ball change); the log has one row a trial; a callback
+(a start preset, Fig. 6's ball change); the log has one row a trial; a callback
 after each trial may stop training. A trial reaches the goal by `is_success`.
 
 This module sits below the learner and the baselines alike, so neither depends on the other.

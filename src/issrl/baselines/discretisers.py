@@ -18,10 +18,11 @@ import numpy as np
 
 from issrl.envs.soccer import LOST_POSITION
 
-__all__ = ["Grid319", "SOCCER_UNIFORM_BOUNDS", "UniformGrid"]
+__all__ = ["Grid319", "SOCCER_UNIFORM_BOUNDS", "UniformGrid", "check_observation"]
 
 
-def _check_observation(observation: np.ndarray, dim: int) -> np.ndarray:
+def check_observation(observation: np.ndarray, dim: int) -> np.ndarray:
+    """A feature vector of `dim` finite values as floats; anything else raises naming it."""
     s = np.asarray(observation, dtype=np.float64)
     if s.shape != (dim,):
         raise ValueError(f"observation has shape {s.shape}, expected ({dim},)")
@@ -84,7 +85,7 @@ class Grid319:
 
     def state(self, observation: np.ndarray) -> int:
         """The state of a feature vector (ball x, ball size, goal x, goal size, goal orientation)."""
-        s = _check_observation(observation, 5)
+        s = check_observation(observation, 5)
         return self.ball_state(s[0], s[1]) * self.goal_states + self.goal_state(s[2], s[3], s[4])
 
 
@@ -123,7 +124,7 @@ class UniformGrid:
 
     def state(self, observation: np.ndarray) -> int:
         """The grid cell of a feature vector."""
-        s = _check_observation(observation, len(self.low))
+        s = check_observation(observation, len(self.low))
         low, high = np.asarray(self.low), np.asarray(self.high)
         cells = np.clip(np.floor((s - low) / (high - low) * self.bins), 0, self.bins - 1).astype(np.int64)
         index = 0

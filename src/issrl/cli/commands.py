@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-import tomllib
 from collections.abc import Sequence
 from contextlib import nullcontext
 from pathlib import Path
@@ -24,7 +23,7 @@ from rich.table import Table
 from issrl.cli.progress import TimeLeft, TrialProgress
 from issrl.envs.starts import MANOEUVRE_STARTS, START_PRESETS, ManoeuvreStart
 from issrl.experiments.calibration import CLONE_TRIALS, POLICIES, calibrate, reactive_ceiling
-from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER, ShootConfig, load_config
+from issrl.experiments.config import DEFAULT_LEARNER, REAL_ROBOT_LEARNER, ShootConfig, load_config, parse_settings
 from issrl.experiments.demo import run_scripted_demo
 from issrl.learner import LEARNERS
 from issrl.presets import CONDITIONS
@@ -97,23 +96,9 @@ def _seed(text: str) -> int:
     return value
 
 
-def _parse_settings(pairs: Sequence[str]) -> dict[str, Any]:
-    """`--set name=value` pairs, each value read as TOML (0.2, "easy", [1, 2], true)."""
-    settings: dict[str, Any] = {}
-    for pair in pairs:
-        name, sep, text = pair.partition("=")
-        if not sep or not name:
-            raise ValueError(f"--set {pair!r} is not name=value")
-        try:
-            settings[name.strip()] = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
-            settings[name.strip()] = text
-    return settings
-
-
 def _shoot_config(args: argparse.Namespace) -> ShootConfig:
     config = load_config(args.config) if args.config else ShootConfig()
-    overrides = _parse_settings(args.set)
+    overrides = parse_settings(args.set)
     for name in ("start", "trials", "condition"):
         if getattr(args, name, None) is not None:
             overrides[name] = getattr(args, name)
@@ -130,20 +115,23 @@ def _shoot(args: argparse.Namespace, console: Console) -> int:
     with TrialProgress(console) as progress:
         on_trial = progress.callback(config.trials)
         for seed in args.seeds:
-            run = run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
-                            on_start=lambda run_dir, done, note: _said_resuming(console, run_dir, done, note))
-            if run.reused:
-                console.print(f"{run.run_dir} is finished ({len(run.metrics)} trials): reused, not run again "
-                              "(remove it, or choose another --out, to run it anew)")
+            run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
+                      on_start=lambda run_dir, done, note: _said_starting(console, run_dir, done, note))
         result = figure_4(args.out, args.seeds, config, runs_dir=args.out)
     _summarise(config, args.seeds, Path(args.out), console)
     console.print(f"wrote {result['png']} and the run folders under {args.out}/")
     return 0
 
 
-def _said_resuming(console: Console, run_dir: Path, done: int, note: str) -> None:
-    """The line a resumed run starts with (a new one, `done` 0, needs none)."""
-    if done:
+def _said_starting(console: Console, run_dir: Path, done: int, note: str, reuse_too: bool = True) -> None:
+    """The line a run found on disk starts with, finished (with `reuse_too`) or resumed (a new
+    one needs none)."""
+    from issrl.experiments.runner import REUSED
+
+    if note == REUSED:
+        if reuse_too:
+            console.print(f"{run_dir} ({done} trials) is {note}")
+    elif done:
         console.print(f"resuming {run_dir} after trial {done}" + (f"; {note}" if note else ""))
 
 
@@ -190,7 +178,10 @@ def _figure(args: argparse.Namespace, console: Console) -> int:
     with TrialProgress(console) as progress:
         on_trial = progress.callback(config.trials)
         for number in args.numbers:
-            common = {"config": config, "runs_dir": args.runs, "on_trial": on_trial}
+            # The figures after the first read the runs it made: only a resume is worth a line.
+            common = {"config": config, "runs_dir": args.runs, "on_trial": on_trial,
+                      "on_start": lambda run_dir, done, note: _said_starting(progress.progress.console, run_dir, done,
+                                                                             note, reuse_too=False)}
             if number == "9":
                 common["on_trial"] = progress.callback(figures.figure_9_config(config).trials, label="real robot, ")
             if number == "4":

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import math
 import re
 import tomllib
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -21,11 +21,14 @@ import tomli_w
 import issrl
 from issrl.envs.soccer import START_PRESETS, SoccerShootEnv
 from issrl.learner import LEARNERS, ISSConfig, TaskFacts, named_learner
+from issrl.learner.checks import check_count, check_positive, is_count
 from issrl.learner.config import flatten, merged
 from issrl.persistence import atomic_write_bytes
 from issrl.presets import CONDITIONS, REAL_ROBOT_ENV_KWARGS, task_facts
 
-__all__ = ["DEFAULT_LEARNER", "REAL_ROBOT_LEARNER", "ShootConfig", "default_learner", "load_config", "save_config"]
+__all__ = [
+    "DEFAULT_LEARNER", "REAL_ROBOT_LEARNER", "ShootConfig", "default_learner", "load_config", "parse_settings", "save_config",
+]
 
 DEFAULT_LEARNER = "iss-action-cuts"
 """The learner `issrl shoot` runs when none is named, in the simulation condition
@@ -78,15 +81,18 @@ class ShootConfig:
         if self.condition not in CONDITIONS:
             raise ValueError(f"condition={self.condition!r} is not one of {list(CONDITIONS)}")
         for name in ("trials", "checkpoint_every"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                raise ValueError(f"{name}={value!r} must be a positive integer")
-        if self.ball_change_trial is not None and (not isinstance(self.ball_change_trial, int) or self.ball_change_trial < 0):
-            raise ValueError(f"ball_change_trial={self.ball_change_trial!r} must be a non-negative integer or absent")
-        if not (math.isfinite(self.ball_change_radius_m) and self.ball_change_radius_m > 0):
-            raise ValueError(f"ball_change_radius_m={self.ball_change_radius_m!r} must be positive")
-        object.__setattr__(self, "snapshot_trials", tuple(int(t) for t in self.snapshot_trials))
+            check_count(name, getattr(self, name))
+        if self.ball_change_trial is not None:
+            check_count("ball_change_trial", self.ball_change_trial, least=0, alternative=" or absent")
+        check_positive("ball_change_radius_m", self.ball_change_radius_m)
+        if not isinstance(self.snapshot_trials, list | tuple) or not all(is_count(t) for t in self.snapshot_trials):
+            raise ValueError(f"snapshot_trials={self.snapshot_trials!r} must be a list of trial counts")
+        object.__setattr__(self, "snapshot_trials", tuple(self.snapshot_trials))
+        for name in ("env", "agent"):
+            if not isinstance(getattr(self, name), dict):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a table of settings")
         self.agent_config()  # validates the learner's settings now, not mid-run
+        self._check_writable()
 
     @property
     def named_learner(self) -> str:
@@ -115,8 +121,7 @@ class ShootConfig:
         """
         ours = flatten(self.agent_config().to_dict())
         named = flatten(replace(self, agent={}).agent_config().to_dict())
-        changed = [f"{key}={_name_part(ours.get(key))}" for key in sorted(set(ours) | set(named))
-                   if ours.get(key) != named.get(key)]
+        changed = [f"{key}={_name_part(ours[key])}" for key in sorted(ours) if ours[key] != named.get(key)]
         if not changed:
             return self.named_learner
         suffix = "+".join(changed)
@@ -131,12 +136,18 @@ class ShootConfig:
     def agent_config(self) -> ISSConfig:
         """The learner's settings: the named learner's, then `agent`; a bad one raises a
         ValueError naming it (`agent.states.eps=...`)."""
-        try:
-            return named_learner(self.named_learner, self.agent)
-        except ValueError as exc:
-            message = str(exc)
-            raise ValueError(f"agent.{message}" if message.startswith(tuple(f"{part}." for part in ISSConfig.PARTS))
-                             else f"agent settings: {message}") from None
+        return named_learner(self.named_learner, self.agent, prefix="agent.")
+
+    def _check_writable(self) -> None:
+        """Refuse settings that `config.toml` cannot hold (a file has no null: a None over a named
+        learner's value would read back as that value), naming them."""
+        written = tomllib.loads(tomli_w.dumps(_tomlable(self.to_document())))["agent"]
+        ours = flatten(self.agent_config().to_dict())
+        lost = sorted(f"agent.{key}={value!r}" for key, value in ours.items()
+                      if value != flatten(named_learner(self.named_learner, written).to_dict()).get(key))
+        if lost:
+            raise ValueError(f"{', '.join(lost)} cannot be written to config.toml (a file has no null); "
+                             "leave the setting at the named learner's value or give a number")
 
     @property
     def task_facts(self) -> TaskFacts:
@@ -183,6 +194,13 @@ class ShootConfig:
                 for name in reversed(path):
                     value = {name: value}
                 agent = merged(agent, value)
+            elif key in ("agent", "env"):
+                if not isinstance(value, dict):
+                    raise ValueError(f"{key}={value!r} must be a table of settings, or name one: {key}.NAME=VALUE")
+                if key == "agent":
+                    agent = merged(agent, value)
+                else:
+                    env.update(value)
             elif key.startswith("env."):
                 env[key[4:]] = value
             else:
@@ -197,12 +215,27 @@ class ShootConfig:
         """Plain TOML-ready data, the learner's settings resolved in full so that the file alone
         reruns the experiment; None fields are left out (TOML has no null)."""
         document = {key: value for key, value in asdict(self).items() if value is not None}
+        document["env"] = _tomlable(self.env)  # lists where a caller gave tuples, as a file reads them back
         document["agent"] = self.agent_config().to_dict()
         document["learner"] = self.named_learner
         document["snapshot_trials"] = list(self.snapshot_trials)
         document["issrl_version"] = issrl.__version__
         document["env_id"] = self.env_id
         return document
+
+
+def parse_settings(pairs: Sequence[str]) -> dict[str, Any]:
+    """`--set name=value` pairs, each value read as TOML (0.2, "easy", [1, 2], true)."""
+    settings: dict[str, Any] = {}
+    for pair in pairs:
+        name, sep, text = pair.partition("=")
+        if not sep or not name:
+            raise ValueError(f"--set {pair!r} is not name=value")
+        try:
+            settings[name.strip()] = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            settings[name.strip()] = text
+    return settings
 
 
 def _named(group: str, exc: Exception, names: set[str]) -> str:
@@ -218,8 +251,8 @@ def differences(old: dict[str, Any], new: dict[str, Any], prefix: str = "") -> l
     """The settings whose values differ between two configuration documents, as `name: old -> new`
     (nested tables by dotted names).
 
-    >>> differences({"trials": 10, "agent": {"gamma": 0.9}}, {"trials": 10, "agent": {"gamma": 0.95}})
-    ['agent.gamma: 0.9 -> 0.95']
+    >>> differences({"trials": 10, "agent": {"values": {"alpha": 0.25}}}, {"trials": 10, "agent": {"values": {"alpha": 0.5}}})
+    ['agent.values.alpha: 0.25 -> 0.5']
     """
     lines = []
     for key in sorted(set(old) | set(new)):

@@ -202,7 +202,7 @@ def _settings(cls: type, **given: Any) -> dict[str, Any]:
     return {"class": cls.__name__, **{k: v for k, v in bound.arguments.items() if k not in _NOT_SETTINGS}}
 
 
-_NOT_SETTINGS = ("seed", "env", "observation_space", "action_space", "coder", "config", "states")
+_NOT_SETTINGS = ("seed", "env", "observation_space", "action_space", "coder")
 
 
 def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int], Any], dict[str, Any], type]:

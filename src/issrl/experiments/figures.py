@@ -35,20 +35,26 @@ from issrl.presets import REAL_ROBOT_TRIALS  # noqa: E402
 __all__ = ["figure_4", "figure_5", "figure_6", "figure_8", "figure_9", "figure_9_config", "figure_10"]
 
 OnTrial = Callable[[int, dict[str, Any]], None]
+"""Called with the seed and each new metrics row of a run (the progress bars)."""
+
+OnStart = Callable[[Path, int, str], None]
+"""`run_shoot`'s `on_start`: a run's folder, its trials done and a note (resumed, reused, damaged)."""
 
 
-def _runs(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, on_trial: OnTrial | None) -> list[list[dict[str, Any]]]:
+def _runs(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, on_trial: OnTrial | None,
+          on_start: OnStart | None) -> list[list[dict[str, Any]]]:
     results = []
     for seed in seeds:
         callback = None if on_trial is None else (lambda row, s=seed: on_trial(s, row))
-        results.append(run_shoot(config, seed, runs_dir, resume=True, on_trial=callback).metrics)
+        results.append(run_shoot(config, seed, runs_dir, resume=True, on_trial=callback, on_start=on_start).metrics)
     return results
 
 
 def _curves_figure(
-    config: ShootConfig, seeds: Sequence[int], out_dir: Path, runs_dir: Path, name: str, on_trial: OnTrial | None
+    config: ShootConfig, seeds: Sequence[int], out_dir: Path, runs_dir: Path, name: str, on_trial: OnTrial | None,
+    on_start: OnStart | None,
 ) -> dict[str, Any]:
-    metrics = _runs(config, seeds, runs_dir, on_trial)
+    metrics = _runs(config, seeds, runs_dir, on_trial, on_start)
     success = np.array([success_last(np.array([r["success"] for r in rows])) for rows in metrics])
     states = np.array([[r["states"] for r in rows] for rows in metrics])
     title = f"{name}: start '{config.start}', {config.agent_name}, seeds {list(seeds)}"
@@ -58,27 +64,30 @@ def _curves_figure(
 
 def figure_4(
     out_dir: str | Path, seeds: Sequence[int] = (0,), config: ShootConfig | None = None,
-    runs_dir: str | Path = "runs", on_trial: OnTrial | None = None,
+    runs_dir: str | Path = "runs", on_trial: OnTrial | None = None, on_start: OnStart | None = None,
 ) -> dict[str, Any]:
     """Fig. 4: success rate (successes in the last 20 trials) and number of states against trials."""
     config = config or ShootConfig()
-    return _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 4", on_trial)
+    return _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 4", on_trial, on_start)
 
 
 def figure_6(
     out_dir: str | Path, seeds: Sequence[int] = (0,), config: ShootConfig | None = None,
     runs_dir: str | Path = "runs", on_trial: OnTrial | None = None, change_trial: int = 500,
+    on_start: OnStart | None = None,
 ) -> dict[str, Any]:
     """Fig. 6: Fig. 4 when the ball's diameter doubles at `change_trial` (the paper: 500)."""
     base = config or ShootConfig()
     config = replace(base, ball_change_trial=min(change_trial, base.trials - 1))
-    result = _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 6", on_trial)
+    result = _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 6", on_trial, on_start)
     result["change_trial"] = config.ball_change_trial
     return result
 
 
-def _model_at(config: ShootConfig, seed: int, runs_dir: Path, trial: int, on_trial: OnTrial | None) -> tuple[ISSAgent, int]:
-    result = run_shoot(config, seed, runs_dir, resume=True, on_trial=None if on_trial is None else lambda r: on_trial(seed, r))
+def _model_at(config: ShootConfig, seed: int, runs_dir: Path, trial: int, on_trial: OnTrial | None,
+              on_start: OnStart | None) -> tuple[ISSAgent, int]:
+    result = run_shoot(config, seed, runs_dir, resume=True, on_trial=None if on_trial is None else lambda r: on_trial(seed, r),
+                       on_start=on_start)
     snapshot = result.run_dir / f"model-trial{trial}"
     if (snapshot / "agent.json").exists():
         return ISSAgent.load(snapshot), trial
@@ -88,6 +97,7 @@ def _model_at(config: ShootConfig, seed: int, runs_dir: Path, trial: int, on_tri
 def figure_5(
     out_dir: str | Path, seed: int = 0, config: ShootConfig | None = None, runs_dir: str | Path = "runs",
     on_trial: OnTrial | None = None, trial: int = 1110, resolution: int = 160, name: str = "Fig. 5",
+    on_start: OnStart | None = None,
 ) -> dict[str, Any]:
     """Fig. 5: the states on the (ball size, goal size) plane, ball and goal centred, goal frontal.
 
@@ -96,7 +106,7 @@ def figure_5(
     0.25 of the image centre, goal orientation within 0.02 rad), coloured by their own state.
     """
     config = config or ShootConfig()
-    agent, at_trial = _model_at(config, seed, Path(runs_dir), trial, on_trial)
+    agent, at_trial = _model_at(config, seed, Path(runs_dir), trial, on_trial, on_start)
     ball_sizes = np.linspace(0.0, 0.45, resolution)
     goal_sizes = np.linspace(0.0, 1.0, resolution)
     labels = np.array([[agent.classify(np.array([0.0, b, 0.0, g, 0.0])) for b in ball_sizes] for g in goal_sizes])
@@ -162,13 +172,13 @@ def figure_9_config(base: ShootConfig) -> ShootConfig:
 
 def figure_9(
     out_dir: str | Path, seeds: Sequence[int] = (0,), config: ShootConfig | None = None,
-    runs_dir: str | Path = "runs", on_trial: OnTrial | None = None,
+    runs_dir: str | Path = "runs", on_trial: OnTrial | None = None, on_start: OnStart | None = None,
 ) -> dict[str, Any]:
     """Fig. 9: the learner in the real-robot condition for 72 trials; the state space after them
     (as Fig. 5, first seed), and per seed the states, data, successes in the last 20 trials and
     the simulated time the trials took (the paper: 18 states, 151 data, under an hour)."""
     config = figure_9_config(config or ShootConfig())
-    metrics = _runs(config, seeds, Path(runs_dir), on_trial)
+    metrics = _runs(config, seeds, Path(runs_dir), on_trial, on_start)
     dt_s = config.env_kwargs()["control_dt_s"]
     per_seed = [
         {
@@ -187,7 +197,7 @@ def figure_9(
 
 def figure_10(
     out_dir: str | Path, seed: int = 0, config: ShootConfig | None = None, runs_dir: str | Path = "runs",
-    on_trial: OnTrial | None = None, candidates: int = 40, animate: bool = True,
+    on_trial: OnTrial | None = None, candidates: int = 40, animate: bool = True, on_start: OnStart | None = None,
 ) -> dict[str, Any]:
     """Fig. 10: one shooting trial of the learned policy, top-down, with numbered moments and,
     below, what the robot's camera saw at each (the paper shows its real robot's shot as a
@@ -198,7 +208,7 @@ def figure_10(
     Numbered moments are the start, every switch between driving forward and backward, and the end.
     """
     config = config or ShootConfig()
-    agent, at_trial = _model_at(config, seed, Path(runs_dir), config.trials, on_trial)
+    agent, at_trial = _model_at(config, seed, Path(runs_dir), config.trials, on_trial, on_start)
     env = gym.make(config.env_id, render_mode="rgb_array" if animate else None, **config.env_kwargs())
     chosen = None
     for start_seed in range(candidates):

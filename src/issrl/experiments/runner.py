@@ -33,6 +33,9 @@ METRIC_COLUMNS = ("trial", "success", "steps", "return", "states", "data", "wall
 
 _KEPT_CHECKPOINTS = 2
 
+REUSED = "finished: reused, not run again (remove it, or choose another folder, to run it anew)"
+"""The note of a run found finished on disk."""
+
 
 @dataclass
 class RunResult:
@@ -154,8 +157,8 @@ def run_shoot(
             finished run is reused as it is, and an unfinished one is an error.
         on_trial: called with each new metrics row (for progress bars).
         on_start: called with the run folder, the trials already done (0 for a new run, the
-            checkpoint's for a resumed one) and a note ("" or what was passed over: a damaged
-            checkpoint) when trials are about to run; never for a finished run.
+            checkpoint's for a resumed one, all of them for a finished run) and a note: "", what
+            was passed over (a damaged checkpoint), or `REUSED` for a finished run.
 
     Within `issrl.interrupts.deferred_interrupts()`, a SIGINT or SIGTERM stops the run after the
     trial in progress: a checkpoint is written and `issrl.interrupts.Interrupted` raised.
@@ -186,7 +189,10 @@ def _run_in(
             raise ValueError(f"{run_dir} holds a run with another configuration ({changed}); choose another folder or remove it")
         if (run_dir / "model" / "agent.json").exists() and (run_dir / "metrics.csv").exists():
             # Finished: reused as it is, with or without resume, and not written again.
-            return RunResult(run_dir, read_metrics(run_dir / "metrics.csv"), ISSAgent.load(run_dir / "model"), reused=True)
+            finished = RunResult(run_dir, read_metrics(run_dir / "metrics.csv"), ISSAgent.load(run_dir / "model"), reused=True)
+            if on_start is not None:
+                on_start(run_dir, len(finished.metrics), REUSED)
+            return finished
         if not resume:
             raise FileExistsError(f"{run_dir} holds an unfinished run: pass resume=True (--resume) to continue it")
         checkpoint = _load_checkpoint(run_dir)

@@ -43,6 +43,10 @@ FORMAT = "issrl.ISSAgent/3"
 the learner's settings were split by part, held one flat configuration)."""
 
 
+_DAMAGED = (KeyError, TypeError, IndexError, AttributeError)
+"""What reading a saved document whose parts are missing or of the wrong kind raises."""
+
+
 class ISSAgent(TrialLearner):
     """Incremental state space segmentation with Q-learning (the paper's method).
 
@@ -275,11 +279,17 @@ class ISSAgent(TrialLearner):
         return arrays, document
 
     def restore_learned_state(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
-        """Take up a `learned_state` of an agent with this one's configuration, task and seed."""
-        if (ISSConfig.from_dict(document["config"]) != self.config or TaskFacts.from_dict(document["task"]) != self.task
-                or int(document["seed"]) != self.seed):
-            raise ValueError("the saved state is of an ISSAgent with another configuration, task or seed")
-        self._restore(document, arrays)
+        """Take up a `learned_state` of an agent with this one's configuration, task and seed; a
+        document or arrays that do not fit raise a ValueError."""
+        try:
+            if not isinstance(document, dict) or document.get("format") != FORMAT:
+                raise ValueError(f"the saved state is not an ISSAgent's (format tag {FORMAT!r} missing)")
+            if (ISSConfig.from_dict(document["config"]) != self.config
+                    or TaskFacts.from_dict(document["task"]) != self.task or int(document["seed"]) != self.seed):
+                raise ValueError("the saved state is of an ISSAgent with another configuration, task or seed")
+            self._restore(document, arrays)
+        except _DAMAGED as exc:
+            raise ValueError(f"the saved ISSAgent state is incomplete or inconsistent: {exc!r}") from None
 
     @classmethod
     def load(cls, path: str | Path) -> ISSAgent:
@@ -298,7 +308,7 @@ class ISSAgent(TrialLearner):
             agent = cls(observation_space, action_space, config=ISSConfig.from_dict(document["config"]),
                         task=TaskFacts.from_dict(document["task"]), seed=int(document["seed"]))
             agent._restore(document, arrays)
-        except (KeyError, TypeError, IndexError) as exc:
+        except _DAMAGED as exc:
             raise ValueError(f"{folder} holds an incomplete or inconsistent ISSAgent model: {exc!r}") from None
         return agent
 

@@ -1,4 +1,7 @@
-"""Checks of the learner's settings: each raises a ValueError that names the setting and its value."""
+"""Checks of the learner's settings: each raises a ValueError that names the setting and its value.
+
+The settings are plain data from files and command lines, so a string where a number belongs is
+refused, not converted (the environment's arguments, `issrl.envs.validation`, convert)."""
 
 from __future__ import annotations
 

@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 
 from issrl.learner.checks import check_choice, check_count, check_finite, check_flag, check_non_negative, check_range
 from issrl.learner.return_grid import ReturnGridConfig
-from issrl.learner.rewards import REWARD_SCHEMES, PaperRewards, Rewards, TimeRewards
+from issrl.learner.rewards import REWARD_SCHEMES, PaperRewards, Rewards
 from issrl.learner.segmented import SegmentationConfig
 from issrl.learner.states import FixedGridConfig
 
@@ -62,7 +62,7 @@ class ValuesConfig:
         check_range("alpha", self.alpha, 0.0, 1.0)
         check_finite("initial_q", self.initial_q)
         check_flag("replay_backward", self.replay_backward)
-        if not isinstance(self.rewards, PaperRewards | TimeRewards):
+        if not isinstance(self.rewards, Rewards):
             raise ValueError(f"rewards={self.rewards!r} must be PaperRewards or TimeRewards")
 
     def to_dict(self) -> dict[str, Any]:
@@ -97,7 +97,7 @@ class ActionsConfig:
     max_macro_steps: int = 60
     """An action that has not changed the state after this many control steps ends (4.1)."""
     persist: Persist | None = None
-    """None: a fresh choice at every cut by `max_macro_steps`."""
+    """None: a fresh choice at every cut by `max_macro_steps` (`persist = false` in a file)."""
 
     def __post_init__(self) -> None:
         check_choice("mode", self.mode, ACTION_MODES)
@@ -107,7 +107,8 @@ class ActionsConfig:
             raise ValueError(f"persist={self.persist!r} must be a Persist or None")
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        # `false` for none: a file has no null, and leaving the table out would mean the default.
+        return {**asdict(self), "persist": False if self.persist is None else asdict(self.persist)}
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,7 @@ class ISSConfig:
     PARTS: ClassVar[tuple[str, ...]] = ("states", "values", "actions")
 
     def __post_init__(self) -> None:
-        if not isinstance(self.states, SegmentationConfig | ReturnGridConfig | FixedGridConfig):
+        if not isinstance(self.states, StatesConfig):
             raise ValueError(f"states={self.states!r} must be a state-space strategy's config")
         if not isinstance(self.values, ValuesConfig) or not isinstance(self.actions, ActionsConfig):
             raise ValueError("values and actions must be a ValuesConfig and an ActionsConfig")
@@ -138,29 +139,43 @@ class ISSConfig:
         return {"states": self.states.to_dict(), "values": self.values.to_dict(), "actions": self.actions.to_dict()}
 
     @classmethod
-    def from_dict(cls, values: dict[str, Any]) -> ISSConfig:
+    def from_dict(cls, values: dict[str, Any], prefix: str = "") -> ISSConfig:
         """Build from a mapping like `to_dict`'s, the defaults for what it leaves out; an unknown or
-        bad setting raises a ValueError that names it by its dotted path (`states.eps=-1 ...`)."""
-        _known("", values, cls.PARTS)
-        states = dict(values.get("states", {}))
+        bad setting raises a ValueError that names it by its dotted path after `prefix`
+        (`states.eps=-1 ...`)."""
+        _known(prefix, values, cls.PARTS)
+        states = _table(f"{prefix}states", values.get("states", {}))
         name = states.pop("strategy", SegmentationConfig.strategy)
         if name not in STRATEGIES:
-            raise ValueError(f"states.strategy={name!r} is not one of {list(STRATEGIES)}")
-        values_part = dict(values.get("values", {}))
-        rewards = dict(values_part.pop("rewards", {}))
+            raise ValueError(f"{prefix}states.strategy={name!r} is not one of {list(STRATEGIES)}")
+        values_part = _table(f"{prefix}values", values.get("values", {}))
+        rewards = _table(f"{prefix}values.rewards", values_part.pop("rewards", {}))
         scheme = rewards.pop("scheme", PaperRewards.scheme)
         if scheme not in REWARD_SCHEMES:
-            raise ValueError(f"values.rewards.scheme={scheme!r} is not one of {list(REWARD_SCHEMES)}")
-        actions = dict(values.get("actions", {}))
+            raise ValueError(f"{prefix}values.rewards.scheme={scheme!r} is not one of {list(REWARD_SCHEMES)}")
+        actions = _table(f"{prefix}actions", values.get("actions", {}))
         persist = actions.pop("persist", None)
+        if persist is False:
+            persist = None
         parts = {
-            "states": _build("states.", STRATEGIES[name], states),
-            "values": _build("values.", ValuesConfig, values_part,
-                             rewards=_build("values.rewards.", REWARD_SCHEMES[scheme], rewards)),
-            "actions": _build("actions.", ActionsConfig, actions,
-                              persist=None if persist is None else _build("actions.persist.", Persist, dict(persist))),
+            "states": _build(f"{prefix}states.", STRATEGIES[name], states),
+            "values": _build(f"{prefix}values.", ValuesConfig, values_part,
+                             rewards=_build(f"{prefix}values.rewards.", REWARD_SCHEMES[scheme], rewards)),
+            "actions": _build(f"{prefix}actions.", ActionsConfig, actions,
+                              persist=None if persist is None else
+                              _build(f"{prefix}actions.persist.", Persist, _table(f"{prefix}actions.persist", persist))),
         }
-        return cls(**parts)
+        try:
+            return cls(**parts)
+        except ValueError as exc:
+            raise ValueError(f"{prefix}{exc}") from None
+
+
+def _table(name: str, value: Any) -> dict[str, Any]:
+    """A copy of a table of settings; anything else raises naming `name`."""
+    if not isinstance(value, dict):
+        raise ValueError(f"{name}={value!r} must be a table of settings")
+    return dict(value)
 
 
 def _known(prefix: str, values: Any, names: tuple[str, ...]) -> None:
@@ -200,12 +215,24 @@ def flatten(document: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def merged(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    """`base` with the settings of `over` put in, table by table.
+    """`base` with the settings of `over` put in, table by table; a table whose `strategy` or
+    `scheme` `over` changes is replaced, since the other kind has other settings.
 
     >>> merged({"states": {"eps": 0.1, "beta": 0.7}}, {"states": {"eps": 0.2}})
     {'states': {'eps': 0.2, 'beta': 0.7}}
+    >>> merged({"rewards": {"scheme": "time", "step_cost": 0.01}}, {"rewards": {"scheme": "paper"}})
+    {'rewards': {'scheme': 'paper'}}
     """
     out = dict(base)
     for key, value in over.items():
-        out[key] = merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+        kept = out.get(key)
+        if isinstance(value, dict) and isinstance(kept, dict) and not _other_kind(kept, value):
+            out[key] = merged(kept, value)
+        else:
+            out[key] = value
     return out
+
+
+def _other_kind(base: dict[str, Any], over: dict[str, Any]) -> bool:
+    """Whether `over` names another strategy or reward scheme than `base`."""
+    return any(name in over and over[name] != base.get(name) for name in ("strategy", "scheme"))

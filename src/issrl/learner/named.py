@@ -14,7 +14,7 @@ from typing import Any
 
 from issrl.learner.config import ISSConfig, merged
 
-__all__ = ["LEARNERS", "learner_document", "learner_summary", "named_learner"]
+__all__ = ["LEARNERS", "learner_document", "named_learner"]
 
 LEARNERS = ("iss", "iss-faithful", "iss-action-cuts", "iss-persist-time")
 """The named learners, in the order tables list them: the default on any Gymnasium task, the
@@ -32,12 +32,7 @@ def learner_document(name: str) -> dict[str, Any]:
     return tomllib.loads(_text(name))
 
 
-def learner_summary(name: str) -> str:
-    """The file's first line: what the named learner is, and where the log says why."""
-    return _text(name).splitlines()[0].lstrip("# ").strip()
-
-
-def named_learner(name: str, overrides: dict[str, Any] | None = None) -> ISSConfig:
+def named_learner(name: str, overrides: dict[str, Any] | None = None, prefix: str = "") -> ISSConfig:
     """The named learner's configuration, with `overrides` (a nested mapping, as `to_dict` gives)
-    put in; an unknown name or a bad setting raises a ValueError naming it."""
-    return ISSConfig.from_dict(merged(learner_document(name), overrides or {}))
+    put in; an unknown name or a bad setting raises a ValueError naming it (after `prefix`)."""
+    return ISSConfig.from_dict(merged(learner_document(name), overrides or {}), prefix)

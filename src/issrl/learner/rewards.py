@@ -12,7 +12,7 @@ type rather than a check between fields:
 
 Both pay `goal` for an action that reaches the goal and `failure` for one that ends the trial
 otherwise (the soccer task's ball out of play). What counts as the goal is the task's
-(`issrl.learner.config.TaskFacts.success_when`).
+(`issrl.learner.facts.TaskFacts.success_when`).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The paper gives its thresholds in the units of its robot's image features. A task with other
 units (MountainCar's velocity moves by 0.001 a step) needs others: with the soccer task's values
 the merge rule swallows whole trajectories into one datum and policy A never splits. Left unset
-(`ISSConfig(eps=None, variance_threshold=None)`), both are read from the first trial, in the
+(`SegmentationConfig(eps=None, variance_threshold=None)`, the default), both are read from the first trial, in the
 weighted norm of section 4.1:
 
     eps                = EPS_STEPS x median |s' - s|_W over the trial's steps that moved,

@@ -108,7 +108,7 @@ def step_returns(
     failure_reward: float,
 ) -> np.ndarray:
     """Each step's return to the end of its trial (`returns_to_go`) under rewards per control step
-    (`ISSConfig.step_rewards`): -`step_cost` every step, plus `goal_reward` on a step that
+    (`issrl.learner.rewards.TimeRewards`): -`step_cost` every step, plus `goal_reward` on a step that
     terminates with the goal (`success`) and `failure_reward` on one that terminates otherwise; a
     trial cut by the time limit (it `ends` without terminating) is worth endless acting past its
     end, -step_cost / (1 - gamma).

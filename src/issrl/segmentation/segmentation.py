@@ -70,7 +70,7 @@ class Segmentation:
         variance_threshold: policy A threshold on the unbiased residual variance (weighted units^2 / s^2).
         prediction_threshold: squared prediction error (weighted, per component) that marks a region.
         min_model_data: a primitive's local model is fitted from this many data in a region
-            (at least dim + 2, so that the unbiased variance exists; `ISSConfig.model_data` decides it).
+            (at least dim + 2, so that the unbiased variance exists; `issrl.learner.SegmentationConfig.model_data` decides it).
         min_region_data: no split leaves a region with fewer data.
         min_outcome_support: policy B needs this many goal and this many other outcomes.
         min_goal_share_gap: policy B keeps a split only if the halves' goal shares differ this much.
@@ -100,7 +100,7 @@ class Segmentation:
         max_states: int,
         rng: np.random.Generator,
         split_by: tuple[str, ...] = SPLIT_POLICIES,
-        value_split_p: float = 0.001,
+        value_split_p: float = 0.01,
         fit_models: bool = True,
     ) -> None:
         self.store = store
@@ -320,8 +320,7 @@ class Segmentation:
         primitives = store.primitive[:n]
         if labels.shape != (n,) or (n and (labels.min() < 0 or labels.max() >= n_states)):
             raise ValueError(f"saved labels do not fit {n} data in {n_states} states")
-        # Saved before the motion cuts bound: none binds.
-        saved_sides = values.get("cut_sides", [[] for _ in range(n_states)])
+        saved_sides = values["cut_sides"]
         if len(saved_sides) != n_states:
             raise ValueError(f"saved cut sides for {len(saved_sides)} states, not {n_states}")
         self.labels = np.concatenate([labels, np.empty(max(0, len(store.s) - n), dtype=np.int64)])
@@ -336,7 +335,7 @@ class Segmentation:
             self._models[(int(state), int(m))] = LocalModel(coef, intercept, float(variance), int(n_fit))
         self._fitted_size = {(int(a), int(b)): int(v) for a, b, v in values["fitted_size"]}
         self._reward_checked = {(int(a), int(b)): int(v) for a, b, v in values["reward_checked"]}
-        self._value_checked = {(int(a), int(b)): int(v) for a, b, v in values.get("value_checked", [])}
+        self._value_checked = {(int(a), int(b)): int(v) for a, b, v in values["value_checked"]}
         self._dirty = {int(k) for k in values["dirty"]}
         self._sides = [tuple(CutSide(int(axis), float(threshold), bool(beyond)) for axis, threshold, beyond in sides)
                        for sides in saved_sides]
