@@ -216,7 +216,10 @@ class ShootConfig:
         reruns the experiment; None fields are left out (TOML has no null)."""
         document = {key: value for key, value in asdict(self).items() if value is not None}
         document["env"] = _tomlable(self.env)  # lists where a caller gave tuples, as a file reads them back
-        document["agent"] = self.agent_config().to_dict()
+        agent = self.agent_config().to_dict()
+        if agent["actions"]["persist"] is None:
+            agent["actions"]["persist"] = False  # a file has no null, and no table would mean the named learner's
+        document["agent"] = agent
         document["learner"] = self.named_learner
         document["snapshot_trials"] = list(self.snapshot_trials)
         document["issrl_version"] = issrl.__version__

@@ -107,8 +107,7 @@ class ActionsConfig:
             raise ValueError(f"persist={self.persist!r} must be a Persist or None")
 
     def to_dict(self) -> dict[str, Any]:
-        # `false` for none: a file has no null, and leaving the table out would mean the default.
-        return {**asdict(self), "persist": False if self.persist is None else asdict(self.persist)}
+        return asdict(self)
 
 
 @dataclass(frozen=True)
