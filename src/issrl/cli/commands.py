@@ -389,7 +389,7 @@ def _compare_arguments(compare: argparse.ArgumentParser) -> None:
                               "iss-faithful the paper as written), grid319, uniform, tilecoding, fqi, dqn the "
                               "baselines, reactive and scripted the ceilings. Choices: " + ", ".join(AGENTS))
     compare.add_argument("--seeds", nargs="+", type=_seed, default=list(range(10)), help="run seeds (default: 0..9)")
-    compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 500 gymnasium)")
+    compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 72 real-robot, 500 gymnasium)")
     compare.add_argument("--jobs", type=int, default=-1, help="parallel runs (default: -1, every core)")
     compare.add_argument("--backend", choices=BACKENDS, default="joblib",
                          help='joblib (this machine) or ray (pip install "issrl[ray]")')

@@ -165,8 +165,8 @@ def summarise(task: CompareTask, results: Sequence[SeedResult]) -> list[AgentSum
 
 
 def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
-    """The issue's two targets on one task: the learner's median trials to 80 % over the best
-    baseline's (goal at most 0.5), and the learner's end success over each ceiling (goal at least 0.9).
+    """A table's headline on one task: the learner's median trials to 80 % over the best baseline's
+    (0 when the learner reaches 80 % and no baseline does), and its end success over each ceiling.
 
     The learner is the task's default configuration (`CompareTask.default_learner`: `DEFAULT_LEARNER`
     on the soccer task, `iss` on the gymnasium tasks) where it ran (not the best of the ablation's
@@ -253,12 +253,12 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
         if top["best_baseline"] is None:
             lines += ["", f"Learner ({top['learner']}): no baseline in this table to compare its trials to 80 % with."]
         else:
-            ratio_text = "learner does not reach 80 %" if ratio is None else f"{ratio:.2f}"
-            lines += ["", f"Learner ({top['learner']}) trials to 80 % / best baseline's ({top['best_baseline']}): "
-                      f"{ratio_text} (goal <= 0.5; 0 when no baseline reaches 80 %)."]
-        for name in ceilings:
-            if top[f"of_{name}"] is not None:
-                lines.append(f"Learner's end success / {name} ceiling: {top[f'of_{name}']:.2f} (goal >= 0.9).")
+            ratio_text = ("it does not reach 80 %" if ratio is None else "no baseline reaches 80 %" if ratio == 0.0
+                          else f"{ratio:.2f} of the best baseline's ({top['best_baseline']})")
+            lines += ["", f"Learner ({top['learner']}), median trials to 80 %: {ratio_text}."]
+        shares = [f"{top[f'of_{name}']:.2f} of the {name} ceiling" for name in ceilings if top[f"of_{name}"] is not None]
+        if shares:
+            lines.append(f"Its end success: {', '.join(shares)}.")
     return "\n".join(lines) + "\n"
 
 

@@ -33,7 +33,7 @@ from issrl.learner import (
     LEARNERS, ActionsConfig, FixedGridConfig, ISSAgent, ISSConfig, PaperRewards, TaskFacts, ValuesConfig, named_learner,
 )
 from issrl.learner.states import Partition
-from issrl.presets import task_facts
+from issrl.presets import REAL_ROBOT_TRIALS, task_facts
 
 __all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents", "grid_learner", "run_setup"]
 
@@ -88,7 +88,7 @@ def _gym_task(env_id: str) -> CompareTask:
 
 
 def _real_robot_task(start: str) -> CompareTask:
-    return CompareTask(f"soccer-real-{start}", issrl.SOCCER_REAL_ENV_ID, {"start": start}, trials=72,
+    return CompareTask(f"soccer-real-{start}", issrl.SOCCER_REAL_ENV_ID, {"start": start}, trials=REAL_ROBOT_TRIALS,
                        agents=_SOCCER_AGENTS, end_window=20, condition="real-robot",
                        default_learner=default_learner("real-robot"))
 
