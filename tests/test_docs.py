@@ -126,4 +126,16 @@ def test_no_docstring_in_src_reports_a_percentage(path: Path) -> None:
 def test_the_readme_is_a_manual_of_at_most_250_lines() -> None:
     lines = DOCUMENTS["README"].read_text().splitlines()
     assert len(lines) <= 250, len(lines)
-    assert lines[2:4] == ["pip install -e . && issrl shoot", 'pip install -e ".[test]" && python -m pytest']
+    assert lines[2:6] == ["```bash", "pip install -e . && issrl shoot", 'pip install -e ".[test]" && python -m pytest', "```"]
+
+
+@pytest.mark.slow
+def test_the_readme_tour_runs_as_written(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The tour's Python blocks, one after another as a reader would paste them, in an empty folder."""
+    blocks = re.findall(r"```python\n(.*?)```", DOCUMENTS["README"].read_text(), re.S)
+    assert len(blocks) >= 2
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, object] = {}
+    exec(compile("\n".join(blocks), "README.md", "exec"), namespace)
+    assert (tmp_path / "runs" / "my-model" / "agent.json").exists()
+    assert len(namespace["log"]) == 300  # type: ignore[arg-type]

@@ -64,7 +64,7 @@ def test_unknown_presets_are_named():
 
 @pytest.mark.slow
 def test_the_default_preset_needs_manoeuvres_that_the_features_allow():
-    # The calibrated bounds of `paper` (README, "Choosing the paper starts"), on 300 seeded trials:
+    # The calibrated bounds of `paper` (docs/environment.md, "Choosing the paper starts"), on 300 seeded trials:
     # one primitive alone and the random policy do little, the feature-only controller does well.
     assert success_rate("forward", "paper", trials=300).success_rate <= 0.25
     assert success_rate("random", "paper", trials=300).success_rate <= 0.05
