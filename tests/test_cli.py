@@ -50,8 +50,18 @@ def test_a_negative_seed_is_refused_before_anything_runs(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["shoot", "--trials", "2", "--seeds", "0", "-1", "--out", str(out)])
     assert exit_info.value.code == 2
-    assert "--seeds: -1 is not a non-negative integer" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--seeds: -1 is not a non-negative integer" in err and err.count("\n") == 1  # no usage block
     assert not out.exists()
+
+
+@pytest.mark.parametrize("argv", [["shoot", "--learner", "nope"], ["compare", "--agents", "nope"], ["nope"], []])
+def test_a_bad_choice_or_a_missing_command_is_one_line_naming_it(argv, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and err.count("\n") == 1 and err.startswith("issrl")
+    assert ("nope" in err) or ("required" in err)
 
 
 def test_a_bad_env_setting_is_one_line_and_leaves_no_folder(tmp_path, capsys):

@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from issrl.learner.facts import TaskFacts
 
 __all__ = [
-    "CONDITIONS", "REAL_ROBOT_ENV_KWARGS", "REAL_ROBOT_GRADIENT_WINDOW", "REAL_ROBOT_MAX_EPISODE_STEPS",
+    "CONDITIONS", "END_WINDOW", "REAL_ROBOT_ENV_KWARGS", "REAL_ROBOT_GRADIENT_WINDOW", "REAL_ROBOT_MAX_EPISODE_STEPS",
     "REAL_ROBOT_TRIALS", "SIMULATION_DT_S", "SOCCER_FACTS", "task_facts",
 ]
 
@@ -56,6 +56,10 @@ REAL_ROBOT_MAX_EPISODE_STEPS = 500
 
 REAL_ROBOT_TRIALS = 72
 """Trials of the paper's real-robot experiment (Fig. 9: the state space after 72 trials)."""
+
+END_WINDOW = {"simulation": 200, "real-robot": 20}
+"""Trials at a run's end whose success is its result: 200 of the simulation's 1,500, 20 of the
+real robot's 72."""
 
 CONDITIONS = ("simulation", "real-robot")
 

@@ -60,7 +60,7 @@ def test_shoot_figure_reproduce_and_play_commands(tmp_path, capsys):
     runs = str(tmp_path / "runs")
     common = ["--trials", "3", "--start", "easy", "--set", "checkpoint_every=1"]
     assert main(["shoot", "--seeds", "0", "--out", runs, *common]) == 0
-    assert (tmp_path / "runs" / "fig4.png").exists()
+    assert (tmp_path / "runs" / f"fig4-SoccerShoot-easy__{DEFAULT_LEARNER}.png").exists()  # one plot per task and learner
     assert "seed 0: running trials 1-3" in capsys.readouterr().out  # said in plain text, for pipes
     assert main(["figure", "4", "--seeds", "0", "--runs", runs, "--out", str(tmp_path / "f"), *common]) == 0
     assert "running trials" not in capsys.readouterr().out  # the run was on disk: nothing ran

@@ -71,11 +71,14 @@ def test_a_finished_run_is_reused_not_rerun(tmp_path):
 
 
 def test_another_configuration_in_the_same_folder_is_refused(tmp_path):
-    run_shoot(TINY, seed=0, out_dir=tmp_path)
-    with pytest.raises(ValueError, match=r"another configuration \(env.sensor_noise_std: None -> 0.01\)"):
-        run_shoot(TINY.with_overrides({"env.sensor_noise_std": 0.01}), seed=0, out_dir=tmp_path)
-    # A changed learner setting is another run folder (its name says what changed), not a clash.
-    assert TINY.with_overrides({"agent.values.alpha": 0.5}).run_name(0) != TINY.run_name(0)
+    changed = TINY.with_overrides({"env.sensor_noise_std": 0.01})
+    run_shoot(changed, seed=0, out_dir=tmp_path)
+    # A folder whose config says otherwise than its name (moved or renamed by hand) is refused.
+    (tmp_path / changed.run_name(0)).rename(tmp_path / TINY.run_name(0))
+    with pytest.raises(ValueError, match=r"another configuration \(env.sensor_noise_std: 0.01 -> None\)"):
+        run_shoot(TINY, seed=0, out_dir=tmp_path)
+    # A changed setting of the learner or the environment is another run folder (its name says what changed).
+    assert TINY.with_overrides({"agent.values.alpha": 0.5}).run_name(0) != TINY.run_name(0) != changed.run_name(0)
 
 
 @pytest.mark.parametrize(
@@ -192,6 +195,19 @@ def test_each_trial_resets_with_its_start_and_ball():
     assert config.reset_options(11) == {"start": "wide"}
     assert config.reset_options(12) == {"start": "wide", "ball_radius": 0.16}
     assert config.task == "SoccerShoot-wide-ballx2at12"
+
+
+def test_a_run_folder_names_every_setting_that_changes_the_run():
+    """Settings of the environment, of the ball's change and a table turned off are in the name, so
+    a default run and a changed one never meet in one folder."""
+    default = ShootConfig()
+    assert default.run_name(0) == f"SoccerShoot-paper__{DEFAULT_LEARNER}__seed0"
+    assert ShootConfig(env={"sensor_noise_std": 0.01}).task == "SoccerShoot-paper+sensor_noise_std=0.01"
+    assert ShootConfig(ball_change_trial=5, ball_change_radius_m=0.2).task == "SoccerShoot-paper-ball0.2at5"
+    off = ShootConfig(learner="iss-action-cuts", agent={"actions": {"persist": None}})
+    assert off.agent_name == "iss-action-cuts+actions.persist=false"
+    assert ShootConfig(learner="iss-action-cuts", agent={"actions": {"persist": {"margin": 3}}}).agent_name \
+        == "iss-action-cuts+actions.persist.margin=3"
 
 
 def test_the_real_robot_condition_learns_from_camera_images(tmp_path):

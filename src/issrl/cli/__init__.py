@@ -47,9 +47,17 @@ _ADVICE = {
 }
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """A parser whose errors are one line naming the bad argument and where the help is, not the
+    usage block (argparse's own habit)."""
+
+    def error(self, message: str) -> Any:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The `issrl` parser; `command`'s own arguments are added (importing what they name)."""
-    parser = argparse.ArgumentParser(prog="issrl", description="Incremental state space segmentation RL (IROS 1996).")
+    parser = _OneLineParser(prog="issrl", description="Incremental state space segmentation RL (IROS 1996).")
     parser.add_argument("--version", action="version", version=f"issrl {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for name, summary in COMMANDS.items():

@@ -117,7 +117,8 @@ def _shoot(args: argparse.Namespace, console: Console) -> int:
         for seed in args.seeds:
             run_shoot(config, seed, args.out, resume=args.resume, on_trial=lambda row, s=seed: on_trial(s, row),
                       on_start=lambda run_dir, done, note: _said_starting(console, run_dir, done, note))
-        result = figure_4(args.out, args.seeds, config, runs_dir=args.out)
+        # One plot per task and learner, so that a run of other settings leaves this one's in place.
+        result = figure_4(args.out, args.seeds, config, runs_dir=args.out, file_name=f"fig4-{config.task}__{config.agent_name}.png")
     _summarise(config, args.seeds, Path(args.out), console)
     console.print(f"wrote {result['png']} and the run folders under {args.out}/")
     return 0
@@ -140,13 +141,15 @@ def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, consol
     from issrl.experiments.runner import read_metrics
 
     from issrl.experiments.contenders import TASKS
+    from issrl.presets import END_WINDOW
 
+    window = min(END_WINDOW[config.condition], config.trials)
     caption = "data: what the state space stores (a grid from the returns stores none)"
     task = f"soccer-{'real-' if config.condition == 'real-robot' else ''}{config.start}"
     if len(seeds) == 1 and task in TASKS:
         caption += f"; one seed is no result: `issrl compare --tasks {task}` runs ten beside the baselines"
     table = Table(title=f"{config.task}, {config.agent_name}: {config.trials} trials", caption=caption)
-    for column in ("seed", "trials to 80 % (last 20)", "success, last 200", "states", "data", "wall time"):
+    for column in ("seed", "trials to 80 % (last 20)", f"success, last {window}", "states", "data", "wall time"):
         table.add_column(column)
     summary = []
     for seed in seeds:
@@ -155,14 +158,14 @@ def _summarise(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, consol
         reached = np.flatnonzero(success_last(success) >= 16)
         summary.append((
             float(reached[0] + 1) if len(reached) else np.inf,
-            100 * success[-200:].mean(),
+            100 * success[-window:].mean(),
             rows[-1]["states"],
             rows[-1]["data"],
             sum(r["wall_time_s"] for r in rows),
         ))
-    for seed, (first, last200, states, data, wall) in zip(seeds, summary):
+    for seed, (first, end, states, data, wall) in zip(seeds, summary):
         reached = "not reached" if np.isinf(first) else f"{first:.0f}"
-        table.add_row(str(seed), reached, f"{last200:.1f} %", str(states), str(data), f"{wall:.0f} s")
+        table.add_row(str(seed), reached, f"{end:.1f} %", str(states), str(data), f"{wall:.0f} s")
     if len(seeds) > 1:
         # "Not reached" counts as worse than any trial count, so the median is honest about it.
         median = np.median(np.array(summary), axis=0)
@@ -326,8 +329,8 @@ def _add_experiment_arguments(parser: argparse.ArgumentParser, seeds_default: Se
                         help="simulation (section 6) or real-robot (section 7: image features, noise, delay, 30 ms)")
     parser.add_argument("--config", help="TOML file of ShootConfig settings")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                        help="override a setting, e.g. --set agent.states.eps=0.2 --set agent.values.alpha=0.1 "
-                             "--set env.sensor_noise_std=0.01")
+                        help="override a setting of the learner, the run or the environment, e.g. --set agent.values.alpha=0.1 "
+                             "--set agent.actions.epsilon=0.05 --set trials=300 --set env.sensor_noise_std=0.01 (docs/learner.md)")
 
 
 def _demo_arguments(demo: argparse.ArgumentParser) -> None:

@@ -38,11 +38,11 @@ class TrialProgress:
         self.paces: dict[tuple[str, int], Pace] = {}
 
     def __enter__(self) -> TrialProgress:
-        self.progress.__enter__()
-        return self
+        return self  # the bars appear with the first trial, so a command that fails first prints only its error
 
     def __exit__(self, *exc: object) -> None:
-        self.progress.__exit__(*exc)
+        if self.tasks:
+            self.progress.stop()
 
     def callback(self, total: int, label: str = "") -> Any:
         """A per-trial callback drawing one bar per seed (and per `label`, e.g. a condition)."""
@@ -52,6 +52,8 @@ class TrialProgress:
             if key not in self.tasks:
                 # One plain line as well: a piped or logged run shows no bar, yet says what it runs.
                 self.progress.console.print(f"{label}seed {seed}: running trials {row['trial'] + 1}-{total}")
+                if not self.tasks:
+                    self.progress.start()
                 self.tasks[key] = self.progress.add_task(f"{label}seed {seed}", total=total, info="", left=None)
                 self.recent[key] = []
                 self.paces[key] = Pace()

@@ -225,7 +225,8 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
         header += [f"episodes to {task.reward_threshold:g} (mean of {task.threshold_window})", f"return, last {task.end_window}"]
     header += ["states / parameters", "env steps", "wall time"]
     lines = [
-        f"### {task.name}: {rows[0].seeds} seeds x {rows[0].trials} trials" if rows else f"### {task.name}",
+        f"### {task.name}: {rows[0].seeds} seed{'s' * (rows[0].seeds != 1)} x {rows[0].trials} trials" if rows
+        else f"### {task.name}",
         "",
         "Trials to a success rate: median [interquartile range] (seeds that reached it / seeds), success counted over "
         f"the last {SUCCESS_WINDOW} trials; end success: mean over seeds [95 % bootstrap interval of the mean], "

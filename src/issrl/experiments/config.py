@@ -71,7 +71,7 @@ class ShootConfig:
     """Extra arguments of the soccer environment (noise of the real-robot condition, ...)."""
     agent: dict[str, Any] = field(default_factory=dict)
     """The learner's settings over the named `learner`'s, as nested tables of `ISSConfig.to_dict`
-    (`{"states": {"eps": 0.2}}`; `--set agent.states.eps=0.2`)."""
+    (`{"values": {"alpha": 0.1}}`; `--set agent.values.alpha=0.1`)."""
 
     def __post_init__(self) -> None:
         if self.learner is not None and self.learner not in LEARNERS:
@@ -101,10 +101,18 @@ class ShootConfig:
 
     @property
     def task(self) -> str:
-        """The task's name in run folders: the environment and its start preset."""
-        change = "" if self.ball_change_trial is None else f"-ballx2at{self.ball_change_trial}"
+        """The task's name in run folders: the environment, its start preset, a change of the ball
+        and the environment's settings that `env` changes, so runs of other tasks never share a folder.
+
+        >>> ShootConfig(start="easy", ball_change_trial=500, env={"sensor_noise_std": 0.01}).task
+        'SoccerShoot-easy-ballx2at500+sensor_noise_std=0.01'
+        """
+        change = ""
+        if self.ball_change_trial is not None:
+            ball = "x2" if self.ball_change_radius_m == 0.16 else _name_part(self.ball_change_radius_m)
+            change = f"-ball{ball}at{self.ball_change_trial}"
         real = "Real" if self.condition == "real-robot" else ""
-        return f"SoccerShoot{real}-{self.start}{change}"
+        return f"SoccerShoot{real}-{self.start}{change}{_suffix(self.env)}"
 
     @property
     def env_id(self) -> str:
@@ -121,13 +129,8 @@ class ShootConfig:
         """
         ours = flatten(self.agent_config().to_dict())
         named = flatten(replace(self, agent={}).agent_config().to_dict())
-        changed = [f"{key}={_name_part(ours[key])}" for key in sorted(ours) if ours[key] != named.get(key)]
-        if not changed:
-            return self.named_learner
-        suffix = "+".join(changed)
-        if len(suffix) > 60:
-            suffix = hashlib.sha256(suffix.encode()).hexdigest()[:10]
-        return f"{self.named_learner}+{suffix}"
+        changed = {key: value for key, value in ours.items() if _differs(key, value, named)}
+        return f"{self.named_learner}{_suffix(changed)}"
 
     def run_name(self, seed: int) -> str:
         """Folder name of one run: `{task}__{agent}__seed{n}`."""
@@ -267,7 +270,25 @@ def differences(old: dict[str, Any], new: dict[str, Any], prefix: str = "") -> l
     return lines
 
 
+def _differs(key: str, value: Any, named: dict[str, Any]) -> bool:
+    """Whether a flattened setting differs from the named learner's, a table turned off (None, as
+    `actions.persist`) included."""
+    if key in named:
+        return bool(value != named[key])
+    return value is not None or any(other.startswith(key + ".") for other in named)
+
+
+def _suffix(changed: dict[str, Any]) -> str:
+    """`+key=value+...` for a folder name, or a hash of it when longer than 60 characters."""
+    if not changed:
+        return ""
+    text = "+".join(f"{key}={_name_part(changed[key])}" for key in sorted(changed))
+    return "+" + (text if len(text) <= 60 else hashlib.sha256(text.encode()).hexdigest()[:10])
+
+
 def _name_part(value: Any) -> str:
+    if value is None:
+        return "false"  # a table turned off, as a config file writes it
     text = ",".join(map(str, value)) if isinstance(value, tuple | list) else str(value)
     return re.sub(r"[^A-Za-z0-9._,=-]", "", text)
 

@@ -33,7 +33,7 @@ from issrl.learner import (
     LEARNERS, ActionsConfig, FixedGridConfig, ISSAgent, ISSConfig, PaperRewards, TaskFacts, ValuesConfig, named_learner,
 )
 from issrl.learner.states import Partition
-from issrl.presets import REAL_ROBOT_TRIALS, task_facts
+from issrl.presets import END_WINDOW, REAL_ROBOT_TRIALS, task_facts
 
 __all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents", "grid_learner", "run_setup"]
 
@@ -54,7 +54,7 @@ class CompareTask:
     """The registry's reward threshold: "solved" when the mean return over `threshold_window`
     consecutive episodes reaches it (None: the task has none)."""
     threshold_window: int = 100
-    end_window: int = 200
+    end_window: int = END_WINDOW["simulation"]
     """Trials at the end over which the end success rate is measured."""
     condition: str = "simulation"
     """The soccer task's condition (`issrl.presets.CONDITIONS`), whose time step the learner uses."""
@@ -89,7 +89,7 @@ def _gym_task(env_id: str) -> CompareTask:
 
 def _real_robot_task(start: str) -> CompareTask:
     return CompareTask(f"soccer-real-{start}", issrl.SOCCER_REAL_ENV_ID, {"start": start}, trials=REAL_ROBOT_TRIALS,
-                       agents=_SOCCER_AGENTS, end_window=20, condition="real-robot",
+                       agents=_SOCCER_AGENTS, end_window=END_WINDOW["real-robot"], condition="real-robot",
                        default_learner=default_learner("real-robot"))
 
 

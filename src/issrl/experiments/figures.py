@@ -52,23 +52,26 @@ def _runs(config: ShootConfig, seeds: Sequence[int], runs_dir: Path, on_trial: O
 
 def _curves_figure(
     config: ShootConfig, seeds: Sequence[int], out_dir: Path, runs_dir: Path, name: str, on_trial: OnTrial | None,
-    on_start: OnStart | None,
+    on_start: OnStart | None, file_name: str | None = None,
 ) -> dict[str, Any]:
     metrics = _runs(config, seeds, runs_dir, on_trial, on_start)
     success = np.array([success_last(np.array([r["success"] for r in rows])) for rows in metrics])
     states = np.array([[r["states"] for r in rows] for rows in metrics])
     title = f"{name}: start '{config.start}', {config.agent_name}, seeds {list(seeds)}"
-    png = plot_curves(success, states, out_dir / f"{name.lower().replace('. ', '')}.png", title, config.ball_change_trial)
+    file_name = file_name or f"{name.lower().replace('. ', '')}.png"
+    png = plot_curves(success, states, out_dir / file_name, title, config.ball_change_trial)
     return {"png": png, "success_last20": success.mean(axis=0), "states": states.mean(axis=0), "seeds": list(seeds)}
 
 
 def figure_4(
     out_dir: str | Path, seeds: Sequence[int] = (0,), config: ShootConfig | None = None,
     runs_dir: str | Path = "runs", on_trial: OnTrial | None = None, on_start: OnStart | None = None,
+    file_name: str = "fig4.png",
 ) -> dict[str, Any]:
-    """Fig. 4: success rate (successes in the last 20 trials) and number of states against trials."""
+    """Fig. 4: success rate (successes in the last 20 trials) and number of states against trials,
+    drawn into `out_dir / file_name`."""
     config = config or ShootConfig()
-    return _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 4", on_trial, on_start)
+    return _curves_figure(config, seeds, Path(out_dir), Path(runs_dir), "Fig. 4", on_trial, on_start, file_name)
 
 
 def figure_6(

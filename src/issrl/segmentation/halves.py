@@ -9,6 +9,8 @@ Pure tests on what the data of each half saw, used by `issrl.segmentation.segmen
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy.stats import ks_2samp
 
@@ -29,5 +31,8 @@ def goal_shares_differ(table: Outcomes, gap: float) -> bool:
 
 
 def returns_differ(first: np.ndarray, second: np.ndarray, p: float) -> bool:
-    """A two-sample Kolmogorov-Smirnov test on the two halves' returns gives a p-value <= `p`."""
-    return bool(ks_2samp(first, second).pvalue <= p)
+    """A two-sample Kolmogorov-Smirnov test on the two halves' returns gives a p-value <= `p`
+    (scipy's exact p-value where it can compute one, else its asymptotic one, without a warning)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="ks_2samp: Exact calculation unsuccessful", category=RuntimeWarning)
+        return bool(ks_2samp(first, second).pvalue <= p)
