@@ -230,19 +230,60 @@ class ISSAgent(TrialLearner):
         (or the step cap is reached); call `reset_policy()` at the start of each episode.
         """
         self._require_fitted()
-        s = self._check_observation(observation)
-        state = self.states_.classify(s)
-        macro = self._policy_macro
-        if macro is None or self.actions_.ended(macro, state):
-            macro = self._policy_macro = self.actions_.choose(
-                self.values_, self.states_, state, s, self.rng_, explore, previous=macro
-            )
-        macro.steps += 1
-        return self.actions_.primitive(macro, s, self.rng_)
+        primitive, self._policy_macro = self._next_primitive(self._check_observation(observation),
+                                                             self._policy_macro, explore)
+        return primitive
 
     def reset_policy(self) -> None:
         """Forget the action in progress (start of a new episode for `act`)."""
         self._policy_macro = None
+
+    def predict(
+        self,
+        observation: Any,
+        state: tuple[Macro | None, ...] | None = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[Macro | None, ...]]:
+        """The primitives for one observation or a batch (a row per environment), in
+        Stable-Baselines3's convention (`BaseAlgorithm.predict`): its `evaluate_policy` runs on
+        the agent.
+
+        The recurrent state is the action in progress of each environment: pass back the `state`
+        returned, and `episode_start` (a flag per environment, True where an episode began; None:
+        no episode began unless `state` is None). `deterministic=False` explores as training does.
+        Ties between equal values are broken by the agent's generator, as in `act`.
+
+        Returns:
+            (actions, state): an integer array of one action per row (0-d for one observation) and
+            the state to pass back.
+        """
+        self._require_fitted()
+        rows = np.asarray(observation, dtype=np.float64)
+        single = rows.shape == self.observation_space.shape
+        rows = rows.reshape(1, -1) if single else rows
+        if rows.ndim != 2 or rows.shape[1:] != self.observation_space.shape:
+            raise ValueError(f"observation has shape {np.shape(observation)}, expected {self.observation_space.shape} "
+                             f"or (n_envs, {self.observation_space.shape[0]})")
+        macros = list(state) if state is not None else [None] * len(rows)
+        starts = np.zeros(len(rows), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
+        if len(macros) != len(rows) or starts.shape != (len(rows),):
+            raise ValueError(f"state has {len(macros)} entries and episode_start shape {starts.shape}, "
+                             f"the observation {len(rows)} rows")
+        actions = np.empty(len(rows), dtype=np.int64)
+        for i, row in enumerate(rows):
+            actions[i], macros[i] = self._next_primitive(self._check_observation(row),
+                                                          None if starts[i] else macros[i], not deterministic)
+        return (actions.reshape(()) if single else actions), tuple(macros)
+
+    def _next_primitive(self, s: np.ndarray, macro: Macro | None, explore: bool) -> tuple[int, Macro]:
+        """The next primitive of the action in progress `macro` at `s`, choosing a new action when
+        there is none or it ended (the state changed or the step cap was reached)."""
+        state = self.states_.classify(s)
+        if macro is None or self.actions_.ended(macro, state):
+            macro = self.actions_.choose(self.values_, self.states_, state, s, self.rng_, explore, previous=macro)
+        macro.steps += 1
+        return self.actions_.primitive(macro, s, self.rng_), macro
 
     # ------------------------------------------------------------------ persistence
     @property
