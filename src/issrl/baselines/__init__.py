@@ -7,7 +7,8 @@
 - `SarsaLambdaAgent` over a `TileCoder`: linear Sarsa(lambda) on tile-coded features (CMAC);
 - `FittedQAgent`: fitted Q iteration with extremely randomised trees (Ernst et al. 2005), the
   batch-mode peer that reuses every stored transition at every refit;
-- `DQNAgent`: Stable-Baselines3's DQN (importable always; making one needs `pip install "issrl[dqn]"`);
+- `DQNAgent` and `PPOAgent`: Stable-Baselines3's DQN and PPO (importable always; making one needs
+  `pip install "issrl[dqn]"`);
 - `ScriptedAgent`: the ground-truth scripted shooter, the ceiling;
 - `ReactiveAgent`: the hand-written shooter on the five features, the reactive ceiling.
 
@@ -17,11 +18,12 @@
 from issrl.baselines.discretisers import SOCCER_UNIFORM_BOUNDS, Grid319, UniformGrid
 from issrl.baselines.dqn import DQNAgent  # needs the DQN extra only when one is made
 from issrl.baselines.fitted_q import FittedQAgent
+from issrl.baselines.ppo import PPOAgent  # as DQNAgent
 from issrl.baselines.sarsa_lambda import SarsaLambdaAgent
 from issrl.baselines.scripted import ReactiveAgent, ScriptedAgent
 from issrl.baselines.tile_coding import TileCoder
 
 __all__ = [
-    "DQNAgent", "FittedQAgent", "Grid319", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent",
+    "DQNAgent", "FittedQAgent", "Grid319", "PPOAgent", "ReactiveAgent", "SOCCER_UNIFORM_BOUNDS", "SarsaLambdaAgent", "ScriptedAgent",
     "TileCoder", "UniformGrid",
 ]

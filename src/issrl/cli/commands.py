@@ -389,7 +389,7 @@ def _compare_arguments(compare: argparse.ArgumentParser) -> None:
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
                               f"the named learners {', '.join(LEARNERS)} ({DEFAULT_LEARNER} the default on the "
                               f"soccer tasks, {REAL_ROBOT_LEARNER} on the real-robot ones, iss on the gymnasium ones, "
-                              "iss-faithful the paper as written), grid319, uniform, tilecoding, fqi, dqn the "
+                              "iss-faithful the paper as written), grid319, uniform, tilecoding, fqi, dqn, ppo the "
                               "baselines, reactive and scripted the ceilings. Choices: " + ", ".join(AGENTS))
     compare.add_argument("--seeds", nargs="+", type=_seed, default=list(range(10)), help="run seeds (default: 0..9)")
     compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 72 real-robot, 500 gymnasium)")

@@ -418,8 +418,8 @@ def run_comparison(
         chosen = task.agents if agents is None else tuple(a for a in agents if a in task.agents)
         if agents is not None and not chosen:
             check_agents(task, tuple(agents))
-        if "dqn" in chosen:
-            from issrl.baselines.dqn import require_sb3
+        if "dqn" in chosen or "ppo" in chosen:
+            from issrl.baselines.sb3_trials import require_sb3
 
             require_sb3()
         budget = task.trials if trials is None else trials

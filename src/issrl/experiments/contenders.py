@@ -75,8 +75,8 @@ class CompareTask:
         return gym.make(self.env_id, **self.env_kwargs)
 
 
-_SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "reactive", "scripted")
-_GYM_AGENTS = (*LEARNERS, "tilecoding", "fqi", "dqn")
+_SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "ppo", "reactive", "scripted")
+_GYM_AGENTS = (*LEARNERS, "tilecoding", "fqi", "dqn", "ppo")
 
 
 def _gym_task(env_id: str) -> CompareTask:
@@ -235,5 +235,10 @@ def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int]
         given = (dict(SOCCER_DQN) if task.is_soccer
                  else {"success_when": "terminated", **DQN_HYPERPARAMETERS[task.env_id]})
         return (lambda seed: DQNAgent(env, seed=seed, **given)), _settings(DQNAgent, **given), DQNAgent
+    if agent == "ppo":
+        from issrl.baselines.ppo import PPOAgent
+
+        given = {"failure_reward": -1.0} if task.is_soccer else {"success_when": "terminated"}
+        return (lambda seed: PPOAgent(env, seed=seed, **given)), _settings(PPOAgent, **given), PPOAgent
     controller = ReactiveAgent if agent == "reactive" else ScriptedAgent
     return controller, _settings(controller), controller
