@@ -23,8 +23,8 @@ import numpy as np
 from issrl.seeding import trial_seed
 
 __all__ = [
-    "SUCCESS_RULES", "Callback", "ResetOptions", "TrainingLog", "TrialLearner", "TrialOutcome", "check_success_rule",
-    "check_trials", "epsilon_greedy", "greedy", "is_success",
+    "SUCCESS_RULES", "Budget", "Callback", "ResetOptions", "TrainingLog", "TrialLearner", "TrialOutcome", "budget",
+    "check_success_rule", "check_trials", "epsilon_greedy", "greedy", "is_success",
 ]
 
 SUCCESS_RULES = ("positive_reward", "terminated")
@@ -103,6 +103,30 @@ def check_trials(trials: Any) -> int:
     return trials
 
 
+class Budget(NamedTuple):
+    """A `train` call's budget: a number of trials, or of environment steps (the trial that
+    reaches them runs to its end); exactly one is given."""
+
+    trials: int | None
+    steps: int | None
+
+    def left(self, trials_run: int, steps_run: int) -> bool:
+        """Whether another trial runs after `trials_run` trials of `steps_run` steps in all."""
+        if self.trials is not None:
+            return trials_run < self.trials
+        assert self.steps is not None
+        return steps_run < self.steps
+
+
+def budget(trials: int | None, steps: int | None) -> Budget:
+    """The budget of `trials` trials or `steps` steps; a ValueError naming what is wrong."""
+    if (trials is None) == (steps is None):
+        raise ValueError(f"give trials or steps, not both nor neither (trials={trials!r}, steps={steps!r})")
+    if steps is not None and (not isinstance(steps, int) or isinstance(steps, bool) or steps < 0):
+        raise ValueError(f"steps={steps!r} must be a non-negative integer")
+    return Budget(None if trials is None else check_trials(trials), steps)
+
+
 class TrialLearner(ABC):
     """A learner trained trial by trial with seeded resets.
 
@@ -148,25 +172,29 @@ class TrialLearner(ABC):
         """Checks and set-up before the first trial of a `train` call (nothing by default)."""
 
     def train(
-        self, env: gym.Env, trials: int, callback: Callback | None = None, reset_options: ResetOptions | None = None
+        self, env: gym.Env, trials: int | None = None, callback: Callback | None = None,
+        reset_options: ResetOptions | None = None, *, steps: int | None = None,
     ) -> TrainingLog:
-        """Learn for `trials` trials, continuing where a previous call stopped.
+        """Learn for `trials` trials, or for trials until `steps` environment steps are done (the
+        trial that reaches them runs to its end), continuing where a previous call stopped.
 
         Args:
             env: the task.
-            trials: number of trials to run.
+            trials: number of trials to run (or give `steps`).
             callback: called after each trial as callback(trial, row); False stops early.
             reset_options: the reset options of each trial by its number (None: none).
+            steps: environment steps to run at least (or give `trials`).
         """
-        check_trials(trials)
+        plan = budget(trials, steps)
         self._before_training(env)
-        log = TrainingLog()
-        for _ in range(trials):
+        log, steps_run = TrainingLog(), 0
+        while plan.left(len(log), steps_run):
             started = time.perf_counter()
             trial = self.trials_done_
             options = reset_options(trial) if reset_options is not None else None
             outcome = self._run_trial(env, trial_seed(self.seed, trial), options)
             self.trials_done_ += 1
+            steps_run += outcome.steps
             row = {
                 "trial": trial,
                 "success": outcome.success,

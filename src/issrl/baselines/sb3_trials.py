@@ -18,7 +18,7 @@ from typing import Any
 import gymnasium as gym
 
 from issrl.seeding import trial_seed
-from issrl.trials import Callback, ResetOptions, TrainingLog, check_success_rule, check_trials, is_success
+from issrl.trials import Callback, ResetOptions, TrainingLog, budget, check_success_rule, is_success
 
 __all__ = ["SB3Agent", "SeededTrials", "require_sb3"]
 
@@ -115,26 +115,28 @@ class SB3Agent(ABC):
         return int(action)
 
     def train(
-        self, env: gym.Env | None = None, trials: int = 1, callback: Callback | None = None,
-        reset_options: ResetOptions | None = None,
+        self, env: gym.Env | None = None, trials: int | None = None, callback: Callback | None = None,
+        reset_options: ResetOptions | None = None, *, steps: int | None = None,
     ) -> TrainingLog:
-        """Learn for `trials` more trials on the environment given at construction.
+        """Learn for `trials` more trials, or for trials until `steps` environment steps are done
+        (the trial that reaches them runs to its end), on the environment given at construction.
 
         Args:
             env: must be None or the construction's environment (the agent keeps its own wrapper).
-            trials: number of trials to run.
+            trials: number of trials to run (or give `steps`).
             callback: called after each trial as callback(trial, row); False stops early.
             reset_options: the reset options of each trial by its number (None: none).
+            steps: environment steps to run at least (or give `trials`).
         """
         from stable_baselines3.common.callbacks import BaseCallback
 
         if env is not None and env is not self.env_.env:
             raise ValueError(f"{type(self).__name__} trains on the environment it was built with")
-        check_trials(trials)
+        plan = budget(trials, steps)
         self.reset_options_ = reset_options
         log = TrainingLog()
-        goal = self.trials_done_ + trials
         agent = self
+        run = [0]  # steps of the trials finished in this call
 
         class _TrialBudget(BaseCallback):
             def _on_step(self) -> bool:
@@ -142,11 +144,12 @@ class SB3Agent(ABC):
                 while agent.env_.finished:
                     row = {"trial": agent.trials_done_, **agent.env_.finished.pop(0), "n_states": agent.size, "n_data": 0}
                     agent.trials_done_ += 1
+                    run[0] += row["steps"]
                     log.append(row)
                     if callback is not None and callback(row["trial"], row) is False:
                         stop = True
-                return not stop and agent.trials_done_ < goal
+                return not stop and plan.left(len(log), run[0])
 
-        if trials:
+        if plan.left(0, 0):
             self.model_.learn(total_timesteps=10**12, callback=_TrialBudget(), reset_num_timesteps=False)
         return log
