@@ -38,6 +38,24 @@ class PointRobot2D(gym.Env):
         return self._position.astype(np.float32), float(goal), goal, self._steps >= 80 and not goal, {}
 
 
+class UnboundedPoint(PointRobot2D):
+    """`PointRobot2D` seen in other units: each observation is the position times `scale` (one
+    factor per feature), in a `Box` with no bounds."""
+
+    def __init__(self, scale: tuple[float, float] = (1.0, 1.0)) -> None:
+        super().__init__()
+        self.scale = np.asarray(scale, dtype=np.float64)
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float64)
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        return self._position * self.scale, info
+
+    def step(self, action):
+        _, reward, terminated, truncated, info = super().step(action)
+        return self._position * self.scale, reward, terminated, truncated, info
+
+
 class Flicker(gym.Env):
     """A 1-D sensor that alternates between two readings for 20 steps, whatever the action.
 

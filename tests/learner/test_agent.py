@@ -13,6 +13,7 @@ from issrl.learner import (
     ReturnGridConfig, TaskFacts, TimeRewards, ValuesConfig, eq2_primitive, named_learner, q_learning_update,
 )
 from issrl.learner.config import merged
+from issrl.learner.norm import Norm
 from issrl.learner.rewards import action_returns
 from issrl.learner.states import FinishedTrial
 from issrl.learner.values import replay
@@ -331,13 +332,6 @@ def test_nan_and_wrongly_shaped_observations_are_refused():
         agent.classify(np.zeros(3))
 
 
-def test_unbounded_observations_need_explicit_weights():
-    env = gym.make("CartPole-v1")
-    agent = ISSAgent(env.observation_space, env.action_space)
-    with pytest.raises(ValueError, match=r"TaskFacts\(feature_weights="):
-        agent.train(env, 1)
-
-
 def test_an_environment_with_other_spaces_is_refused():
     agent = ISSAgent(spaces.Box(0, 1, (3,)), spaces.Discrete(5))
     with pytest.raises(ValueError, match="differ"):
@@ -576,7 +570,7 @@ def test_a_cut_primitive_goes_on_while_within_the_margin_by_hand():
 
     def choose(margin, state, moved=0.5):
         persist = None if margin is None else Persist(margin=margin, moved=moved)
-        generator = ActionGenerator(ActionsConfig(persist=persist), 3, LostObjects(()), np.ones(1))
+        generator = ActionGenerator(ActionsConfig(persist=persist), 3, LostObjects(()), Norm(np.ones(1), np.ones(1, dtype=bool)))
         return generator.choose(values, None, state, s, rng, explore=True, previous=Macro(0, 1, np.ones(1), steps=60)).action
 
     assert choose(0.1, 0) == 1

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from issrl.learner.facts import LostObjects
+from issrl.learner.norm import Norm
 from issrl.learner.states import LocalModels, StateSpace
 from issrl.learner.values import QValues
 
@@ -74,14 +75,14 @@ class ActionGenerator:
         config: the action settings (`issrl.learner.config.ActionsConfig`).
         n_primitives: number of primitives.
         lost: which objects an observation has lost.
-        weights: the norm's weights (eq. 2, and how far an action moved).
+        norm: the norm of section 4.1 (eq. 2, and how far an action moved).
     """
 
-    def __init__(self, config: ActionsConfig, n_primitives: int, lost: LostObjects, weights: np.ndarray) -> None:
+    def __init__(self, config: ActionsConfig, n_primitives: int, lost: LostObjects, norm: Norm) -> None:
         self.config = config
         self.n_primitives = n_primitives
         self.lost = lost
-        self.weights = weights
+        self.norm = norm
 
     def offers_targets(self, s: np.ndarray) -> bool:
         """Whether target states are offered at s: the paper mode with every object in view."""
@@ -125,7 +126,7 @@ class ActionGenerator:
         persist = self.config.persist
         if persist is None or previous is None or previous.primitive is None or previous.state != state:
             return False
-        if float(np.linalg.norm((s - previous.start) * self.weights)) <= persist.moved:
+        if float(np.linalg.norm((s - previous.start) * self.norm.weights)) <= persist.moved:
             return False
         return bool(values.q[state, previous.action] >= values.q[state, columns].max() - persist.margin)
 
@@ -137,7 +138,7 @@ class ActionGenerator:
         if macro.models is None:
             return int(rng.integers(self.n_primitives))
         primitives, coef, intercept = macro.models
-        return eq2_primitive(macro.target, s, primitives, coef, intercept, self.weights)
+        return eq2_primitive(macro.target, s, primitives, coef, intercept, self.norm.weights)
 
     def learn_target(self, values: QValues, macro: Macro, s: np.ndarray, s_next: np.ndarray, next_state: int,
                      done: bool) -> None:

@@ -30,6 +30,7 @@ from gymnasium import spaces
 from issrl.learner.action_generation import ActionGenerator, Macro
 from issrl.learner.config import ISSConfig
 from issrl.learner.facts import TaskFacts
+from issrl.learner.norm import Norm
 from issrl.learner.rewards import action_returns
 from issrl.learner.states import BuildContext, FinishedTrial, StateSpace
 from issrl.learner.values import MacroTransition, QValues, replay
@@ -55,7 +56,8 @@ class ISSAgent(TrialLearner):
         action_space: a `Discrete` space (the action primitives).
         config: the learner's settings (`ISSConfig`; None: its defaults, the named learner `iss`).
         task: the task's facts (`TaskFacts`; None: a goal is any termination, the norm's weights
-            from the observation space's bounds, one control step per time unit, nothing lost).
+            from the observation space's bounds or, where one is missing, from the first trial's
+            data (`issrl.learner.norm`), one control step per time unit, nothing lost).
         seed: seed of the agent's one random generator (and of each trial's environment reset).
 
     Learned state (set by `train`): `states_` (the state space), `values_` (`q_`: columns
@@ -95,19 +97,18 @@ class ISSAgent(TrialLearner):
     def n_primitives(self) -> int:
         return int(self.action_space.n)
 
-    def _weights(self) -> np.ndarray:
-        return self.task.weights(self.observation_space.low, self.observation_space.high)
-
     def _initialise(self) -> None:
         cfg = self.config
         self.rng_ = np.random.default_rng(self.seed)
+        box = self.observation_space
+        self.norm_ = Norm.for_space(self.task.feature_weights, box.low, box.high)
         context = BuildContext(
-            dim=self.observation_space.shape[0], n_primitives=self.n_primitives, weights=self._weights(),
+            dim=box.shape[0], n_primitives=self.n_primitives, norm=self.norm_,
             facts=self.task, rewards=cfg.values.rewards, rng=self.rng_, models_read=cfg.actions.mode == "paper",
         )
         self.states_: StateSpace = cfg.states.build(context)
         self.values_ = QValues(self.states_.n_states, self.n_primitives, cfg.values.initial_q, cfg.actions.mode == "paper")
-        self.actions_ = ActionGenerator(cfg.actions, self.n_primitives, self.task.lost, self._weights())
+        self.actions_ = ActionGenerator(cfg.actions, self.n_primitives, self.task.lost, self.norm_)
         self._policy_macro: Macro | None = None
 
     def _require_fitted(self) -> None:
@@ -180,6 +181,7 @@ class ISSAgent(TrialLearner):
         states, values, actions, rng = self.states_, self.values_, self.actions_, self.rng_
         obs, _ = env.reset(seed=reset_seed, options=options)
         s = self._check_observation(obs)
+        seen = None if self.norm_.complete else [s]  # the trial's observations, while the norm needs them
         state = states.classify(s)
         macro = actions.choose(values, states, state, s, rng, explore=True)
         steps, env_return = 0, 0.0
@@ -189,6 +191,8 @@ class ISSAgent(TrialLearner):
             primitive = actions.primitive(macro, s, rng)
             obs, reward, terminated, truncated, _ = env.step(primitive)
             s_next = self._check_observation(obs)
+            if seen is not None:
+                seen.append(s_next)
             steps += 1
             env_return += float(reward)
             macro.steps += 1
@@ -208,6 +212,8 @@ class ISSAgent(TrialLearner):
                 actions.learn_target(values, macro, s, s_next, next_state, done)
                 states.end_action(macro.data, success)
                 if done:
+                    if seen is not None and self.norm_.learn(seen):
+                        states.reweigh()
                     returns = action_returns([t.reward for t in transitions],
                                              [rewards.discount(t.steps) for t in transitions], terminated)
                     states.end_trial(FinishedTrial(trial_data, returns, terminated, success))
@@ -315,6 +321,7 @@ class ISSAgent(TrialLearner):
             "action_space": {"n": self.n_primitives},
             "trials_done": self.trials_done_,
             "rng_state": self.rng_.bit_generator.state,
+            "norm": self.norm_.to_dict(),
             "states": states_document,
         }
         return arrays, document
@@ -358,6 +365,8 @@ class ISSAgent(TrialLearner):
         cfg = self.config
         self._initialise()
         self.rng_.bit_generator.state = document["rng_state"]
+        if "norm" in document:  # a model saved before the norm could come from the data has the bounds'
+            self.norm_.restore(document["norm"])
         self.states_.restore(arrays, document["states"])
         self.values_ = QValues.from_arrays(arrays["q"], arrays["targets"], self.n_primitives, cfg.values.initial_q,
                                            self.states_.n_states, cfg.actions.mode == "paper")

@@ -33,7 +33,8 @@ class TaskFacts:
     paid > 0: the soccer task, whose ball out of play terminates too)."""
     feature_weights: tuple[float, ...] | None = None
     """Weights of the norm, 1 / (typical range of each feature); None: 1 / (high - low) of the
-    observation space's bounds."""
+    observation space's bounds, or where a bound is missing, read from the first trial's data
+    (`issrl.learner.norm`)."""
     dt_s: float = 1.0
     """Seconds per control step: a gradient is (s' - s) / dt_s."""
     gradient_window: int = 1
@@ -56,19 +57,6 @@ class TaskFacts:
                 raise ValueError(f"feature_weights={self.feature_weights!r} must be positive finite numbers")
             object.__setattr__(self, "feature_weights", tuple(float(w) for w in weights))
         object.__setattr__(self, "lost_position_features", tuple(int(k) for k in self.lost_position_features))
-
-    def weights(self, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-        """The norm's weights for an observation space with bounds `low`, `high`: the given ones,
-        else 1 / (high - low), which must be finite."""
-        if self.feature_weights is not None:
-            return np.asarray(self.feature_weights)
-        span = (np.asarray(high) - np.asarray(low)).astype(np.float64)
-        if not np.all(np.isfinite(span)) or np.any(span <= 0):
-            raise ValueError(
-                f"the observation space's bounds {low} .. {high} do not give finite ranges; "
-                "pass TaskFacts(feature_weights=(1 / typical range of each feature, ...))"
-            )
-        return 1.0 / span
 
     def check_dim(self, dim: int) -> None:
         """Refuse facts that do not fit an observation of `dim` features."""

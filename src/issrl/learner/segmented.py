@@ -131,7 +131,7 @@ class SegmentedStates:
         self.splits = {"A": 0, "B": 0, "V": 0, "M": 0}
         """Splits made so far by policy A (prediction), B (reward), the value split and the motion
         split, for diagnosis (not saved)."""
-        store = DataStore(context.weights, context.n_primitives, self._in_use().eps, config.beta, config.max_data)
+        store = DataStore(context.norm.weights, context.n_primitives, self._in_use().eps, config.beta, config.max_data)
         self._over(store)
 
     def _over(self, store: DataStore) -> None:
@@ -176,7 +176,7 @@ class SegmentedStates:
         """After a trial, the data-scaled thresholds from its steps (unset settings only)."""
         cfg = self.config
         steps = np.array(self._moves).reshape(-1, self.context.dim)
-        found = scales_from_steps(steps, self.context.weights, self.context.facts.dt_s)
+        found = scales_from_steps(steps, self.context.norm.weights, self.context.facts.dt_s)
         if found is None:
             return
         self.scales = Scales(
@@ -223,6 +223,9 @@ class SegmentedStates:
     def end_action(self, data: list[int], success: bool) -> None:
         if data:
             self.store.record_outcome(np.array(data), success)
+
+    def reweigh(self) -> None:
+        self.segmentation.reweigh(self.context.norm.weights)
 
     def end_trial(self, trial: FinishedTrial) -> None:
         """The value split's returns for each action's data (last action first), and the
@@ -280,7 +283,7 @@ class SegmentedStates:
         if document.get("scales") is not None:
             self.scales = Scales(**document["scales"])
         cfg, context = self.config, self.context
-        store = DataStore.from_arrays(arrays, context.weights, context.n_primitives, self._in_use().eps, cfg.beta,
+        store = DataStore.from_arrays(arrays, context.norm.weights, context.n_primitives, self._in_use().eps, cfg.beta,
                                       cfg.max_data)
         self._over(store)
         self.segmentation.restore(arrays, document)

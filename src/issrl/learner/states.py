@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, Protocol
 import numpy as np
 
 from issrl.learner.facts import TaskFacts
+from issrl.learner.norm import Norm
 
 if TYPE_CHECKING:
     from issrl.learner.rewards import Rewards
@@ -56,8 +57,9 @@ class BuildContext:
 
     dim: int
     n_primitives: int
-    weights: np.ndarray
-    """The norm's weights (`TaskFacts.weights`)."""
+    norm: Norm
+    """The norm of section 4.1 (`issrl.learner.norm`), whose weights may be read from the first
+    trial (then `StateSpace.reweigh` is called)."""
     facts: TaskFacts
     rewards: Rewards
     rng: np.random.Generator
@@ -92,6 +94,10 @@ class StateSpace(Protocol):
 
     def end_action(self, data: list[int], success: bool) -> None:
         """An action that stored `data` ended, reaching the goal or not."""
+
+    def reweigh(self) -> None:
+        """The norm's weights were just read from the data (`BuildContext.norm`): re-index what
+        is kept in the norm (before `end_trial`)."""
 
     def end_trial(self, trial: FinishedTrial) -> None:
         """A trial ended (before `resegment(end_of_trial=True)`)."""
@@ -164,6 +170,9 @@ class Cells:
         return 0
 
     def end_action(self, data: list[int], success: bool) -> None:
+        return None
+
+    def reweigh(self) -> None:
         return None
 
     def local_models(self, state: int) -> LocalModels | None:

@@ -60,6 +60,13 @@ class DataStore:
     def __len__(self) -> int:
         return self.n
 
+    def reweigh(self, weights: np.ndarray) -> None:
+        """Measure in the norm with `weights` from now on: the stored data are re-indexed in it."""
+        self.weights = np.asarray(weights, dtype=np.float64)
+        self._by_primitive = [IncrementalNearest(self.dim) for _ in range(self.n_primitives)]
+        for i in range(self.n):
+            self._by_primitive[int(self.primitive[i])].add(self.scaled(self.s[i]), i)
+
     def scaled(self, s: np.ndarray) -> np.ndarray:
         """Coordinates in which the weighted norm is the Euclidean one."""
         return np.asarray(s, dtype=np.float64) * self.weights

@@ -285,6 +285,23 @@ class Segmentation:
         self.prediction_threshold = prediction_threshold
         self._dirty.update(range(self.n_states))
 
+    def reweigh(self, weights: np.ndarray) -> None:
+        """Measure in the norm with `weights` from now on (read from the data,
+        `issrl.learner.norm`): the data and the motion cuts' thresholds are re-indexed in it, and
+        every state is marked for refitting, as `rescale` does."""
+        old = self.store.weights
+        ratio = np.divide(weights, old, out=np.ones(len(old)), where=old > 0)  # no cut is made where a weight is 0
+        store = self.store
+        store.reweigh(weights)
+        self._index = IncrementalNearest(store.dim)
+        for i in range(store.n):
+            self._index.add(store.scaled(store.s[i]), i)
+        self._sides = [tuple(CutSide(side.axis, side.threshold * float(ratio[side.axis]), side.beyond) for side in sides)
+                       for sides in self._sides]
+        self._sides_flat = None
+        self._last_query = None
+        self._dirty.update(range(self.n_states))
+
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """What `restore` needs besides the data store: arrays, and plain JSON-ready values."""
