@@ -72,12 +72,14 @@ class RacingSearch:
     def run_trial(self, env: gym.Env, policy: np.ndarray, reset_seed: int) -> bool:
         """One trial of `policy` from the start `reset_seed`; whether it succeeded. Marks the states seen."""
         obs, _ = env.reset(seed=int(reset_seed))
+        episode_return = 0.0
         while True:
             state = int(self.state_of(np.asarray(obs, dtype=np.float64)))
             self.seen_[state] = True
             obs, reward, terminated, truncated, _ = env.step(int(policy[state]))
+            episode_return += float(reward)
             if terminated or truncated:
-                return is_success(terminated, float(reward), self.success_when)
+                return is_success(terminated, truncated, float(reward), episode_return, self.success_when)
 
     def _race_sizes(self) -> list[int]:
         """How many challengers are in the race at each batch of a round (the incumbent besides)."""

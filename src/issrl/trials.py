@@ -11,6 +11,7 @@ This module sits below the learner and the baselines alike, so neither depends o
 
 from __future__ import annotations
 
+import math
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable
@@ -24,10 +25,13 @@ from issrl.seeding import trial_seed
 
 __all__ = [
     "SUCCESS_RULES", "Budget", "Callback", "ResetOptions", "TrainingLog", "TrialLearner", "TrialOutcome", "budget",
-    "check_success_rule", "check_trials", "epsilon_greedy", "greedy", "is_success",
+    "check_success_rule", "check_trials", "describe_success_rule", "epsilon_greedy", "greedy", "is_success", "return_rule",
 ]
 
-SUCCESS_RULES = ("positive_reward", "terminated")
+SUCCESS_RULES = ("positive_reward", "terminated", "return>=X")
+"""What counts as a successful trial: a report of the task's, apart from any learner's objective."""
+
+_RETURN_RULE = "return>="
 
 Callback = Callable[[int, dict[str, Any]], Any]
 """Called after each trial as callback(trial, row); a return value of False stops training."""
@@ -36,18 +40,58 @@ ResetOptions = Callable[[int], dict[str, Any] | None]
 """The reset options of trial k (e.g. {"start": "easy"} or {"ball_radius": 0.16}), or None."""
 
 
-def is_success(terminated: bool, reward: float, success_when: str) -> bool:
-    """Whether a step that ended a trial reached the goal: a terminating step that paid a positive
-    reward ("positive_reward": the soccer task's goal, not its ball out of play), or any
-    termination ("terminated": MountainCar, Acrobot)."""
+def is_success(terminated: bool, truncated: bool, reward: float, episode_return: float, success_when: str) -> bool:
+    """Whether a step made its trial a success, by the task's rule:
+
+    - "terminated": a terminal state, not a time limit (MountainCar, Acrobot: the goal ends them);
+    - "positive_reward": a terminating step that paid > 0 (the soccer task's goal, not its ball
+      out of play);
+    - "return>=X": a trial that ended either way with a return of at least X (a task whose
+      termination is not a goal: the registry's reward threshold, CartPole-v1's 475).
+
+    >>> is_success(False, True, 1.0, 480.0, "return>=475"), is_success(False, True, 1.0, 480.0, "terminated")
+    (True, False)
+    >>> is_success(False, False, 1.0, 480.0, "return>=475")  # the trial goes on
+    False
+    """
+    if success_when.startswith(_RETURN_RULE):
+        return (terminated or truncated) and episode_return >= float(success_when[len(_RETURN_RULE):])
     return terminated and (success_when == "terminated" or reward > 0.0)
 
 
-def check_success_rule(success_when: str) -> str:
-    """`success_when` if it is one of `SUCCESS_RULES`, else a ValueError naming it."""
-    if success_when not in SUCCESS_RULES:
-        raise ValueError(f"success_when={success_when!r} is not one of {list(SUCCESS_RULES)}")
-    return success_when
+def check_success_rule(success_when: Any) -> str:
+    """`success_when` if it is one of `SUCCESS_RULES` (X a finite number), else a ValueError naming it."""
+    if isinstance(success_when, str) and success_when.startswith(_RETURN_RULE):
+        try:
+            if math.isfinite(float(success_when[len(_RETURN_RULE):])):
+                return success_when
+        except ValueError:
+            pass
+    elif success_when in SUCCESS_RULES[:2]:
+        return str(success_when)
+    raise ValueError(f"success_when={success_when!r} is not one of {list(SUCCESS_RULES)} (X a finite number)")
+
+
+def describe_success_rule(success_when: str) -> str:
+    """A rule of success in words, for tables and logs.
+
+    >>> describe_success_rule("return>=475")
+    'a return of at least 475, however the trial ended'
+    """
+    if success_when.startswith(_RETURN_RULE):
+        return f"a return of at least {success_when[len(_RETURN_RULE):]}, however the trial ended"
+    if success_when == "terminated":
+        return "a termination (a terminal state, not the time limit)"
+    return "a termination that paid a positive reward (a goal)"
+
+
+def return_rule(threshold: float) -> str:
+    """The rule "return>=X" for a threshold X (a registry entry's `reward_threshold`).
+
+    >>> return_rule(475.0), return_rule(-110)
+    ('return>=475', 'return>=-110')
+    """
+    return check_success_rule(f"{_RETURN_RULE}{float(threshold):g}")
 
 
 def greedy(values: np.ndarray, rng: np.random.Generator) -> int:

@@ -270,7 +270,7 @@ def test_a_result_from_before_an_option_existed_is_read_while_the_option_keeps_i
 
 @pytest.mark.parametrize(
     ("kwargs", "message"),
-    [({"tasks": ["soccer-moon"]}, "unknown task 'soccer-moon'"), ({"agents": ["grid319"], "tasks": ["Acrobot-v1"]}, "do not run"),
+    [({"tasks": ["soccer-moon"]}, "task 'soccer-moon' cannot be made"), ({"agents": ["grid319"], "tasks": ["Acrobot-v1"]}, "do not run"),
      ({"backend": "mpi"}, "backend='mpi'"), ({"seeds": []}, "at least one seed"), ({"trials": 0}, "trials=0")],
 )
 def test_bad_requests_are_refused_by_name(tmp_path, kwargs, message):

@@ -48,8 +48,15 @@ DQN_HYPERPARAMETERS: dict[str, dict[str, Any]] = {
         "train_freq": 4, "gradient_steps": -1, "target_update_interval": 250, "exploration_steps": 12_000,
         "exploration_final_eps": 0.1, "net_arch": (256, 256),
     },
+    "CartPole-v1": {
+        # rl-baselines3-zoo's dqn.yml (exploration_fraction 0.16 of its 50k steps).
+        "learning_rate": 2.3e-3, "buffer_size": 100_000, "learning_starts": 1_000, "batch_size": 64, "gamma": 0.99,
+        "train_freq": 256, "gradient_steps": 128, "target_update_interval": 10, "exploration_steps": 8_000,
+        "exploration_final_eps": 0.04, "net_arch": (256, 256),
+    },
 }
-"""DQN settings of the gymnasium tasks, from the Stable-Baselines3 zoo's tuned hyperparameters."""
+"""DQN settings of the gymnasium tasks, from the Stable-Baselines3 zoo's tuned hyperparameters (any
+other task takes `DQNAgent`'s defaults)."""
 
 
 class DQNAgent(SB3Agent):

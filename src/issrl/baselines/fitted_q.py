@@ -298,7 +298,7 @@ class FittedQAgent(TrialLearner):
             s_next = np.asarray(observation, dtype=np.float64)
             steps += 1
             env_return += float(reward)
-            success = is_success(terminated, float(reward), self.success_when)
+            success = is_success(terminated, truncated, float(reward), env_return, self.success_when)
             r = float(reward) + (self.failure_reward if terminated and not success else 0.0)
             self._store(s, action, r, s_next, terminated)
             if terminated or truncated:

@@ -123,7 +123,7 @@ class SarsaLambdaAgent(TrialLearner):
             observation, reward, terminated, truncated, _ = env.step(action)
             steps += 1
             env_return += float(reward)
-            success = is_success(terminated, float(reward), self.success_when)
+            success = is_success(terminated, truncated, float(reward), env_return, self.success_when)
             r = float(reward) + (self.failure_reward if terminated and not success else 0.0)
             # Replacing traces: the taken action's features get trace 1.
             current = action * n_features + features

@@ -60,7 +60,7 @@ class SeededTrials(gym.Wrapper):
         observation, reward, terminated, truncated, info = self.env.step(action)
         self._steps += 1
         self._return += float(reward)
-        success = is_success(terminated, float(reward), self.agent.success_when)
+        success = is_success(terminated, truncated, float(reward), self._return, self.agent.success_when)
         if terminated or truncated:
             self.agent.trials_started_ += 1
             self.finished.append({

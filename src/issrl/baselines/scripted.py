@@ -58,7 +58,7 @@ class _ControllerAgent(TrialLearner):
             steps += 1
             env_return += float(reward)
             if terminated or truncated:
-                return TrialOutcome(is_success(terminated, float(reward), "positive_reward"), steps, env_return)
+                return TrialOutcome(is_success(terminated, truncated, float(reward), env_return, "positive_reward"), steps, env_return)
 
 
 class ScriptedAgent(_ControllerAgent):

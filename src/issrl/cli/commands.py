@@ -220,8 +220,10 @@ def _print_figure_9(result: dict[str, Any], console: Console) -> None:
 def _compare(args: argparse.Namespace, console: Console) -> int:
     from issrl.experiments.compare import run_comparison
     from issrl.experiments.compare_report import report
-    from issrl.experiments.contenders import TASKS
+    from issrl.experiments.contenders import compare_task
 
+    for name in args.tasks:  # a task that is not one is refused before any bar is drawn
+        compare_task(name)
     resuming = sorted(str(path.relative_to(args.out)) for task in args.tasks
                       for path in Path(args.out).glob(f"{task}/*/seed*.checkpoint"))
     if resuming:
@@ -239,7 +241,7 @@ def _compare(args: argparse.Namespace, console: Console) -> int:
             if task.total is not None and task.completed:
                 spent = time.monotonic() - started
                 progress.update(bar, left=spent / task.completed * (task.total - task.completed))
-            window = min(TASKS[result.task].end_window, len(result.success))
+            window = min(compare_task(result.task).end_window, len(result.success))
             progress.console.print(
                 f"{result.task} {result.agent} seed {result.seed}: success over the last {window} trials "
                 f"{100 * result.success[-window:].mean():.1f} %, {result.wall_time_s:.0f} s"
@@ -384,7 +386,9 @@ def _compare_arguments(compare: argparse.ArgumentParser) -> None:
     from issrl.experiments.compare import BACKENDS
     from issrl.experiments.contenders import AGENTS, TASKS
 
-    compare.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks (default: all)")
+    compare.add_argument("--tasks", nargs="+", default=list(TASKS), metavar="TASK",
+                         help=f"tasks: {', '.join(TASKS)} (default: all), or any registered Gymnasium id with a "
+                              "1-D Box observation and Discrete actions, success by its reward threshold")
     compare.add_argument("--agents", nargs="+", choices=AGENTS, metavar="AGENT",
                          help="agents, each run on the tasks that offer it (default: every agent of each task): "
                               f"the named learners {', '.join(LEARNERS)} ({DEFAULT_LEARNER} the default on the "

@@ -38,7 +38,7 @@ import numpy as np
 
 import issrl
 from issrl import interrupts
-from issrl.experiments.contenders import TASKS, CompareTask, build_learner, check_agents, run_setup, setting_defaults
+from issrl.experiments.contenders import CompareTask, build_learner, check_agents, compare_task, run_setup, setting_defaults
 from issrl.persistence import read_json, read_npz, write_json, write_npz
 
 __all__ = [
@@ -233,7 +233,7 @@ def run_seed(
     learner is `resumable`, and returns `Stopped`.
     """
     path = result_path(out_dir, task_name, agent, seed)
-    task = TASKS[task_name]
+    task = compare_task(task_name)
     env = task.make_env()
     try:
         setup, defaults = run_setup(agent, task, env), setting_defaults(agent, task, env)
@@ -393,7 +393,7 @@ def run_comparison(
     """Run (or reuse) every (task, agent, seed) and return the results by task.
 
     Args:
-        tasks: names in `contenders.TASKS`.
+        tasks: names in `contenders.TASKS`, or registered Gymnasium ids (`contenders.compare_task`).
         agents: agent names, each run on every task that offers it; None: every task's own list.
         seeds: the run seeds, the same for every agent.
         out_dir: folder of the per-seed result files.
@@ -412,9 +412,7 @@ def run_comparison(
         raise ValueError("seeds must name at least one seed")
     jobs: list[tuple[str, str, int, int]] = []
     for name in tasks:
-        if name not in TASKS:
-            raise ValueError(f"unknown task {name!r}; known: {list(TASKS)}")
-        task: CompareTask = TASKS[name]
+        task: CompareTask = compare_task(name)
         chosen = task.agents if agents is None else tuple(a for a in agents if a in task.agents)
         if agents is not None and not chosen:
             check_agents(task, tuple(agents))

@@ -29,10 +29,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from issrl.experiments.compare import SeedResult  # noqa: E402
-from issrl.experiments.contenders import TASKS, CompareTask  # noqa: E402
+from issrl.experiments.contenders import CompareTask, compare_task  # noqa: E402
 from issrl.experiments.config import DEFAULT_LEARNER  # noqa: E402
 from issrl.experiments.curves import bootstrap_band, success_last, trailing_sum  # noqa: E402
 from issrl.persistence import atomic_write_bytes  # noqa: E402
+from issrl.trials import describe_success_rule  # noqa: E402
 
 __all__ = [
     "AgentSummary", "Quartiles", "episodes_to_threshold", "headline", "plot_comparison", "software_differences",
@@ -177,7 +178,7 @@ def headline(rows: Sequence[AgentSummary]) -> dict[str, float | str | None]:
     baselines = [r for r in rows if not r.agent.startswith("iss") and r.agent not in NOT_LEARNERS]
     if not learners:
         return {"learner": None, "best_baseline": None, "ratio_to_80": None, "of_scripted": None, "of_reactive": None}
-    task = TASKS.get(rows[0].task) if rows else None
+    task = compare_task(rows[0].task) if rows else None
     default_name = task.default_learner if task is not None else DEFAULT_LEARNER
     default = [r for r in learners if r.agent == default_name]
     learner = default[0] if default else min(learners, key=lambda r: (r.to_80.median, -r.end_success))
@@ -228,6 +229,7 @@ def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
         f"### {task.name}: {rows[0].seeds} seed{'s' * (rows[0].seeds != 1)} x {rows[0].trials} trials" if rows
         else f"### {task.name}",
         "",
+        f"A trial's success: {describe_success_rule(task.success_when)}. "
         "Trials to a success rate: median [interquartile range] (seeds that reached it / seeds), success counted over "
         f"the last {SUCCESS_WINDOW} trials; end success: mean over seeds [95 % bootstrap interval of the mean], "
         "and median over seeds.",
@@ -357,7 +359,7 @@ def report(results: dict[str, list[SeedResult]], out_dir: str | Path) -> dict[st
     for name, task_results in results.items():
         if not task_results:
             continue
-        task = TASKS[name]
+        task = compare_task(name)
         summaries[name] = summarise(task, task_results)
         write_tables(task, summaries[name], out_dir, software_differences(task_results))
         plot_comparison(task, task_results, out_dir)

@@ -2,8 +2,11 @@
 
 Tasks: the soccer task from the `easy`, `paper` and `wide` starts (1,500 trials, success = a
 goal), the real-robot condition of section 7 from the `easy` and `paper` starts (the paper's 72
-trials), and gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal;
-measured also by the registry's reward threshold), to show that the method is not tuned to one task.
+trials), gymnasium's MountainCar-v0 and Acrobot-v1 (500 episodes, success = reaching the goal;
+measured also by the registry's reward threshold) and CartPole-v1 (500 episodes, success = a
+return of the registry's 475), to show that the method is not tuned to one task; and any other
+registered Gymnasium id with a 1-D `Box` observation and `Discrete` actions (`compare_task`), its
+success the registry's reward threshold where it has one, else a termination.
 
 Agents: the named learners (`issrl.learner.LEARNERS`), each the same configuration on every task
 with that task's facts (`CompareTask.facts`), and the baselines of `issrl.baselines`: `grid319`
@@ -32,10 +35,12 @@ from issrl.experiments.config import DEFAULT_LEARNER, default_learner
 from issrl.learner import (
     LEARNERS, ActionsConfig, FixedGridConfig, ISSAgent, ISSConfig, PaperRewards, TaskFacts, ValuesConfig, named_learner,
 )
+from issrl.learner.norm import bounds_weights
 from issrl.learner.states import Partition
 from issrl.presets import END_WINDOW, REAL_ROBOT_TRIALS, task_facts
+from issrl.trials import return_rule
 
-__all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents", "grid_learner", "run_setup"]
+__all__ = ["AGENTS", "TASKS", "CompareTask", "build_learner", "check_agents", "compare_task", "grid_learner", "run_setup"]
 
 
 @dataclass(frozen=True)
@@ -79,12 +84,16 @@ _SOCCER_AGENTS = (*LEARNERS, "grid319", "uniform", "tilecoding", "fqi", "dqn", "
 _GYM_AGENTS = (*LEARNERS, "tilecoding", "fqi", "dqn", "ppo")
 
 
-def _gym_task(env_id: str) -> CompareTask:
+def _gym_task(env_id: str, success_when: str | None = None, **measures: Any) -> CompareTask:
+    """A Gymnasium task: 500 episodes; success by `success_when`, else the registry's reward
+    threshold where it has one, else a termination; `measures` over the registry's threshold."""
     threshold = gym.spec(env_id).reward_threshold
-    return CompareTask(
-        name=env_id, env_id=env_id, trials=500, agents=_GYM_AGENTS, success_when="terminated",
-        reward_threshold=threshold, end_window=100, default_learner="iss",
-    )
+    if success_when is None:
+        success_when = "terminated" if threshold is None else return_rule(threshold)
+    return CompareTask(**{
+        "name": env_id, "env_id": env_id, "trials": 500, "agents": _GYM_AGENTS, "success_when": success_when,
+        "reward_threshold": threshold, "end_window": 100, "default_learner": "iss", **measures,
+    })
 
 
 def _real_robot_task(start: str) -> CompareTask:
@@ -101,13 +110,37 @@ TASKS: dict[str, CompareTask] = {
     # last 20 (`--trials 300` for the longer curve).
     "soccer-real-easy": _real_robot_task("easy"),
     "soccer-real-paper": _real_robot_task("paper"),
-    "MountainCar-v0": _gym_task("MountainCar-v0"),
-    "Acrobot-v1": _gym_task("Acrobot-v1"),
+    "MountainCar-v0": _gym_task("MountainCar-v0", "terminated"),
+    "Acrobot-v1": _gym_task("Acrobot-v1", "terminated"),
+    # Solved at the registry's 475; learning speed measured by CartPole-v0's mark, a mean of 195
+    # over 20 episodes.
+    "CartPole-v1": _gym_task("CartPole-v1", reward_threshold=195.0, threshold_window=20),
 }
-"""The comparison's tasks by name."""
+"""The comparison's documented tasks by name (`compare_task` takes any registered Gymnasium id too)."""
+
+
+def compare_task(name: str) -> CompareTask:
+    """The task `name`: one of `TASKS`, else a registered Gymnasium id with a 1-D `Box` observation
+    and `Discrete` actions (`_gym_task`); anything else is a ValueError naming it."""
+    if name in TASKS:
+        return TASKS[name]
+    try:
+        env = gym.make(name)
+    except gym.error.Error as exc:  # not registered, deprecated, or its extra not installed
+        raise ValueError(f"task {name!r} cannot be made: it is not one of {list(TASKS)}, and Gymnasium says: {exc}") from None
+    observation, action = env.observation_space, env.action_space
+    env.close()
+    if not isinstance(observation, gym.spaces.Box) or len(observation.shape) != 1:
+        raise ValueError(f"task {name!r} observes {observation}: the learner takes a 1-D Box")
+    if not isinstance(action, gym.spaces.Discrete):
+        raise ValueError(f"task {name!r} acts in {action}: the learner takes Discrete actions")
+    return _gym_task(name)
 
 AGENTS = tuple(dict.fromkeys(_SOCCER_AGENTS + _GYM_AGENTS))
 """Every agent name `issrl compare` knows."""
+
+_OBSERVED_EPISODES = 20
+"""Random-action episodes whose observations bound the tiles of a task with no bounds of its own."""
 
 _GYM_TILES: dict[str, dict[str, Any]] = {
     # Sutton & Barto's MountainCar: 8 tilings of 8 x 8 tiles, alpha 0.5 / 8, lambda 0.9,
@@ -119,17 +152,49 @@ _GYM_TILES: dict[str, dict[str, Any]] = {
 }
 
 
+_GYM_SARSA: dict[str, dict[str, Any]] = {
+    # Greedy, undiscounted: zero weights are optimistic for rewards of -1 a step (Sutton & Barto).
+    "MountainCar-v0": {"gamma": 1.0, "epsilon": 0.0},
+    "Acrobot-v1": {"gamma": 1.0, "epsilon": 0.0},
+}
+"""Sarsa(lambda)'s settings on the gym tasks that name them; any other takes its defaults."""
+
+
 def _soccer_tile_coder() -> TileCoder:
     low, high = SOCCER_UNIFORM_BOUNDS
     return TileCoder(low, high, tiles=5, tilings=8)
 
 
 def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
-    settings = _GYM_TILES[task.env_id]
+    """The tiles of a gym task: 8 tilings of its own tiles (`_GYM_TILES`; else 8 a feature) over
+    the space's bounds or, where it has none (`issrl.learner.norm.bounds_weights`), over the range
+    of `_OBSERVED_EPISODES` random-action episodes widened by a tenth each way."""
+    settings = _GYM_TILES.get(task.env_id, {"tiles": 8, "shrunk_features": (), "shrink": 1.0})
     low, high = env.observation_space.low.astype(np.float64), env.observation_space.high.astype(np.float64)
+    if bounds_weights(low, high) is None:
+        low, high = _observed_range(env, _OBSERVED_EPISODES)
+        margin = 0.1 * np.maximum(high - low, 1e-6)
+        low, high = low - margin, high + margin
     shrunk = list(settings["shrunk_features"])
     low[shrunk], high[shrunk] = low[shrunk] * settings["shrink"], high[shrunk] * settings["shrink"]
     return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
+
+
+def _observed_range(env: gym.Env, episodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each feature's lowest and highest value over `episodes` episodes of uniformly random
+    actions (seeded: the same range for every run)."""
+    rng = np.random.default_rng(0)
+    seen = []
+    for episode in range(episodes):
+        observation, _ = env.reset(seed=episode)
+        seen.append(observation)
+        done = False
+        while not done:
+            observation, _, terminated, truncated, _ = env.step(int(rng.integers(env.action_space.n)))
+            seen.append(observation)
+            done = terminated or truncated
+    rows = np.asarray(seen, dtype=np.float64)
+    return rows.min(axis=0), rows.max(axis=0)
 
 
 def grid_learner(partition: Partition) -> ISSConfig:
@@ -222,23 +287,23 @@ def _recipe(agent: str, task: CompareTask, env: gym.Env) -> tuple[Callable[[int]
     if agent == "tilecoding":
         coder = _soccer_tile_coder() if task.is_soccer else _gym_tile_coder(task, env)
         given = ({"failure_reward": -1.0} if task.is_soccer
-                 else {"gamma": 1.0, "epsilon": 0.0, "success_when": "terminated"})
+                 else {**_GYM_SARSA.get(task.env_id, {}), "success_when": task.success_when})
         settings = {**_settings(SarsaLambdaAgent, **given),
                     "coder": {"low": coder.low, "high": coder.high, "tiles": coder.tiles, "tilings": coder.tilings}}
         return (lambda seed: SarsaLambdaAgent(coder, env.action_space, seed=seed, **given)), settings, SarsaLambdaAgent
     if agent == "fqi":
-        given = {"failure_reward": -1.0} if task.is_soccer else {"success_when": "terminated"}
+        given = {"failure_reward": -1.0} if task.is_soccer else {"success_when": task.success_when}
         return (lambda seed: FittedQAgent(*spaces, seed=seed, **given)), _settings(FittedQAgent, **given), FittedQAgent
     if agent == "dqn":
         from issrl.baselines.dqn import DQN_HYPERPARAMETERS, SOCCER_DQN, DQNAgent
 
         given = (dict(SOCCER_DQN) if task.is_soccer
-                 else {"success_when": "terminated", **DQN_HYPERPARAMETERS[task.env_id]})
+                 else {"success_when": task.success_when, **DQN_HYPERPARAMETERS.get(task.env_id, {})})
         return (lambda seed: DQNAgent(env, seed=seed, **given)), _settings(DQNAgent, **given), DQNAgent
     if agent == "ppo":
         from issrl.baselines.ppo import PPOAgent
 
-        given = {"failure_reward": -1.0} if task.is_soccer else {"success_when": "terminated"}
+        given = {"failure_reward": -1.0} if task.is_soccer else {"success_when": task.success_when}
         return (lambda seed: PPOAgent(env, seed=seed, **given)), _settings(PPOAgent, **given), PPOAgent
     controller = ReactiveAgent if agent == "reactive" else ScriptedAgent
     return controller, _settings(controller), controller

@@ -200,7 +200,7 @@ class ISSAgent(TrialLearner):
             if index is not None:
                 macro.data.append(index)
             next_state = states.classify(s_next)
-            success = is_success(terminated, float(reward), self.task.success_when)
+            success = is_success(terminated, truncated, float(reward), env_return, self.task.success_when)
             done = terminated or truncated
             if done or actions.ended(macro, next_state):
                 reward = rewards.reward(success, terminated, macro.steps)

@@ -29,8 +29,9 @@ class TaskFacts:
 
     success_when: str = "terminated"
     """What counts as reaching the goal (`issrl.trials.is_success`): "terminated" (a terminal
-    state, not a time limit: MountainCar, Acrobot) or "positive_reward" (a terminating step that
-    paid > 0: the soccer task, whose ball out of play terminates too)."""
+    state, not a time limit: MountainCar, Acrobot), "positive_reward" (a terminating step that
+    paid > 0: the soccer task, whose ball out of play terminates too) or "return>=X" (a trial's
+    return of at least X, however it ended: a task whose termination is not a goal, CartPole)."""
     feature_weights: tuple[float, ...] | None = None
     """Weights of the norm, 1 / (typical range of each feature); None: 1 / (high - low) of the
     observation space's bounds, or where a bound is missing, read from the first trial's data
