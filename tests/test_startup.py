@@ -34,11 +34,19 @@ def test_help_and_version_answer():
 _STARTED = "import sys; from issrl.cli import main; print('started', flush=True); sys.exit(main(sys.argv[1:]))"
 
 
+def _interruptible() -> None:
+    """In the child before it runs: a Ctrl-C ends it as it would in a terminal, even where this
+    suite was started in the background by a shell without job control, whose children inherit
+    SIGINT ignored (and Python then keeps it ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("after_s", [0.0, 0.1, 0.5, 1.0, 2.0, 3.0])
 def test_a_ctrl_c_at_any_moment_of_the_start_is_one_line_and_exit_130(tmp_path, after_s):
     command = [sys.executable, "-c", _STARTED, "shoot", "--start", "easy", "--trials", "400", "--out", str(tmp_path)]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=_interruptible)
     assert process.stdout.readline() == "started\n"
     time.sleep(after_s)  # the moment under test, not a wait: every moment must end alike
     process.send_signal(signal.SIGINT)

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import argparse
 import errno
+import os
 import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from issrl import __version__
@@ -80,25 +82,53 @@ def file_system_error(exc: OSError) -> str:
     return f"{path}: {exc.strerror or exc} ({advice})"
 
 
+def _leave_at_once(signal_number: int, frame: Any) -> None:
+    """SIGINT while the command starts (its arguments, its libraries' imports): nothing has begun,
+    so the process leaves at once with one line. A KeyboardInterrupt raised there could land in a
+    callback of the import machinery, where Python prints it, ignores it and goes on."""
+    os.write(sys.stderr.fileno(), b"issrl: interrupted\n")
+    os._exit(128 + signal.SIGINT)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `issrl` console script."""
-    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    except KeyboardInterrupt:  # before the command's own handling is in place
+        print("issrl: interrupted", file=sys.stderr)
+        return 128 + signal.SIGINT
+
+
+def _main(argv: list[str]) -> int:
+    installed = (threading.current_thread() is threading.main_thread()
+                 and signal.getsignal(signal.SIGINT) not in (signal.SIG_IGN, None))
+    previous = signal.signal(signal.SIGINT, _leave_at_once) if installed else None
     command = next((a for a in argv if not a.startswith("-")), None)
+
+    def started() -> None:
+        """The command's libraries are in: Ctrl-C acts as the command means it to from here on."""
+        if installed:
+            signal.signal(signal.SIGINT, previous)
+
     try:
         args = build_parser(command if command in COMMANDS else None).parse_args(argv)
-        return _run(args)
+        return _run(args, started)
     except KeyboardInterrupt:
         kept = ""
         if command == "compare":
             kept = "; finished seeds are kept, the same command runs the rest"
         print(f"issrl: interrupted{kept}", file=sys.stderr)
         return 128 + signal.SIGINT
+    finally:
+        started()
 
 
-def _run(args: Any) -> int:
+def _run(args: Any, started: Callable[[], None]) -> int:
     from rich.console import Console
 
     from issrl.interrupts import ComparisonInterrupted, Interrupted, deferred_interrupts
+
+    started()
 
     trials = getattr(args, "trials", None)
     if trials is not None and trials < 1:
