@@ -103,3 +103,12 @@ def test_the_progress_bar_says_estimating_until_it_knows_the_pace():
     assert TimeLeft().render(progress.tasks[0]).plain == "estimating"
     progress.update(bar, left=79.4)
     assert TimeLeft().render(progress.tasks[0]).plain == "~0:01:19 left"
+
+
+def test_compare_refuses_no_jobs_in_one_line_and_makes_no_folder(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    with pytest.raises(SystemExit) as stop:
+        main(["compare", "--jobs", "0", "--tasks", "CartPole-v1", "--out", str(out)])
+    assert stop.value.code == 2 and not out.exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--jobs" in err[0] and "-1 for every core" in err[0]

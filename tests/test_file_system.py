@@ -129,6 +129,12 @@ def test_a_disk_that_fills_mid_video_is_one_line_and_leaves_no_file(model, tmp_p
     assert list(video.parent.iterdir()) == []
 
 
+def test_a_video_that_cannot_be_opened_is_named_as_asked_not_by_its_partial_file(model, capsys):
+    assert main(["play", str(model), "--episodes", "1", "--video", "/proc/issrl-play.gif"]) == 1
+    err = _one_line(capsys)
+    assert "/proc/issrl-play.gif:" in err and "partial" not in err
+
+
 def test_play_plays_the_run_s_starts_and_says_so(model, capsys):
     assert main(["play", str(model), "--episodes", "1", "--video", str(model.parent / "p.gif")]) == 0
     out = " ".join(capsys.readouterr().out.split())

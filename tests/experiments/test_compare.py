@@ -149,6 +149,7 @@ def test_tiny_sweep_through_joblib_writes_results_table_and_figure(tmp_path):
     report(results, tmp_path)
     table = (tmp_path / "soccer-easy" / "table.md").read_text()
     assert "| grid319 |" in table and "| scripted |" in table and "2 seeds x 3 trials" in table
+    assert "success, last 3: mean" in table  # a run shorter than the task's end window: all its trials
     assert (tmp_path / "soccer-easy" / "table.csv").read_text().startswith("task,agent,seeds,trials,to50_median")
     with Image.open(tmp_path / "soccer-easy" / "curves.png") as png:
         assert png.format == "PNG"

@@ -85,6 +85,17 @@ def _calibrate(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _jobs(text: str) -> int:
+    """An argparse type: a number of parallel runs, positive or -1 (every core)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value == 0 or value < -1:
+        raise argparse.ArgumentTypeError(f"{value} runs nothing: give a positive count, or -1 for every core")
+    return value
+
+
 def _seed(text: str) -> int:
     """An argparse type: a seed is a non-negative integer (checked before any run starts)."""
     try:
@@ -397,7 +408,7 @@ def _compare_arguments(compare: argparse.ArgumentParser) -> None:
                               "baselines, reactive and scripted the ceilings. Choices: " + ", ".join(AGENTS))
     compare.add_argument("--seeds", nargs="+", type=_seed, default=list(range(10)), help="run seeds (default: 0..9)")
     compare.add_argument("--trials", type=int, help="trial budget of every task (default: 1500 soccer, 72 real-robot, 500 gymnasium)")
-    compare.add_argument("--jobs", type=int, default=-1, help="parallel runs (default: -1, every core)")
+    compare.add_argument("--jobs", type=_jobs, default=-1, help="parallel runs (default: -1, every core)")
     compare.add_argument("--backend", choices=BACKENDS, default="joblib",
                          help='joblib (this machine) or ray (pip install "issrl[ray]")')
     compare.add_argument("--ray-address", dest="ray_address", help="Ray cluster to join (default: RAY_ADDRESS or a local one)")

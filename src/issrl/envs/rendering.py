@@ -234,10 +234,15 @@ class AnimationWriter:
 
             try:
                 self._mp4 = imageio.get_writer(self._partial, format="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
+            except OSError as exc:  # named by the file asked for, not by its hidden partial
+                raise OSError(exc.errno, exc.strerror, str(self.path)) from None
             except (ImportError, ValueError, RuntimeError) as exc:
                 raise ImportError(f'writing {self.path} needs imageio-ffmpeg: pip install "issrl[video]" ({exc})') from exc
         else:
-            self._gif = open(self._partial, "wb")
+            try:
+                self._gif = open(self._partial, "wb")
+            except OSError as exc:  # named by the file asked for, not by its hidden partial
+                raise OSError(exc.errno, exc.strerror, str(self.path)) from None
 
     def append(self, frame: np.ndarray) -> None:
         """Add one RGB frame (height x width x 3, uint8)."""

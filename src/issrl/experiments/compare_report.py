@@ -218,12 +218,13 @@ def _csv_row(row: AgentSummary) -> dict[str, object]:
 
 
 def _markdown(task: CompareTask, rows: Sequence[AgentSummary]) -> str:
-    end_label = f"success, last {task.end_window}: mean [95 % interval]"
+    window = min(task.end_window, rows[0].trials) if rows else task.end_window  # a short run's are all its trials
+    end_label = f"success, last {window}: mean [95 % interval]"
     header = ["agent", "trials to 50 %", "trials to 80 %", end_label, "median"]
     ceilings = [name for name in NOT_LEARNERS if any(getattr(r, f"of_{name}") is not None for r in rows)]
     header += [f"of {name}" for name in ceilings]
     if task.reward_threshold is not None:
-        header += [f"episodes to {task.reward_threshold:g} (mean of {task.threshold_window})", f"return, last {task.end_window}"]
+        header += [f"episodes to {task.reward_threshold:g} (mean of {task.threshold_window})", f"return, last {window}"]
     header += ["states / parameters", "env steps", "wall time"]
     lines = [
         f"### {task.name}: {rows[0].seeds} seed{'s' * (rows[0].seeds != 1)} x {rows[0].trials} trials" if rows
