@@ -136,6 +136,7 @@ def compare_task(name: str) -> CompareTask:
         raise ValueError(f"task {name!r} acts in {action}: the learner takes Discrete actions")
     return _gym_task(name)
 
+
 AGENTS = tuple(dict.fromkeys(_SOCCER_AGENTS + _GYM_AGENTS))
 """Every agent name `issrl compare` knows."""
 
