@@ -1,4 +1,5 @@
-"""The DQN baseline (Stable-Baselines3): trial budget, seeded starts, determinism, learning."""
+"""The DQN baseline (Stable-Baselines3): trial budget, no logger left behind, learning (seeded starts
+and determinism: test_sb3_trials.py)."""
 
 import importlib.util
 import sys
@@ -8,7 +9,6 @@ import numpy as np
 import pytest
 
 from issrl.baselines import DQNAgent
-from issrl.seeding import trial_seed
 from tests.tasks import Corridor
 
 needs_dqn = pytest.mark.skipif(
@@ -46,27 +46,6 @@ def test_training_leaves_no_logger_folder_behind(tmp_path, monkeypatch):
     env = _corridor()
     DQNAgent(env, seed=0, **SMALL).train(env, 2)
     assert list(tmp_path.iterdir()) == []
-
-
-@needs_dqn
-def test_each_trial_resets_with_the_shared_trial_seed(monkeypatch):
-    env = _corridor()
-    seen = []
-    original = Corridor.reset
-
-    def spy(self, *, seed=None, options=None):
-        seen.append(seed)
-        return original(self, seed=seed, options=options)
-
-    monkeypatch.setattr(Corridor, "reset", spy)
-    DQNAgent(env, seed=4, **SMALL).train(env, 3)
-    assert seen[:3] == [trial_seed(4, t) for t in range(3)]
-
-
-@needs_dqn
-def test_same_seed_same_run():
-    logs = [DQNAgent(_corridor(), seed=1, **SMALL).train(None, 8) for _ in range(2)]
-    assert logs[0].steps == logs[1].steps and logs[0].success == logs[1].success
 
 
 @needs_dqn

@@ -1,4 +1,5 @@
-"""The PPO baseline (Stable-Baselines3): trial budget, seeded starts, determinism, learning."""
+"""The PPO baseline (Stable-Baselines3): trial budget, learning (seeded starts and determinism:
+test_sb3_trials.py)."""
 
 import sys
 
@@ -6,7 +7,6 @@ import numpy as np
 import pytest
 
 from issrl.baselines import PPOAgent
-from issrl.seeding import trial_seed
 from tests.baselines.test_dqn import _corridor, needs_dqn
 from tests.tasks import Corridor
 
@@ -23,27 +23,6 @@ def test_runs_exactly_the_trial_budget_and_logs_each_trial():
     assert log.trial == [0, 1, 2, 3, 4] and agent.trials_done_ == 5
     assert agent.train(env, 2).trial == [5, 6]
     assert agent.size == sum(p.numel() for p in agent.model_.policy.parameters()) > 0
-
-
-@needs_dqn
-def test_each_trial_resets_with_the_shared_trial_seed(monkeypatch):
-    env = _corridor()
-    seen = []
-    original = Corridor.reset
-
-    def spy(self, *, seed=None, options=None):
-        seen.append(seed)
-        return original(self, seed=seed, options=options)
-
-    monkeypatch.setattr(Corridor, "reset", spy)
-    PPOAgent(env, seed=4, **SMALL).train(env, 3)
-    assert seen[:3] == [trial_seed(4, t) for t in range(3)]
-
-
-@needs_dqn
-def test_same_seed_same_run():
-    logs = [PPOAgent(_corridor(), seed=1, **SMALL).train(None, 8) for _ in range(2)]
-    assert logs[0].steps == logs[1].steps and logs[0].success == logs[1].success
 
 
 @needs_dqn

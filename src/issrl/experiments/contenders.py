@@ -19,6 +19,7 @@ starts on the same seed (`issrl.seeding`).
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -173,7 +174,7 @@ def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
     settings = _GYM_TILES.get(task.env_id, {"tiles": 8, "shrunk_features": (), "shrink": 1.0})
     low, high = env.observation_space.low.astype(np.float64), env.observation_space.high.astype(np.float64)
     if bounds_weights(low, high) is None:
-        low, high = _observed_range(env, _OBSERVED_EPISODES)
+        low, high = _observed_range(task.env_id)
         margin = 0.1 * np.maximum(high - low, 1e-6)
         low, high = low - margin, high + margin
     shrunk = list(settings["shrunk_features"])
@@ -181,12 +182,15 @@ def _gym_tile_coder(task: CompareTask, env: gym.Env) -> TileCoder:
     return TileCoder(low, high, tiles=settings["tiles"], tilings=8)
 
 
-def _observed_range(env: gym.Env, episodes: int) -> tuple[np.ndarray, np.ndarray]:
-    """Each feature's lowest and highest value over `episodes` episodes of uniformly random
-    actions (seeded: the same range for every run)."""
+@functools.cache
+def _observed_range(env_id: str) -> tuple[np.ndarray, np.ndarray]:
+    """Each feature's lowest and highest value over `_OBSERVED_EPISODES` episodes of uniformly
+    random actions on a task's own environment (seeded: the same range for every run, found once
+    however often a run's setup is built). The arrays are read-only: the cache shares them."""
+    env = gym.make(env_id)
     rng = np.random.default_rng(0)
     seen = []
-    for episode in range(episodes):
+    for episode in range(_OBSERVED_EPISODES):
         observation, _ = env.reset(seed=episode)
         seen.append(observation)
         done = False
@@ -194,8 +198,11 @@ def _observed_range(env: gym.Env, episodes: int) -> tuple[np.ndarray, np.ndarray
             observation, _, terminated, truncated, _ = env.step(int(rng.integers(env.action_space.n)))
             seen.append(observation)
             done = terminated or truncated
+    env.close()
     rows = np.asarray(seen, dtype=np.float64)
-    return rows.min(axis=0), rows.max(axis=0)
+    low, high = rows.min(axis=0), rows.max(axis=0)
+    low.flags.writeable = high.flags.writeable = False
+    return low, high
 
 
 def grid_learner(partition: Partition) -> ISSConfig:
