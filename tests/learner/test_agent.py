@@ -21,7 +21,7 @@ from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
 
 POINT = {"states": {"split_by": ["prediction", "reward"], "eps": 0.04, "variance_threshold": 1e-5},
-         "values": {"replay_backward": False}, "actions": {"mode": "paper", "epsilon": 0.1}}
+         "values": {"replay_backward": False, "rewards": {"scheme": "paper"}}, "actions": {"mode": "paper", "epsilon": 0.1}}
 """The paper's method (target states, policies A and B, one update per action, 10 % random
 actions) at the point task's scale."""
 
@@ -509,19 +509,21 @@ def test_the_point_task_is_learned_with_no_settings_the_walls_cut_by_the_motion_
     # misfit cut before. Without those stops (reversals only) the defaults scored a mean 0.14 over
     # seeds 0-9 and kept one state on 8; with them 0.68 (policy A's 0.66), but over seeds 0-19
     # 0.56 against policy A's 0.76, each seed all or nothing (README). Seed 0 (measured, with
-    # the motion cuts binding): the first success at trial 12, every one of the last 50, 3 states.
+    # the motion cuts binding and the environment's reward): the first success at trial 8, every
+    # one of the last 50, 2 states.
     env = PointRobot2D()
     agent = ISSAgent(env.observation_space, env.action_space, seed=0)
     success = np.array(agent.train(env, 300).success, dtype=float)
-    assert success[:10].mean() == 0 and success[-50:].mean() >= 0.9
+    assert success[:5].mean() == 0 and success[-50:].mean() >= 0.9
     assert agent.n_states <= 10 and agent.states_.splits["M"] >= 1 and agent.states_.splits["A"] == 0
 
 
 def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_mountain_car():
     # The gym tasks' swap test (docs/research-log.md, "Given the velocity's sign, the values learn"): the
     # defaults' Q-learning, macro actions and backward replay over two states, v <= 0 and v > 0,
-    # the cut no split test of the learner finds. Seed 0 (measured): 80 % of 20 episodes at
-    # episode 25, every episode from then on; the partition policy A learned took 43, tile coding 41.
+    # the cut no split test of the learner finds, with the paper's rewards. Seed 0 (measured): 80 %
+    # of 20 episodes at episode 25, every episode from then on; the partition policy A learned took
+    # 43, tile coding 41. With the environment's reward the same two states take 111 (F43).
     class VelocitySign:
         n_states = 2
 
@@ -529,7 +531,8 @@ def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_moun
             return int(s[1] > 0)
 
     env = gym.make("MountainCar-v0")
-    agent = ISSAgent(env.observation_space, env.action_space, seed=0, config=ISSConfig(states=FixedGridConfig(VelocitySign())))
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0,
+                     config=ISSConfig(states=FixedGridConfig(VelocitySign()), values=ValuesConfig(rewards=PaperRewards())))
     success = np.array(agent.train(env, 60).success, dtype=float)
     assert success[:10].mean() <= 0.3
     assert trials_to_success(success, 0.8) <= 30 and success[-20:].mean() >= 0.9
