@@ -124,8 +124,9 @@ def test_the_grid_drops_a_cut_across_which_the_return_only_shifts():
 def test_a_short_run_learns_the_side_only_the_grid_can_tell():
     # One primitive everywhere scores only from the starts within 0.6 of its end: after 20 trials
     # in one cell the grid cuts the line, each cell tries both primitives afresh, and the learner
-    # scores from nearly every start where one cell of the paper's segmentation does not.
-    one_cell = {"states": {"strategy": "segmentation", "split_by": ["reward"]}, "values": TWO_EXITS["values"]}
+    # scores from nearly every start where one cell of the paper's segmentation does not (its
+    # merge radius given, so that it stays one cell rather than refining its radius).
+    one_cell = {"states": {"strategy": "segmentation", "split_by": ["reward"], "eps": 0.1}, "values": TWO_EXITS["values"]}
     for seed in range(3):
         env = TwoExits()
         grid = ISSAgent(env.observation_space, env.action_space, config=ISSConfig.from_dict(TWO_EXITS), seed=seed)
@@ -184,6 +185,6 @@ def test_bad_grid_settings_are_named(settings, message):
 
 
 def test_the_grid_needs_rewards_per_control_step_as_a_type():
-    with pytest.raises(ValueError, match="scheme='time', not 'paper'"):
+    with pytest.raises(ValueError, match="scheme='time', not 'env'"):
         ISSConfig(states=ReturnGridConfig(), values=ValuesConfig())
     assert ISSConfig(states=ReturnGridConfig(), values=ValuesConfig(rewards=TimeRewards())).states.after == 300

@@ -12,7 +12,10 @@ A control step across a visibility change (an object appears or is lost: the +-L
 gradient and is not stored (docs/design.md); it also breaks a gradient window's run.
 
 Left unset, the merge radius and policy A's variance threshold follow the data of the first trial
-(`issrl.learner.scales`); until then nothing merges and nothing splits by prediction.
+(`issrl.learner.scales`); until then nothing merges and nothing splits by prediction. While the
+space is still one state, a trial that adds no datum halves a data-scaled merge radius: at that
+radius the data hold nothing more to split (CartPole's trials of ten steps, docs/research-log.md
+F43).
 """
 
 from __future__ import annotations
@@ -128,6 +131,8 @@ class SegmentedStates:
         """The data-scaled thresholds, once the first trial has given them (unset settings only)."""
         self._moves: list[np.ndarray] = []
         """The control steps of the trial in progress, while the thresholds are not yet known."""
+        self._data_after_trial = 0
+        """The data stored when the last trial ended (a trial that adds none may refine the radius)."""
         self.splits = {"A": 0, "B": 0, "V": 0, "M": 0}
         """Splits made so far by policy A (prediction), B (reward), the value split and the motion
         split, for diagnosis (not saved)."""
@@ -187,6 +192,12 @@ class SegmentedStates:
         self.store.eps = used.eps
         self.segmentation.rescale(used.variance_threshold, cfg.prediction_factor * used.variance_threshold)
 
+    def _refine_merge_radius(self) -> None:
+        """Halve the data-scaled merge radius (the module docstring's rule)."""
+        assert self.scales is not None
+        self.scales = Scales(self.scales.eps / 2.0, self.scales.variance_threshold)
+        self.store.eps = self.scales.eps
+
     # ------------------------------------------------------------------ the StateSpace protocol
     @property
     def n_states(self) -> int:
@@ -236,6 +247,9 @@ class SegmentedStates:
                     self.store.record_return(np.array(data), value)
         if self._known() is None:
             self._resolve_scales()
+        elif self.config.eps is None and self.n_states == 1 and self.store.n == self._data_after_trial:
+            self._refine_merge_radius()
+        self._data_after_trial = self.store.n
         self._moves = []
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
@@ -286,4 +300,5 @@ class SegmentedStates:
         store = DataStore.from_arrays(arrays, context.norm.weights, context.n_primitives, self._in_use().eps, cfg.beta,
                                       cfg.max_data)
         self._over(store)
+        self._data_after_trial = store.n  # a model is saved between trials
         self.segmentation.restore(arrays, document)
