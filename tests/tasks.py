@@ -136,3 +136,27 @@ class TwoExits(gym.Env):
         self._steps += 1
         goal = self._x >= 1.0 or self._x <= 0.0
         return np.array([self._x], dtype=np.float32), float(goal), goal, self._steps >= 12 and not goal, {}
+
+
+class Pit(gym.Env):
+    """A position on [0, 4] moved by +0.5 (action 0) or -0.5 (action 1), paid +1 for every step it
+    stays out of the pit at x <= 0, where the trial terminates (paid 0). Trials start at x = 1 and
+    are truncated after 30 steps: termination is failure, the best return is 30 (keep away)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self) -> None:
+        self.observation_space = spaces.Box(0.0, 4.0, shape=(1,), dtype=np.float32)
+        self.action_space = spaces.Discrete(2)
+        self._x, self._steps = 1.0, 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._x, self._steps = 1.0, 0
+        return np.array([self._x], dtype=np.float32), {}
+
+    def step(self, action):
+        self._x = float(np.clip(self._x + (0.5 if int(action) == 0 else -0.5), 0.0, 4.0))
+        self._steps += 1
+        fell = self._x <= 0.0
+        return np.array([self._x], dtype=np.float32), 0.0 if fell else 1.0, fell, self._steps >= 30 and not fell, {}

@@ -21,7 +21,7 @@ from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
 
 POINT = {"states": {"split_by": ["prediction", "reward"], "eps": 0.04, "variance_threshold": 1e-5},
-         "values": {"replay_backward": False}, "actions": {"mode": "paper", "epsilon": 0.1}}
+         "values": {"replay_backward": False, "rewards": {"scheme": "paper"}}, "actions": {"mode": "paper", "epsilon": 0.1}}
 """The paper's method (target states, policies A and B, one update per action, 10 % random
 actions) at the point task's scale."""
 

@@ -154,7 +154,7 @@ class FittedQAgent(TrialLearner):
         gamma: discount per control step.
         epsilon: share of random primitives between refits.
         failure_reward: added to the reward of a step that ends the trial without the goal.
-        success_when: "positive_reward" or "terminated" (`issrl.trials.is_success`).
+        success_when: what makes a trial a success (`issrl.trials.is_success`).
     """
 
     size_unit = "parameters"

@@ -36,7 +36,7 @@ class SarsaLambdaAgent(TrialLearner):
         failure_reward: added to the reward of a step that ends the trial without the goal (the
             soccer task's ball out of play pays 0 otherwise).
         trace_cutoff: traces smaller than this are dropped.
-        success_when: "positive_reward" or "terminated" (`issrl.trials.is_success`).
+        success_when: what makes a trial a success (`issrl.trials.is_success`).
     """
 
     size_unit = "parameters"

@@ -61,6 +61,8 @@ class Macro:
     steps: int = 0
     data: list[int] = field(default_factory=list)
     """The data its steps were stored in (their outcome is recorded when it ends)."""
+    earned: list[float] = field(default_factory=list)
+    """The environment's reward of each of its control steps (in training)."""
 
     @property
     def primitive(self) -> int | None:
@@ -100,7 +102,9 @@ class ActionGenerator:
         self, values: QValues, states: StateSpace, state: int, s: np.ndarray, rng: np.random.Generator, explore: bool,
         previous: Macro | None = None,
     ) -> Macro:
-        """Epsilon-greedy over the offered actions (ties broken at random).
+        """Epsilon-greedy over the offered actions (ties broken at random); when exploring and the
+        values track what was tried (`QValues.tried`), an offered action never tried in the state
+        comes before the greedy choice.
 
         `previous`: the action that just ended. With `ActionsConfig.persist`, a repeated primitive
         cut by the step cap in the state it started in, having moved the sensor output by more
@@ -110,8 +114,11 @@ class ActionGenerator:
         if self._persists(values, state, s, columns, previous):
             assert previous is not None
             return Macro(state, previous.action, s)
+        untried = columns[~values.tried[state, columns]] if explore and values.tried is not None else columns[:0]
         if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
+        elif len(untried):
+            action = int(untried[rng.integers(len(untried))]) if len(untried) > 1 else int(untried[0])
         else:
             q = values.q[state, columns]
             best = columns[q == q.max()]

@@ -107,7 +107,8 @@ class ISSAgent(TrialLearner):
             facts=self.task, rewards=cfg.values.rewards, rng=self.rng_, models_read=cfg.actions.mode == "paper",
         )
         self.states_: StateSpace = cfg.states.build(context)
-        self.values_ = QValues(self.states_.n_states, self.n_primitives, cfg.values.initial_q, cfg.actions.mode == "paper")
+        self.values_ = QValues(self.states_.n_states, self.n_primitives, cfg.values.initial_q, cfg.actions.mode == "paper",
+                               track_tried=cfg.values.untried_first)
         self.actions_ = ActionGenerator(cfg.actions, self.n_primitives, self.task.lost, self.norm_)
         self._policy_macro: Macro | None = None
 
@@ -163,7 +164,7 @@ class ISSAgent(TrialLearner):
         """Eq. 1 for a macro action of `steps` control steps that ended in `next_state` (no
         bootstrap after a termination)."""
         values = self.config.values
-        next_value = float(self.values_.q[next_state, self.actions_.columns(self.values_, next_state, s_next)].max())
+        next_value = self.values_.best(next_state, self.actions_.columns(self.values_, next_state, s_next))
         self.values_.update(state, action, reward, next_value, values.alpha, values.rewards.discount(steps), terminal)
 
     def _before_training(self, env: gym.Env) -> None:
@@ -196,6 +197,7 @@ class ISSAgent(TrialLearner):
             steps += 1
             env_return += float(reward)
             macro.steps += 1
+            macro.earned.append(float(reward))
             index = states.observe(primitive, s, s_next, state)
             if index is not None:
                 macro.data.append(index)
@@ -203,7 +205,7 @@ class ISSAgent(TrialLearner):
             success = is_success(terminated, truncated, float(reward), env_return, self.task.success_when)
             done = terminated or truncated
             if done or actions.ended(macro, next_state):
-                reward = rewards.reward(success, terminated, macro.steps)
+                reward = rewards.reward(success, terminated, macro.earned)
                 self._q_update(macro.state, macro.action, reward, next_state, s_next, terminated, macro.steps)
                 transitions.append(
                     MacroTransition(macro.start, macro.primitive, macro.target, reward, s_next, terminated, macro.steps)
@@ -310,7 +312,7 @@ class ISSAgent(TrialLearner):
         """What `save` writes: the arrays of `agent.npz` and the document of `agent.json`."""
         self._require_fitted()
         state_arrays, states_document = self.states_.state_arrays()
-        arrays = {**state_arrays, "q": self.values_.q, "targets": self.values_.targets}
+        arrays = {**state_arrays, **self.values_.arrays()}
         box = self.observation_space
         document = {
             "format": FORMAT,
@@ -368,6 +370,6 @@ class ISSAgent(TrialLearner):
         if "norm" in document:  # a model saved before the norm could come from the data has the bounds'
             self.norm_.restore(document["norm"])
         self.states_.restore(arrays, document["states"])
-        self.values_ = QValues.from_arrays(arrays["q"], arrays["targets"], self.n_primitives, cfg.values.initial_q,
-                                           self.states_.n_states, cfg.actions.mode == "paper")
+        self.values_ = QValues.from_arrays(arrays, self.n_primitives, cfg.values.initial_q, self.states_.n_states,
+                                           cfg.actions.mode == "paper", track_tried=cfg.values.untried_first)
         self.trials_done_ = int(document["trials_done"])

@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 
 from issrl.learner.checks import check_choice, check_count, check_finite, check_flag, check_non_negative, check_range
 from issrl.learner.return_grid import ReturnGridConfig
-from issrl.learner.rewards import REWARD_SCHEMES, PaperRewards, Rewards
+from issrl.learner.rewards import REWARD_SCHEMES, EnvRewards, Rewards
 from issrl.learner.segmented import SegmentationConfig
 from issrl.learner.states import FixedGridConfig
 
@@ -49,8 +49,9 @@ class ValuesConfig:
 
     alpha: float = 0.25
     """Learning rate of eq. 1."""
-    rewards: Rewards = field(default_factory=PaperRewards)
-    """What an action earns and how it is discounted (`PaperRewards` or `TimeRewards`)."""
+    rewards: Rewards = field(default_factory=EnvRewards)
+    """What an action earns and how it is discounted: the environment's rewards (`EnvRewards`), or
+    the paper's scheme (`PaperRewards`, `TimeRewards`) for a task whose termination is its goal."""
     initial_q: float = 0.0
     """Q of actions never tried, and of states that hold no data after a split. With negative
     rewards, 0 is optimistic: untried actions are tried first."""
@@ -63,7 +64,14 @@ class ValuesConfig:
         check_finite("initial_q", self.initial_q)
         check_flag("replay_backward", self.replay_backward)
         if not isinstance(self.rewards, Rewards):
-            raise ValueError(f"rewards={self.rewards!r} must be PaperRewards or TimeRewards")
+            raise ValueError(f"rewards={self.rewards!r} must be EnvRewards, PaperRewards or TimeRewards")
+
+    @property
+    def untried_first(self) -> bool:
+        """Whether untried actions are tried first, before any learned value: with the
+        environment's rewards, whose sign nothing tells, `initial_q` is not known to be
+        optimistic; the paper's schemes pay <= 0 for every action short of the goal, so 0 is."""
+        return isinstance(self.rewards, EnvRewards)
 
     def to_dict(self) -> dict[str, Any]:
         return {**asdict(self), "rewards": {"scheme": self.rewards.scheme, **asdict(self.rewards)}}
@@ -149,7 +157,7 @@ class ISSConfig:
             raise ValueError(f"{prefix}states.strategy={name!r} is not one of {list(STRATEGIES)}")
         values_part = _table(f"{prefix}values", values.get("values", {}))
         rewards = _table(f"{prefix}values.rewards", values_part.pop("rewards", {}))
-        scheme = rewards.pop("scheme", PaperRewards.scheme)
+        scheme = rewards.pop("scheme", EnvRewards.scheme)
         if scheme not in REWARD_SCHEMES:
             raise ValueError(f"{prefix}values.rewards.scheme={scheme!r} is not one of {list(REWARD_SCHEMES)}")
         actions = _table(f"{prefix}actions", values.get("actions", {}))

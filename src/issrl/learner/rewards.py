@@ -1,8 +1,11 @@
 """What an action earns and how the future is discounted: eq. 1's r and gamma (sections 2, 6).
 
-Two schemes, each a small frozen dataclass, so that a rule between rewards and discounting is a
+Three schemes, each a small frozen dataclass, so that a rule between rewards and discounting is a
 type rather than a check between fields:
 
+- `EnvRewards`, the default: the environment's own rewards, summed over the control steps of an
+  action and discounted per step (gamma^k for an action of k steps), so that the learner
+  maximises the task's return as any Gymnasium agent does;
 - `PaperRewards`, section 6 as written: +1 when the action reaches the goal, -0.1 for any other
   action, and eq. 1's gamma once per action however long it lasted;
 - `TimeRewards`, beyond the paper (semi-Markov Q-learning): gamma once per control step and a cost
@@ -10,9 +13,11 @@ type rather than a check between fields:
   often the state changes and the values do not depend on how the states cut the actions
   (docs/research-log.md, "Actions that outlast the step cap").
 
-Both pay `goal` for an action that reaches the goal and `failure` for one that ends the trial
-otherwise (the soccer task's ball out of play). What counts as the goal is the task's
-(`issrl.learner.facts.TaskFacts.success_when`).
+The paper's two pay `goal` for an action that reaches the goal and `failure` for one that ends the
+trial otherwise (the soccer task's ball out of play), whatever the environment pays: they suit a
+task whose termination is its goal. What counts as the goal is the task's
+(`issrl.learner.facts.TaskFacts.success_when`). Each scheme's `reward` is given whether the action
+reached the goal, whether it ended the trial, and the environment's rewards of its control steps.
 """
 
 from __future__ import annotations
@@ -25,7 +30,36 @@ import numpy as np
 
 from issrl.learner.checks import check_finite, check_non_negative, check_range
 
-__all__ = ["REWARD_SCHEMES", "PaperRewards", "Rewards", "TimeRewards", "action_returns"]
+__all__ = ["REWARD_SCHEMES", "EnvRewards", "PaperRewards", "Rewards", "TimeRewards", "action_returns"]
+
+
+@dataclass(frozen=True)
+class EnvRewards:
+    """The environment's rewards, discounted per control step within and after an action."""
+
+    scheme: ClassVar[str] = "env"
+
+    gamma: float = 0.99
+    """Discount per control step: an action of k steps is discounted by gamma**k."""
+
+    def __post_init__(self) -> None:
+        check_range("gamma", self.gamma, 0.0, 1.0)
+
+    def reward(self, success: bool, terminated: bool, earned: Sequence[float]) -> float:
+        """r_0 + gamma r_1 + ... + gamma^(k-1) r_(k-1) over the action's k control steps.
+
+        >>> EnvRewards(gamma=0.5).reward(False, False, [1.0, 1.0, 4.0])  # 1 + 0.5 + 0.25 x 4
+        2.5
+        """
+        total, weight = 0.0, 1.0
+        for r in earned:
+            total += weight * r
+            weight *= self.gamma
+        return total
+
+    def discount(self, steps: int) -> float:
+        """gamma**steps: the discount of an action of `steps` control steps."""
+        return self.gamma**steps
 
 
 @dataclass(frozen=True)
@@ -51,11 +85,11 @@ class PaperRewards:
         if self.failure is not None:
             check_finite("failure", self.failure, " or None")
 
-    def reward(self, success: bool, terminated: bool, steps: int) -> float:
-        """The reward of an action of `steps` control steps that reached the goal, ended the trial
-        otherwise, or neither.
+    def reward(self, success: bool, terminated: bool, earned: Sequence[float]) -> float:
+        """The reward of an action that reached the goal, ended the trial otherwise, or neither
+        (what the environment paid, `earned`, aside).
 
-        >>> PaperRewards().reward(False, True, 5), PaperRewards(failure=-1.0).reward(False, True, 5)
+        >>> PaperRewards().reward(False, True, [0.0]), PaperRewards(failure=-1.0).reward(False, True, [0.0])
         (-0.1, -1.0)
         """
         if success:
@@ -91,13 +125,15 @@ class TimeRewards:
             check_finite(name, getattr(self, name))
         check_non_negative("step_cost", self.step_cost)
 
-    def reward(self, success: bool, terminated: bool, steps: int) -> float:
-        """The reward of an action of `steps` control steps: the goal's or the failure's, if it
-        ended the trial, less the discounted cost of its steps.
+    def reward(self, success: bool, terminated: bool, earned: Sequence[float]) -> float:
+        """The reward of an action of k = len(earned) control steps: the goal's or the failure's,
+        if it ended the trial, less the discounted cost of its steps (what the environment paid
+        aside).
 
-        >>> round(TimeRewards(gamma=0.5, step_cost=0.1).reward(True, True, 2), 10)  # 1 - 0.1 (1 + 0.5)
+        >>> round(TimeRewards(gamma=0.5, step_cost=0.1).reward(True, True, [0.0, 1.0]), 10)  # 1 - 0.1 (1 + 0.5)
         0.85
         """
+        steps = len(earned)
         reward = self.goal if success else self.failure if terminated else 0.0
         gamma = self.gamma
         reward -= self.step_cost * (steps if gamma == 1.0 else (1.0 - gamma**steps) / (1.0 - gamma))
@@ -108,11 +144,11 @@ class TimeRewards:
         return self.gamma**steps
 
 
-Rewards = PaperRewards | TimeRewards
-"""Either scheme."""
+Rewards = EnvRewards | PaperRewards | TimeRewards
+"""Any scheme."""
 
-REWARD_SCHEMES: dict[str, type[PaperRewards] | type[TimeRewards]] = {
-    PaperRewards.scheme: PaperRewards, TimeRewards.scheme: TimeRewards,
+REWARD_SCHEMES: dict[str, type[EnvRewards] | type[PaperRewards] | type[TimeRewards]] = {
+    EnvRewards.scheme: EnvRewards, PaperRewards.scheme: PaperRewards, TimeRewards.scheme: TimeRewards,
 }
 """The schemes by the name a configuration file gives them."""
 

@@ -41,14 +41,20 @@ class QValues:
         q: (n_states, n_primitives [+ n_states]) action values.
         targets: (n_states, n_states) which target states each state offers (all False without
             target columns).
+        tried: (the shape of q) which actions have a value from experience, kept when
+            `track_tried` (None otherwise): untried actions are tried first
+            (`issrl.learner.action_generation.ActionGenerator.choose`) where `initial_q` cannot be
+            known to be optimistic, the environment's own rewards (`issrl.learner.rewards.EnvRewards`).
     """
 
-    def __init__(self, n_states: int, n_primitives: int, initial_q: float, with_targets: bool) -> None:
+    def __init__(self, n_states: int, n_primitives: int, initial_q: float, with_targets: bool,
+                 track_tried: bool = False) -> None:
         self.n_primitives = n_primitives
         self.initial_q = initial_q
         self.with_targets = with_targets
         self.q = np.full((n_states, n_primitives + (n_states if with_targets else 0)), initial_q)
         self.targets = np.zeros((n_states, n_states), dtype=bool)
+        self.tried: np.ndarray | None = np.zeros(self.q.shape, dtype=bool) if track_tried else None
 
     @property
     def n_states(self) -> int:
@@ -64,8 +70,22 @@ class QValues:
     def update(
         self, state: int, action: int, reward: float, next_value: float, alpha: float, gamma: float, terminal: bool
     ) -> None:
-        """Eq. 1 for one finished action."""
+        """Eq. 1 for one finished action; where the values track what was tried, an action's first
+        update sets its value to the target (it had none to mix with)."""
+        if self.tried is not None and not self.tried[state, action]:
+            alpha = 1.0
+            self.tried[state, action] = True
         self.q[state, action] = q_learning_update(self.q[state, action], reward, next_value, alpha, gamma, terminal)
+
+    def best(self, state: int, columns: np.ndarray) -> float:
+        """The state's value, the largest of `columns`' values: of those tried, where the values
+        track what was tried and any was (an untried action has no value to bootstrap from)."""
+        q = self.q[state, columns]
+        if self.tried is not None:
+            tried = self.tried[state, columns]
+            if tried.any():
+                return float(q[tried].max())
+        return float(q.max())
 
     def add_target(self, state: int, successor: int, action: int) -> None:
         """Offer `successor` as a target state of `state` (4.3), valued like the action that got there.
@@ -77,6 +97,8 @@ class QValues:
         if not self.targets[state, successor]:
             self.targets[state, successor] = True
             self.q[state, self.n_primitives + successor] = self.q[state, action]
+            if self.tried is not None:
+                self.tried[state, self.n_primitives + successor] = True
 
     def transfer(self, t: np.ndarray) -> None:
         """Eq. 3-4 after a re-segmentation with count matrix `t` (n_old x n_new): new Q rows, and
@@ -84,6 +106,14 @@ class QValues:
         n_old, n_new = t.shape
         p, default = self.n_primitives, self.initial_q
         rows = transfer_q(self.q[:n_old], t, default)  # eq. 3 over the states
+        moved = (t > 0).astype(np.int64)
+        if self.tried is not None:  # a new state has tried what one of its old states tried
+            tried = self.tried[:n_old].astype(np.int64)
+            found = np.zeros((n_new, rows.shape[1] if not self.with_targets else p + n_new), dtype=bool)
+            found[:, :p] = (moved.T @ tried[:, :p]) > 0
+            if self.with_targets:
+                found[:, p:] = (moved.T @ tried[:, p:p + n_old] @ moved) > 0
+            self.tried = found
         if not self.with_targets:
             self.q = rows
             self.targets = np.zeros((n_new, n_new), dtype=bool)
@@ -92,22 +122,37 @@ class QValues:
         q[:, :p] = rows[:, :p]
         q[:, p:] = transfer_q(rows[:, p:].T, t, default).T  # and over the target states
         # A new state offers a target where one of its old states offered one of the target's.
-        moved = (t > 0).astype(np.int64)
         targets = (moved.T @ self.targets[:n_old, :n_old].astype(np.int64) @ moved) > 0
         np.fill_diagonal(targets, False)
         self.q, self.targets = q, targets
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The values as named arrays (what a saved model holds)."""
+        found = {"q": self.q, "targets": self.targets}
+        if self.tried is not None:
+            found["tried"] = self.tried
+        return found
+
     @classmethod
     def from_arrays(
-        cls, q: np.ndarray, targets: np.ndarray, n_primitives: int, initial_q: float, n_states: int, with_targets: bool
+        cls, arrays: dict[str, np.ndarray], n_primitives: int, initial_q: float, n_states: int, with_targets: bool,
+        track_tried: bool = False,
     ) -> QValues:
-        """Rebuild saved values of `n_states` states; arrays that do not fit raise naming the array."""
-        expected = {"q": (n_states, n_primitives + (n_states if with_targets else 0)), "targets": (n_states, n_states)}
-        for name, array in (("q", q), ("targets", targets)):
-            if array.shape != expected[name]:
-                raise ValueError(f"saved array {name!r} has shape {array.shape}, expected {expected[name]}")
-        values = cls(0, n_primitives, initial_q, with_targets)
-        values.q, values.targets = q.astype(np.float64), targets.astype(bool)
+        """Rebuild saved values (`arrays`) of `n_states` states; arrays that are missing or do not
+        fit raise naming the array."""
+        width = n_primitives + (n_states if with_targets else 0)
+        expected = {"q": (n_states, width), "targets": (n_states, n_states)}
+        if track_tried:
+            expected["tried"] = (n_states, width)
+        for name, shape in expected.items():
+            if name not in arrays:
+                raise ValueError(f"saved array {name!r} is missing")
+            if arrays[name].shape != shape:
+                raise ValueError(f"saved array {name!r} has shape {arrays[name].shape}, expected {shape}")
+        values = cls(0, n_primitives, initial_q, with_targets, track_tried)
+        values.q, values.targets = arrays["q"].astype(np.float64), arrays["targets"].astype(bool)
+        if track_tried:
+            values.tried = arrays["tried"].astype(bool)
         return values
 
 

@@ -1,0 +1,104 @@
+"""The environment's own rewards as the learner's objective, success as a report apart from it, and
+untried actions first where no value is known to be optimistic (issue 43)."""
+
+import numpy as np
+import pytest
+
+from issrl.learner import ISSAgent, named_learner
+from issrl.learner.action_generation import ActionGenerator
+from issrl.learner.config import ActionsConfig, ISSConfig, ValuesConfig
+from issrl.learner.facts import LostObjects, TaskFacts
+from issrl.learner.rewards import EnvRewards, PaperRewards
+from issrl.learner.values import QValues
+from issrl.trials import check_success_rule, is_success, return_rule
+from tests.tasks import Pit
+
+
+# ---------------------------------------------------------------- by hand
+def test_an_action_earns_its_steps_rewards_discounted_per_step_by_hand():
+    rewards = EnvRewards(gamma=0.9)
+    assert rewards.reward(False, False, [1.0, -2.0, 3.0]) == pytest.approx(1.0 - 0.9 * 2.0 + 0.81 * 3.0)
+    assert rewards.reward(True, True, [0.0]) == 0.0  # what the environment paid, not a goal's reward
+    assert rewards.discount(3) == pytest.approx(0.729)
+
+
+def test_the_default_learner_maximises_the_environment_s_return():
+    assert isinstance(ISSConfig().values.rewards, EnvRewards)
+    assert named_learner("iss") == ISSConfig()
+    assert ValuesConfig().untried_first and not ValuesConfig(rewards=PaperRewards()).untried_first
+
+
+@pytest.mark.parametrize(("terminated", "truncated", "reward", "episode_return", "rule", "success"), [
+    (True, False, 1.0, 1.0, "terminated", True),
+    (False, True, 1.0, 1.0, "terminated", False),
+    (True, False, -1.0, -5.0, "positive_reward", False),
+    (True, False, 1.0, -5.0, "positive_reward", True),
+    (False, True, 1.0, 475.0, "return>=475", True),
+    (True, False, 1.0, 474.0, "return>=475", False),
+    (False, False, 1.0, 500.0, "return>=475", False),  # the trial goes on
+])
+def test_success_rules_by_hand(terminated, truncated, reward, episode_return, rule, success):
+    assert is_success(terminated, truncated, reward, episode_return, rule) is success
+
+
+@pytest.mark.parametrize("rule", ["return>=", "return>=abc", "return>=inf", "goal", 475])
+def test_a_bad_success_rule_is_named(rule):
+    with pytest.raises(ValueError, match="success_when="):
+        check_success_rule(rule)
+
+
+def test_a_registry_threshold_makes_a_return_rule():
+    assert return_rule(475.0) == "return>=475" and return_rule(-110) == "return>=-110"
+    assert TaskFacts(success_when=return_rule(475.0)).success_when == "return>=475"
+
+
+def test_an_untried_action_s_first_update_sets_its_value_and_it_does_not_bootstrap_by_hand():
+    values = QValues(n_states=1, n_primitives=2, initial_q=0.0, with_targets=False, track_tried=True)
+    values.update(0, 0, reward=4.0, next_value=0.0, alpha=0.25, gamma=0.9, terminal=True)
+    assert values.q[0].tolist() == [4.0, 0.0]  # alpha 1 on the first update
+    values.update(0, 0, reward=8.0, next_value=0.0, alpha=0.25, gamma=0.9, terminal=True)
+    assert values.q[0, 0] == pytest.approx(5.0)  # 4 + 0.25 (8 - 4)
+    values.q[0, 1] = 100.0  # an untried action's value is not the state's
+    assert values.best(0, np.arange(2)) == pytest.approx(5.0)
+
+
+def test_a_new_state_has_tried_what_one_of_its_old_states_tried_by_hand():
+    values = QValues(n_states=2, n_primitives=2, initial_q=0.0, with_targets=False, track_tried=True)
+    values.update(0, 0, 1.0, 0.0, 0.5, 0.9, True)
+    values.update(1, 1, 1.0, 0.0, 0.5, 0.9, True)
+    # Old state 0 goes wholly to new state 0; old state 1 splits into new states 1 and 2.
+    values.transfer(np.array([[3, 0, 0], [0, 2, 1]]))
+    assert values.tried.tolist() == [[True, False], [False, True], [False, True]]
+
+
+def test_an_untried_action_comes_first_only_when_exploring():
+    values = QValues(n_states=1, n_primitives=3, initial_q=0.0, with_targets=False, track_tried=True)
+    values.update(0, 1, 5.0, 0.0, 0.5, 0.9, True)
+    values.update(0, 2, -1.0, 0.0, 0.5, 0.9, True)
+    chooser = ActionGenerator(ActionsConfig(epsilon=0.0), 3, LostObjects(), np.ones(1))
+    rng = np.random.default_rng(0)
+    s = np.zeros(1)
+    assert chooser.choose(values, None, 0, s, rng, explore=True).action == 0
+    assert chooser.choose(values, None, 0, s, rng, explore=False).action == 1
+
+
+# ---------------------------------------------------------------- learning
+def _pit_runs(config: ISSConfig, success_when: str) -> list[list[int]]:
+    env = Pit()
+    found = []
+    for seed in range(5):
+        agent = ISSAgent(env.observation_space, env.action_space, config=config,
+                         task=TaskFacts(success_when=success_when), seed=seed)
+        found.append(agent.train(env, 30).steps[-10:])
+    return found
+
+
+def test_where_termination_is_failure_the_default_learns_to_keep_away_from_it():
+    assert _pit_runs(ISSConfig(), "return>=30") == [[30] * 10] * 5
+
+
+def test_the_paper_s_scheme_with_termination_as_the_goal_learns_to_fall():
+    """What the learner did before the environment's rewards were its default: it pays itself +1
+    for any termination, so on the pit it jumps in."""
+    paper = named_learner("iss", {"values": {"rewards": {"scheme": "paper"}}})
+    assert _pit_runs(paper, "terminated") == [[2] * 10] * 5
