@@ -122,6 +122,9 @@ class ActionGenerator:
         else:
             q = values.q[state, columns]
             best = columns[q == q.max()]
+            if explore and values.uses is not None and len(best) > 1:
+                used = values.uses[state, best]
+                best = best[used == used.min()]
             action = int(best[rng.integers(len(best))]) if len(best) > 1 else int(best[0])
         if action < self.n_primitives:
             return Macro(state, action, s)

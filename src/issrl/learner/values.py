@@ -55,6 +55,7 @@ class QValues:
         self.q = np.full((n_states, n_primitives + (n_states if with_targets else 0)), initial_q)
         self.targets = np.zeros((n_states, n_states), dtype=bool)
         self.tried: np.ndarray | None = np.zeros(self.q.shape, dtype=bool) if track_tried else None
+        self.uses: np.ndarray | None = np.zeros(self.q.shape, dtype=np.int64) if track_tried else None
 
     @property
     def n_states(self) -> int:
@@ -75,6 +76,8 @@ class QValues:
         if self.tried is not None and not self.tried[state, action]:
             alpha = 1.0
             self.tried[state, action] = True
+        if self.uses is not None:
+            self.uses[state, action] += 1
         self.q[state, action] = q_learning_update(self.q[state, action], reward, next_value, alpha, gamma, terminal)
 
     def best(self, state: int, columns: np.ndarray) -> float:
@@ -114,6 +117,11 @@ class QValues:
             if self.with_targets:
                 found[:, p:] = (moved.T @ tried[:, p:p + n_old] @ moved) > 0
             self.tried = found
+            uses = np.zeros(found.shape, dtype=np.int64)
+            uses[:, :p] = moved.T @ self.uses[:n_old, :p]
+            if self.with_targets:
+                uses[:, p:] = moved.T @ self.uses[:n_old, p:p + n_old] @ moved
+            self.uses = uses
         if not self.with_targets:
             self.q = rows
             self.targets = np.zeros((n_new, n_new), dtype=bool)
