@@ -41,6 +41,8 @@ class EnvRewards:
 
     gamma: float = 0.99
     """Discount per control step: an action of k steps is discounted by gamma**k."""
+    per_action: bool = False
+    """PROBE: gamma once per action, rewards summed undiscounted within it."""
 
     def __post_init__(self) -> None:
         check_range("gamma", self.gamma, 0.0, 1.0)
@@ -51,6 +53,8 @@ class EnvRewards:
         >>> EnvRewards(gamma=0.5).reward(False, False, [1.0, 1.0, 4.0])  # 1 + 0.5 + 0.25 x 4
         2.5
         """
+        if self.per_action:
+            return float(sum(earned))
         total, weight = 0.0, 1.0
         for r in earned:
             total += weight * r
@@ -59,7 +63,7 @@ class EnvRewards:
 
     def discount(self, steps: int) -> float:
         """gamma**steps: the discount of an action of `steps` control steps."""
-        return self.gamma**steps
+        return self.gamma if self.per_action else self.gamma**steps
 
 
 @dataclass(frozen=True)

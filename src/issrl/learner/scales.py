@@ -20,6 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import os
+_EXT = float(os.environ.get("ISS_EXT", "0"))
+
 __all__ = ["EPS_STEPS", "GRADIENT_SHARE", "Scales", "scales_from_steps"]
 
 EPS_STEPS = 2.0
@@ -49,4 +52,9 @@ def scales_from_steps(steps: np.ndarray, weights: np.ndarray, dt_s: float) -> Sc
     if len(moved) == 0:
         return None
     step = float(np.median(moved))
-    return Scales(eps=EPS_STEPS * step, variance_threshold=(GRADIENT_SHARE * step / dt_s) ** 2)
+    eps = EPS_STEPS * step
+    if _EXT:
+        path = np.vstack([np.zeros(steps.shape[1]), np.cumsum(steps, axis=0)])
+        extent = float(np.linalg.norm((path.max(0) - path.min(0)) * weights))
+        eps = min(eps, extent / _EXT)
+    return Scales(eps=eps, variance_threshold=(GRADIENT_SHARE * step / dt_s) ** 2)

@@ -32,6 +32,9 @@ from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import SPLIT_POLICIES, Segmentation
 from issrl.segmentation.transfer import count_matrix
 
+import os
+_HALVE = os.environ.get("ISS_HALVE") == "1"
+
 __all__ = ["SegmentationConfig", "SegmentedStates"]
 
 
@@ -236,6 +239,11 @@ class SegmentedStates:
                     self.store.record_return(np.array(data), value)
         if self._known() is None:
             self._resolve_scales()
+        elif _HALVE and self.config.eps is None and self.scales is not None and self.n_states == 1 \
+                and self.store.n == getattr(self, "_n_last", -1):
+            self.scales = Scales(self.scales.eps / 2, self.scales.variance_threshold)
+            self.store.eps = self.scales.eps
+        self._n_last = self.store.n
         self._moves = []
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:

@@ -21,6 +21,9 @@ from issrl.segmentation.transfer import transfer_q
 if TYPE_CHECKING:
     from issrl.learner.states import StateSpace
 
+import os
+_OPT = os.environ.get("ISS_OPT") == "1"
+
 __all__ = ["MacroTransition", "QValues", "q_learning_update", "replay"]
 
 
@@ -87,7 +90,10 @@ class QValues:
         if self.tried is not None:
             tried = self.tried[state, columns]
             if tried.any():
-                return float(q[tried].max())
+                best = float(q[tried].max())
+                if _OPT and not tried.all():
+                    best = max(best, float(self.q[self.tried].max()))
+                return best
         return float(q.max())
 
     def add_target(self, state: int, successor: int, action: int) -> None:
