@@ -92,7 +92,7 @@ def test_a_run_reports_the_cuts_its_returns_support_within_its_cells():
     result = swap_run("positions", seed=0, trials=6, window=3, greedy_trials=1, start="paper",
                       learner="iss-persist-time", cut_support="fit", cut_cells=4)
     assert all(cut.cells <= 4 and cut.improvement > 0 for cut in result.cuts)
-    with pytest.raises(ValueError, match="scheme='paper'"):
+    with pytest.raises(ValueError, match="scheme='env'"):
         swap_run("positions", seed=0, trials=1, start="paper", learner="iss", cut_support="gain")
     with pytest.raises(ValueError, match="'best'"):
         swap_run("positions", seed=0, trials=1, start="paper", learner="iss-persist-time", cut_support="best")

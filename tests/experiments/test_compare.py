@@ -225,7 +225,7 @@ def test_a_result_made_with_other_settings_is_refused_by_name(tmp_path, monkeypa
     changed = named_learner("iss", {"values": {"alpha": 0.5, "rewards": {"gamma": 0.8}}})
     monkeypatch.setattr(contenders, "named_learner", lambda name: changed)
     with pytest.raises(ValueError, match=r"seed0.json was made with other settings \(learner.config.values.alpha: 0.25 "
-                                         r"then, 0.5 now; learner.config.values.rewards.gamma: 0.9 then, 0.8 now\)"):
+                                         r"then, 0.5 now; learner.config.values.rewards.gamma: 0.99 then, 0.8 now\)"):
         run_comparison(["MountainCar-v0"], ["iss"], [0], tmp_path, trials=1, n_jobs=1)
     # A file from before results recorded their settings cannot be checked, so it is not used.
     path = result_path(tmp_path, "MountainCar-v0", "iss", 0)

@@ -53,8 +53,9 @@ class ValuesConfig:
     """What an action earns and how it is discounted: the environment's rewards (`EnvRewards`), or
     the paper's scheme (`PaperRewards`, `TimeRewards`) for a task whose termination is its goal."""
     initial_q: float = 0.0
-    """Q of actions never tried, and of states that hold no data after a split. With negative
-    rewards, 0 is optimistic: untried actions are tried first."""
+    """Q of actions never tried, and of states that hold no data after a split. Under the paper's
+    schemes, which pay <= 0 short of the goal, 0 is optimistic and untried actions are tried
+    first; under the environment's rewards `untried_first` tries them first whatever it is."""
     replay_backward: bool = True
     """After each trial, eq. 1 again over its actions from the last to the first, so a goal's value
     is passed back along the whole trial in one pass (beyond the paper; docs/design.md)."""
