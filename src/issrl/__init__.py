@@ -19,7 +19,7 @@ import importlib.util
 import sys
 from typing import Any
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 SOCCER_ENV_ID = "issrl/SoccerShoot-v0"
 SOCCER_MAX_EPISODE_STEPS = 450

@@ -472,10 +472,13 @@ def test_set_thresholds_are_used_as_given():
 
 
 def learned_with_no_settings(env_id, seed, episodes):
-    """`ISSAgent(env.observation_space, env.action_space)` trained on a gym task; its success per episode."""
+    """`ISSAgent(env.observation_space, env.action_space)` trained on a gym task; per episode,
+    whether it reached the goal, a termination before the time limit (the log's success is the
+    registry's return threshold, -110 on MountainCar)."""
     env = gym.make(env_id)
     agent = ISSAgent(env.observation_space, env.action_space, seed=seed)
-    return agent, np.array(agent.train(env, episodes).success, dtype=float)
+    steps = np.array(agent.train(env, episodes).steps)
+    return agent, (steps < env.spec.max_episode_steps).astype(float)
 
 
 @pytest.mark.slow
@@ -521,7 +524,8 @@ def test_the_point_task_is_learned_with_no_settings_the_walls_cut_by_the_motion_
 def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_mountain_car():
     # The gym tasks' swap test (docs/research-log.md, "Given the velocity's sign, the values learn"): the
     # defaults' Q-learning, macro actions and backward replay over two states, v <= 0 and v > 0,
-    # the cut no split test of the learner finds, with the paper's rewards. Seed 0 (measured): 80 %
+    # the cut no split test of the learner finds, with the paper's rewards and the goal as a
+    # termination (the registry's -110 otherwise). Seed 0 (measured): 80 %
     # of 20 episodes at episode 25, every episode from then on; the partition policy A learned took
     # 43, tile coding 41. With the environment's reward the same two states take 111 (F43).
     class VelocitySign:
@@ -531,7 +535,7 @@ def test_given_the_velocity_s_sign_as_its_states_the_learner_s_values_learn_moun
             return int(s[1] > 0)
 
     env = gym.make("MountainCar-v0")
-    agent = ISSAgent(env.observation_space, env.action_space, seed=0,
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0, task=TaskFacts(success_when="terminated"),
                      config=ISSConfig(states=FixedGridConfig(VelocitySign()), values=ValuesConfig(rewards=PaperRewards())))
     success = np.array(agent.train(env, 60).success, dtype=float)
     assert success[:10].mean() <= 0.3

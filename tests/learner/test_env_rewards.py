@@ -1,6 +1,7 @@
 """The environment's own rewards as the learner's objective, success as a report apart from it, and
 untried actions first where no value is known to be optimistic (issue 43)."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -102,3 +103,25 @@ def test_the_paper_s_scheme_with_termination_as_the_goal_learns_to_fall():
     for any termination, so on the pit it jumps in."""
     paper = named_learner("iss", {"values": {"rewards": {"scheme": "paper"}}})
     assert _pit_runs(paper, "terminated") == [[2] * 10] * 5
+
+
+def test_with_no_rule_given_success_is_the_environment_s_registry_threshold_else_a_termination():
+    assert TaskFacts().success_rule(gym.make("CartPole-v1")) == "return>=475"
+    assert TaskFacts().success_rule(gym.make("MountainCar-v0")) == "return>=-110"
+    assert TaskFacts().success_rule(Pit()) == "terminated"  # not registered: no threshold
+    assert TaskFacts(success_when="terminated").success_rule(gym.make("CartPole-v1")) == "terminated"
+
+
+def test_a_pole_that_falls_is_no_success_with_no_task_given():
+    env = gym.make("CartPole-v1")
+    log = ISSAgent(env.observation_space, env.action_space, seed=0).train(env, 5)
+    assert not any(log.success) and max(log.steps) < 475
+
+
+@pytest.mark.parametrize(("override", "listed"), [
+    ({"values": {"rewards": {"schem": "paper"}}}, "'values.rewards.scheme'"),
+    ({"states": {"strategyy": "fixed"}}, "'states.strategy'"),
+])
+def test_an_unknown_setting_lists_the_names_that_choose_a_part_among_the_known(override, listed):
+    with pytest.raises(ValueError, match=listed):
+        named_learner("iss", override)

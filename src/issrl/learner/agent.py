@@ -175,6 +175,7 @@ class ISSAgent(TrialLearner):
             )
         if not hasattr(self, "values_"):
             self._initialise()
+        self.success_rule_ = self.task.success_rule(env)
 
     def _run_trial(self, env: gym.Env, reset_seed: int, options: dict[str, Any] | None) -> TrialOutcome:
         cfg = self.config
@@ -202,7 +203,7 @@ class ISSAgent(TrialLearner):
             if index is not None:
                 macro.data.append(index)
             next_state = states.classify(s_next)
-            success = is_success(terminated, truncated, float(reward), env_return, self.task.success_when)
+            success = is_success(terminated, truncated, float(reward), env_return, self.success_rule_)
             done = terminated or truncated
             if done or actions.ended(macro, next_state):
                 reward = rewards.reward(success, terminated, macro.earned)

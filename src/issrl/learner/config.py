@@ -166,9 +166,9 @@ class ISSConfig:
         if persist is False:
             persist = None
         parts = {
-            "states": _build(f"{prefix}states.", STRATEGIES[name], states),
+            "states": _build(f"{prefix}states.", STRATEGIES[name], states, ("strategy",)),
             "values": _build(f"{prefix}values.", ValuesConfig, values_part,
-                             rewards=_build(f"{prefix}values.rewards.", REWARD_SCHEMES[scheme], rewards)),
+                             rewards=_build(f"{prefix}values.rewards.", REWARD_SCHEMES[scheme], rewards, ("scheme",))),
             "actions": _build(f"{prefix}actions.", ActionsConfig, actions,
                               persist=None if persist is None else
                               _build(f"{prefix}actions.persist.", Persist, _table(f"{prefix}actions.persist", persist))),
@@ -195,10 +195,11 @@ def _known(prefix: str, values: Any, names: tuple[str, ...]) -> None:
                          f"{sorted(prefix + name for name in names)}")
 
 
-def _build(prefix: str, cls: type, values: dict[str, Any], **parts: Any) -> Any:
+def _build(prefix: str, cls: type, values: dict[str, Any], chosen_by: tuple[str, ...] = (), **parts: Any) -> Any:
     """`cls` from `values` (lists read as tuples), with the nested `parts` already built; an
-    unknown name or a bad value raises naming it with `prefix`."""
-    names = tuple(f.name for f in fields(cls))
+    unknown name or a bad value raises naming it with `prefix`, listing as known the names that
+    chose `cls` (`chosen_by`, read before) beside its fields."""
+    names = chosen_by + tuple(f.name for f in fields(cls))
     _known(prefix, {**values, **parts}, names)
     given = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
     try:

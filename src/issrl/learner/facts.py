@@ -11,10 +11,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from issrl.learner.checks import check_count, check_finite, check_positive
-from issrl.trials import check_success_rule
+from issrl.trials import check_success_rule, return_rule
 
 __all__ = ["LostObjects", "TaskFacts"]
 
@@ -27,11 +28,13 @@ class TaskFacts:
     gradient is per `dt_s` seconds, so the learner's thresholds are in these units.
     """
 
-    success_when: str = "terminated"
+    success_when: str | None = None
     """What counts as reaching the goal (`issrl.trials.is_success`): "terminated" (a terminal
     state, not a time limit: MountainCar, Acrobot), "positive_reward" (a terminating step that
     paid > 0: the soccer task, whose ball out of play terminates too) or "return>=X" (a trial's
-    return of at least X, however it ended: a task whose termination is not a goal, CartPole)."""
+    return of at least X, however it ended: a task whose termination is not a goal, CartPole);
+    None: the environment's, a return of its registry's reward threshold where it has one, else
+    a termination (`success_rule`)."""
     feature_weights: tuple[float, ...] | None = None
     """Weights of the norm, 1 / (typical range of each feature); None: 1 / (high - low) of the
     observation space's bounds, or where a bound is missing, read from the first trial's data
@@ -48,7 +51,8 @@ class TaskFacts:
     """A feature listed above with |value| >= this marks its object as lost."""
 
     def __post_init__(self) -> None:
-        check_success_rule(self.success_when)
+        if self.success_when is not None:
+            check_success_rule(self.success_when)
         check_positive("dt_s", self.dt_s)
         check_count("gradient_window", self.gradient_window)
         check_finite("lost_position_threshold", self.lost_position_threshold)
@@ -66,6 +70,17 @@ class TaskFacts:
         for k in self.lost_position_features:
             if not 0 <= k < dim:
                 raise ValueError(f"lost_position_features entry {k} is outside the observation's {dim} features")
+
+    def success_rule(self, env: gym.Env) -> str:
+        """The rule a trial on `env` is judged by: `success_when`, else the environment's.
+
+        >>> TaskFacts().success_rule(gym.make("CartPole-v1")), TaskFacts("terminated").success_rule(gym.make("CartPole-v1"))
+        ('return>=475', 'terminated')
+        """
+        if self.success_when is not None:
+            return self.success_when
+        threshold = None if env.spec is None else env.spec.reward_threshold
+        return "terminated" if threshold is None else return_rule(threshold)
 
     @property
     def lost(self) -> LostObjects:
