@@ -87,7 +87,7 @@ def test_another_configuration_in_the_same_folder_is_refused(tmp_path):
      ({"env.sensor_noise_std": -1}, 0, "env.sensor_noise_std=-1"),
      ({"env.ball_radius_m": -1}, 0, "env.ball_radius_m=-1"),
      ({"agent.values.rewards.gamma": "abc"}, 0, "agent.values.rewards.gamma='abc'"),
-     ({"agent.states.sides": [0]}, 0, r"unknown setting\(s\) \['agent.states.sides'\]; known: \['agent.states.after'\]"),
+     ({"agent.states.sides": [0]}, 0, r"unknown setting\(s\) \['agent.states.sides'\]; known: \['agent.states.after', 'agent.states.strategy'\]"),
      ({}, -1, "seed=-1")],
 )
 def test_a_bad_setting_is_named_and_leaves_no_folder_behind(tmp_path, overrides, seed, message):
