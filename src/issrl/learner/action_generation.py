@@ -61,6 +61,7 @@ class Macro:
     steps: int = 0
     data: list[int] = field(default_factory=list)
     """The data its steps were stored in (their outcome is recorded when it ends)."""
+    data_at: list[int] = field(default_factory=list)
     earned: list[float] = field(default_factory=list)
     """The environment's reward of each of its control steps (in training)."""
 

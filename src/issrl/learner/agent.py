@@ -48,6 +48,10 @@ _DAMAGED = (KeyError, TypeError, IndexError, AttributeError)
 """What reading a saved document whose parts are missing or of the wrong kind raises."""
 
 
+import os
+_FINE = os.environ.get("ISS_FINE") == "1"
+
+
 class ISSAgent(TrialLearner):
     """Incremental state space segmentation with Q-learning (the paper's method).
 
@@ -189,6 +193,7 @@ class ISSAgent(TrialLearner):
         steps, env_return = 0, 0.0
         transitions: list[MacroTransition] = []
         trial_data: list[list[int]] = []
+        fine = []
         while True:
             primitive = actions.primitive(macro, s, rng)
             obs, reward, terminated, truncated, _ = env.step(primitive)
@@ -202,6 +207,7 @@ class ISSAgent(TrialLearner):
             index = states.observe(primitive, s, s_next, state)
             if index is not None:
                 macro.data.append(index)
+                macro.data_at.append(macro.steps - 1)
             next_state = states.classify(s_next)
             success = is_success(terminated, truncated, float(reward), env_return, self.success_rule_)
             done = terminated or truncated
@@ -212,6 +218,7 @@ class ISSAgent(TrialLearner):
                     MacroTransition(macro.start, macro.primitive, macro.target, reward, s_next, terminated, macro.steps)
                 )
                 trial_data.append(macro.data)
+                fine.append((list(macro.data), list(macro.data_at), list(macro.earned)))
                 actions.learn_target(values, macro, s, s_next, next_state, done)
                 states.end_action(macro.data, success)
                 if done:
@@ -219,7 +226,18 @@ class ISSAgent(TrialLearner):
                         states.reweigh()
                     returns = action_returns([t.reward for t in transitions],
                                              [rewards.discount(t.steps) for t in transitions], terminated)
-                    states.end_trial(FinishedTrial(trial_data, returns, terminated, success))
+                    if _FINE:
+                        g = rewards.gamma
+                        fd, fr = [], []
+                        for k, (data, at, earned) in enumerate(fine):
+                            after = returns[k + 1] if k + 1 < len(returns) else (returns[k] - rewards.reward(False, False, earned)) / rewards.discount(len(earned)) if rewards.discount(len(earned)) > 0 else 0.0
+                            for idx, o in zip(data, at):
+                                tail = earned[o:]
+                                fd.append([idx])
+                                fr.append(rewards.reward(False, False, tail) + g ** len(tail) * after)
+                        states.end_trial(FinishedTrial(fd, fr, terminated, success))
+                    else:
+                        states.end_trial(FinishedTrial(trial_data, returns, terminated, success))
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)
