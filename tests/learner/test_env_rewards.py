@@ -1,5 +1,6 @@
 """The environment's own rewards as the learner's objective, success as a report apart from it, and
-untried actions first where no value is known to be optimistic (issue 43)."""
+untried actions first where no value is known to be optimistic (issue 43). The success rules
+themselves are tested by hand in tests/experiments/test_compare_any_task.py."""
 
 import gymnasium as gym
 import numpy as np
@@ -11,7 +12,7 @@ from issrl.learner.config import ActionsConfig, ISSConfig, ValuesConfig
 from issrl.learner.facts import LostObjects, TaskFacts
 from issrl.learner.rewards import EnvRewards, PaperRewards
 from issrl.learner.values import QValues
-from issrl.trials import check_success_rule, is_success, return_rule
+from issrl.trials import return_rule
 from tests.tasks import Pit
 
 
@@ -27,30 +28,6 @@ def test_the_default_learner_maximises_the_environment_s_return():
     assert isinstance(ISSConfig().values.rewards, EnvRewards)
     assert named_learner("iss") == ISSConfig()
     assert ValuesConfig().untried_first and not ValuesConfig(rewards=PaperRewards()).untried_first
-
-
-@pytest.mark.parametrize(("terminated", "truncated", "reward", "episode_return", "rule", "success"), [
-    (True, False, 1.0, 1.0, "terminated", True),
-    (False, True, 1.0, 1.0, "terminated", False),
-    (True, False, -1.0, -5.0, "positive_reward", False),
-    (True, False, 1.0, -5.0, "positive_reward", True),
-    (False, True, 1.0, 475.0, "return>=475", True),
-    (True, False, 1.0, 474.0, "return>=475", False),
-    (False, False, 1.0, 500.0, "return>=475", False),  # the trial goes on
-])
-def test_success_rules_by_hand(terminated, truncated, reward, episode_return, rule, success):
-    assert is_success(terminated, truncated, reward, episode_return, rule) is success
-
-
-@pytest.mark.parametrize("rule", ["return>=", "return>=abc", "return>=inf", "goal", 475])
-def test_a_bad_success_rule_is_named(rule):
-    with pytest.raises(ValueError, match="success_when="):
-        check_success_rule(rule)
-
-
-def test_a_registry_threshold_makes_a_return_rule():
-    assert return_rule(475.0) == "return>=475" and return_rule(-110) == "return>=-110"
-    assert TaskFacts(success_when=return_rule(475.0)).success_when == "return>=475"
 
 
 def test_an_untried_action_s_first_update_sets_its_value_and_it_does_not_bootstrap_by_hand():
@@ -110,6 +87,7 @@ def test_with_no_rule_given_success_is_the_environment_s_registry_threshold_else
     assert TaskFacts().success_rule(gym.make("MountainCar-v0")) == "return>=-110"
     assert TaskFacts().success_rule(Pit()) == "terminated"  # not registered: no threshold
     assert TaskFacts(success_when="terminated").success_rule(gym.make("CartPole-v1")) == "terminated"
+    assert TaskFacts(success_when=return_rule(475.0)).success_when == "return>=475"
 
 
 def test_a_pole_that_falls_is_no_success_with_no_task_given():
