@@ -6,7 +6,7 @@ and keeps the value with the highest mean success over the last 200 trials of ev
 (ties: the earlier value, the named learner's first); every run is an `issrl shoot` run folder,
 reused when done.
 
-    python -m research.faithful_sweep --starts paper easy --seeds 200 201 --trials 750 --jobs 2
+    python -m research.faithful_sweep --starts paper easy --seeds 200 201 --jobs 2
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from issrl.experiments.runner import run_shoot
 
 GRIDS: dict[str, tuple[float, ...]] = {
     "variance_threshold": (0.2, 25.0, 100.0, 400.0),
-    "eps": (0.1, 0.2, 0.4),
-    "min_region_data": (30, 100, 300),
+    "eps": (0.1, 0.2),
+    "min_region_data": (30, 100),
 }
 """The settings of `states` swept, in stage order; each grid's first value is the named learner's.
 One cell's residual variances on `paper` starts are 20-110 (weighted units^2 / s^2), so 400 is
@@ -50,7 +50,7 @@ class Point:
 
 def _run(base: ShootConfig, settings: dict[str, float], seed: int, out: Path, window: int) -> tuple[float, int]:
     config = base.with_overrides({f"agent.states.{name}": value for name, value in settings.items()})
-    rows = run_shoot(config, seed, out).metrics
+    rows = run_shoot(config, seed, out, resume=True).metrics
     return float(np.mean([row["success"] for row in rows[-window:]])), int(rows[-1]["states"])
 
 
@@ -93,7 +93,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--starts", nargs="+", default=["paper", "easy"])
     parser.add_argument("--condition", default="simulation")
     parser.add_argument("--seeds", type=int, nargs="+", default=[200, 201])
-    parser.add_argument("--trials", type=int, default=750)
+    parser.add_argument("--trials", type=int, default=1500)
     parser.add_argument("--window", type=int, default=200, help="trials at the end whose success is scored")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("runs/faithful-sweep"))

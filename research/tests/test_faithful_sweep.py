@@ -26,4 +26,4 @@ def test_each_stage_varies_one_setting_about_the_best_so_far(tmp_path):
 def test_the_command_prints_the_table_and_the_best(tmp_path, capsys):
     main(["--starts", "easy", "--seeds", "0", "--trials", "2", "--jobs", "1", "--out", str(tmp_path)])
     out = capsys.readouterr().out
-    assert out.count("\n| ") == 8 and "best: variance_threshold=" in out
+    assert out.count("\n| ") == 6 and "best: variance_threshold=" in out
