@@ -33,6 +33,8 @@ state trying every primitive by optimism (carried over by eq. 3-4 the same grids
 from __future__ import annotations
 
 from dataclasses import dataclass
+import os
+from itertools import combinations
 from typing import Any, ClassVar
 
 import numpy as np
@@ -88,7 +90,7 @@ class ReturnGridConfig:
         rewards = context.rewards
         assert isinstance(rewards, TimeRewards)
         return ReturnGrid(context.dim, context.n_primitives, self.after, rewards,
-                          sides=context.facts.lost_position_features)
+                          sides=context.facts.lost_position_features, weights=context.norm.weights)
 
 
 class ReturnGrid(Cells):
@@ -104,12 +106,18 @@ class ReturnGrid(Cells):
     """
 
     def __init__(self, dim: int, n_primitives: int, after: int, rewards: TimeRewards, sides: tuple[int, ...] = (),
-                 max_cells: int = GRID_CELLS) -> None:
+                 max_cells: int = GRID_CELLS, weights: np.ndarray | None = None) -> None:
         if any(not 0 <= k < dim for k in sides):
             raise ValueError(f"sides={sides!r} must be features of the {dim}")
         self.dim, self.n_primitives, self.after, self.max_cells = dim, n_primitives, after, max_cells
         self.sides, self.rewards = tuple(sides), rewards
-        self.cuts: list[list[float]] = [[] for _ in range(dim)]
+        # PROBE (relation cuts): ISS_REL=diff adds w_i s_i - w_j s_j for every pair, ISS_REL=both also the sums.
+        mode = os.environ.get("ISS_REL", "")
+        self.weights = np.ones(dim) if weights is None else np.asarray(weights, dtype=np.float64)
+        self.pairs = list(combinations(range(dim), 2)) if mode else []
+        self.signs = [-1.0, 1.0] if mode == "both" else [-1.0]
+        self.n_features = dim + len(self.pairs) * len(self.signs) if mode else dim
+        self.cuts: list[list[float]] = [[] for _ in range(self.n_features)]
         self.visited = np.zeros(self.n_states, dtype=bool)
         self.trials = 0
         """Trials recorded so far (`after` once the grid is built)."""
@@ -131,11 +139,18 @@ class ReturnGrid(Cells):
         """Whether the grid has replaced the one cell."""
         return self._built
 
+    def _augment(self, points: np.ndarray) -> np.ndarray:
+        if not self.pairs:
+            return points
+        w = points * self.weights
+        extra = [w[:, i] + sign * w[:, j] for sign in self.signs for i, j in self.pairs]
+        return np.column_stack([points, *extra])
+
     def classify(self, s: np.ndarray) -> int:
-        return int(grid_cells(np.asarray(s, dtype=np.float64)[None, :], self.cuts)[0])
+        return int(grid_cells(self._augment(np.asarray(s, dtype=np.float64)[None, :]), self.cuts)[0])
 
     def classify_many(self, points: np.ndarray) -> np.ndarray:
-        return grid_cells(np.asarray(points, dtype=np.float64).reshape(-1, self.dim), self.cuts)
+        return grid_cells(self._augment(np.asarray(points, dtype=np.float64).reshape(-1, self.dim)), self.cuts)
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         self.visited[state] = True
@@ -166,16 +181,18 @@ class ReturnGrid(Cells):
         afresh); else None."""
         if self._built or not end_of_trial or self.trials < self.after or self._open:
             return None
-        steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
+        steps = RecordedSteps(self._augment(np.array(self._points).reshape(-1, self.dim)), np.array(self._primitives, dtype=np.int64),
                               np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
         found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
                                max_per_feature=GRID_CUTS_PER_FEATURE)
         found = needed_cuts(steps, found, self.n_primitives, GRID_KEEP_T)
         old = self.n_states
-        cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
+        cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.n_features)]
+        if os.environ.get("ISS_REL_PRINT"):
+            print("cuts", [(k, c) for k, c in enumerate(cuts) if c], flush=True)
         self.cuts = [c or [0.0] if k in self.sides else c for k, c in enumerate(cuts)]
         self.visited = np.zeros(self.n_states, dtype=bool)
-        self.visited[np.unique(self.classify_many(steps.points))] = True
+        self.visited[np.unique(grid_cells(steps.points, self.cuts))] = True
         self._points, self._primitives, self._trial_of, self._returns = [], [], [], []
         self._built = True
         return np.zeros((old, self.n_states))
@@ -197,8 +214,8 @@ class ReturnGrid(Cells):
     def restore(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
         """Take up what `state_arrays` saved; arrays that do not fit raise."""
         cuts = [sorted(float(x) for x in c) for c in document["cuts"]]
-        if len(cuts) != self.dim:
-            raise ValueError(f"saved grid has cuts on {len(cuts)} features, expected {self.dim}")
+        if len(cuts) != self.n_features:
+            raise ValueError(f"saved grid has cuts on {len(cuts)} features, expected {self.n_features}")
         self.cuts, self.trials, self._open, self._built = cuts, int(document["trials"]), int(document["open"]), bool(document["built"])
         points = arrays["grid_points"]
         n = len(points)
