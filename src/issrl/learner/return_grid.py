@@ -116,6 +116,7 @@ class ReturnGrid(Cells):
         self.weights = np.ones(dim) if weights is None else np.asarray(weights, dtype=np.float64)
         self.pairs = list(combinations(range(dim), 2)) if mode else []
         self.signs = [-1.0, 1.0] if mode == "both" else [-1.0]
+        self.absolute = mode == "absdiff"
         self.n_features = dim + len(self.pairs) * len(self.signs) if mode else dim
         self.cuts: list[list[float]] = [[] for _ in range(self.n_features)]
         self.visited = np.zeros(self.n_states, dtype=bool)
@@ -144,6 +145,8 @@ class ReturnGrid(Cells):
             return points
         w = points * self.weights
         extra = [w[:, i] + sign * w[:, j] for sign in self.signs for i, j in self.pairs]
+        if self.absolute:
+            extra = [np.abs(e) for e in extra]
         return np.column_stack([points, *extra])
 
     def classify(self, s: np.ndarray) -> int:
