@@ -33,6 +33,7 @@ state trying every primitive by optimism (carried over by eq. 3-4 the same grids
 from __future__ import annotations
 
 from dataclasses import dataclass
+import os
 from typing import Any, ClassVar
 
 import numpy as np
@@ -43,6 +44,9 @@ from issrl.learner.states import BuildContext, Cells, FinishedTrial
 from issrl.segmentation.cut_support import RecordedSteps, grid_cells, needed_cuts, step_returns, supported_cuts
 
 __all__ = ["GRID_CELLS", "GRID_CUTS_PER_FEATURE", "GRID_KEEP_T", "GRID_MIN_T", "ReturnGrid", "ReturnGridConfig"]
+
+GROW = os.environ.get("ISS_GROW", "")
+"""PROBE: "1" grows the grid at each doubling of the record, values afresh; "carry" carries them (eq. 3-4)."""
 
 GRID_CELLS = 20
 """Cells the grid may have."""
@@ -120,6 +124,7 @@ class ReturnGrid(Cells):
         self._open = 0
         """Steps of the trial in progress (the record's last ones, their returns not yet known)."""
         self._built = False
+        self._next_check = 10
 
     # ------------------------------------------------------------------ the StateSpace protocol
     @property
@@ -139,7 +144,7 @@ class ReturnGrid(Cells):
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         self.visited[state] = True
-        if not self._built:
+        if not self._built or GROW:
             self._points.append(np.array(s, dtype=np.float64))
             self._primitives.append(int(primitive))
             self._trial_of.append(self.trials)
@@ -150,7 +155,7 @@ class ReturnGrid(Cells):
     def end_trial(self, trial: FinishedTrial) -> None:
         """The trial in progress ended (a termination, with the goal or not, or a time limit): its
         steps' returns to the end of the trial (`step_returns`)."""
-        if self._built or self._open == 0:
+        if (self._built and not GROW) or self._open == 0:
             return
         last = np.arange(self._open) == self._open - 1
         r = self.rewards
@@ -164,6 +169,8 @@ class ReturnGrid(Cells):
         """After the `after`-th recorded trial: the grid (the supported cuts the action needs, and
         0 on each of `sides` they leave uncut), and an all-zero count matrix (the values start
         afresh); else None."""
+        if GROW:
+            return self._grow(end_of_trial)
         if self._built or not end_of_trial or self.trials < self.after or self._open:
             return None
         steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
@@ -179,6 +186,38 @@ class ReturnGrid(Cells):
         self._points, self._primitives, self._trial_of, self._returns = [], [], [], []
         self._built = True
         return np.zeros((old, self.n_states))
+
+    def _grow(self, end_of_trial: bool) -> np.ndarray | None:
+        """PROBE (ISS_GROW): at each doubling of the recorded trials (from 10), the grid the whole
+        record supports; it replaces the current one only if its cuts per feature differ."""
+        if not end_of_trial or self._open or self.trials < self._next_check:
+            return None
+        self._next_check *= 2
+        steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
+                              np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
+        found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
+                               max_per_feature=GRID_CUTS_PER_FEATURE)
+        found = needed_cuts(steps, found, self.n_primitives, GRID_KEEP_T)
+        cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
+        if not any(cuts):
+            return None
+        cuts = [c or [0.0] if k in self.sides else c for k, c in enumerate(cuts)]
+        if [len(c) for c in cuts] == [len(c) for c in self.cuts]:
+            print("grow", self.trials, "same", flush=True) if os.environ.get("ISS_GROW_PRINT") else None
+            return None
+        old_cells = self.classify_many(steps.points)
+        old = self.n_states
+        self.cuts = cuts
+        new_cells = self.classify_many(steps.points)
+        if os.environ.get("ISS_GROW_PRINT"):
+            print("grow", self.trials, [(k, [round(x, 2) for x in c]) for k, c in enumerate(cuts) if c], flush=True)
+        self.visited = np.zeros(self.n_states, dtype=bool)
+        self.visited[np.unique(new_cells)] = True
+        self._built = True
+        t = np.zeros((old, self.n_states))
+        if GROW == "carry":
+            np.add.at(t, (old_cells, new_cells), 1.0)
+        return t
 
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
