@@ -125,6 +125,7 @@ class ReturnGrid(Cells):
         """Steps of the trial in progress (the record's last ones, their returns not yet known)."""
         self._built = False
         self._next_check = 10
+        self._change_at, self._gap = 0, 10
 
     # ------------------------------------------------------------------ the StateSpace protocol
     @property
@@ -192,6 +193,8 @@ class ReturnGrid(Cells):
         record supports; it replaces the current one only if its cuts per feature differ."""
         if not end_of_trial or self._open or self.trials < self._next_check:
             return None
+        if GROW == "since":
+            return self._refine()
         self._next_check *= 2
         steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
                               np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
@@ -217,6 +220,46 @@ class ReturnGrid(Cells):
         t = np.zeros((old, self.n_states))
         if GROW == "carry":
             np.add.at(t, (old_cells, new_cells), 1.0)
+        return t
+
+    def _refine(self) -> np.ndarray | None:
+        """PROBE (ISS_GROW=since): the cuts the record since the grid's last change supports are
+        added to its cuts (two a feature at most, beside a side's 0); the record starts again at
+        each change, and the checks come 10, 20, 40, ... trials after it. Values carried over
+        (eq. 3-4), or afresh with ISS_GROW_AFRESH."""
+        self._gap *= 2
+        self._next_check = self._change_at + self._gap
+        steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
+                              np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
+        found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
+                               max_per_feature=GRID_CUTS_PER_FEATURE)
+        found = needed_cuts(steps, found, self.n_primitives, GRID_KEEP_T)
+        cuts = [list(c) for c in self.cuts]
+        for c in found:
+            k = c.feature
+            room = GRID_CUTS_PER_FEATURE + (1 if k in self.sides and 0.0 in cuts[k] else 0)
+            if len(cuts[k]) < room and c.threshold not in cuts[k]:
+                cuts[k] = sorted([*cuts[k], c.threshold])
+        cuts = [c or [0.0] if k in self.sides else c for k, c in enumerate(cuts)]
+        if cuts == self.cuts:
+            print("grow", self.trials, "same", flush=True) if os.environ.get("ISS_GROW_PRINT") else None
+            return None
+        old_cells = self.classify_many(steps.points)
+        old = self.n_states
+        self.cuts = cuts
+        new_cells = self.classify_many(steps.points)
+        if os.environ.get("ISS_GROW_PRINT"):
+            print("grow", self.trials, [(k, [round(x, 2) for x in c]) for k, c in enumerate(cuts) if c], flush=True)
+        self.visited = np.zeros(self.n_states, dtype=bool)
+        self.visited[np.unique(new_cells)] = True
+        self._built = True
+        self._points, self._primitives, self._trial_of, self._returns = [], [], [], []
+        self._change_at, self._gap = self.trials, 10
+        self._next_check = self.trials + 10
+        t = np.zeros((old, self.n_states))
+        np.add.at(t, (old_cells, new_cells), 1.0)
+        if os.environ.get("ISS_GROW_AFRESH"):
+            t[:] = 0.0
         return t
 
     # ------------------------------------------------------------------ persistence
