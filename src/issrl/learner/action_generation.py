@@ -23,6 +23,10 @@ from issrl.learner.values import QValues
 if TYPE_CHECKING:
     from issrl.learner.config import ActionsConfig
 
+import os
+_UCB = float(os.environ.get("ISS_UCB", "0"))
+"""PROBE: c of a count bonus when exploring, c x (spread of the known values) / sqrt(1 + uses)."""
+
 __all__ = ["ActionGenerator", "Macro", "eq2_primitive"]
 
 
@@ -122,6 +126,10 @@ class ActionGenerator:
             action = int(untried[rng.integers(len(untried))]) if len(untried) > 1 else int(untried[0])
         else:
             q = values.q[state, columns]
+            if explore and _UCB and values.tried is not None and values.tried.any():
+                known = values.q[values.tried]
+                spread = float(known.max() - known.min())
+                q = q + _UCB * spread / np.sqrt(1.0 + values.uses[state, columns])
             best = columns[q == q.max()]
             if explore and values.uses is not None and len(best) > 1:
                 used = values.uses[state, best]
