@@ -10,4 +10,7 @@ for seed in [int(x) for x in sys.argv[2:]]:
     agent = ISSAgent(env.observation_space, env.action_space, seed=seed, config=cfg)
     log = agent.train(env, 500)
     r = np.array(log.env_return)
-    print("after", after, seed, round(float(r[-100:].mean()), 1), agent.states_.n_states, flush=True)
+    means = np.convolve(r, np.ones(20) / 20, mode="valid")
+    reached = np.flatnonzero(means >= 195)
+    to195 = int(reached[0]) + 20 if len(reached) else None
+    print("after", after, seed, round(float(r[-100:].mean()), 1), agent.states_.n_states, "to195", to195, flush=True)
