@@ -206,6 +206,8 @@ class ISSAgent(TrialLearner):
                 if values.optimism is None or bound > values.optimism:
                     values.optimism = bound
             index = states.observe(primitive, s, s_next, state)
+            if hasattr(states, "reward_seen"):  # PROBE (ISS_ENVGRID): the grid's record of the env's rewards
+                states.reward_seen(float(reward))
             if index is not None:
                 macro.data.append(index)
             next_state = states.classify(s_next)
