@@ -22,6 +22,7 @@ from typing import Any, ClassVar
 
 from issrl.learner.checks import check_choice, check_count, check_finite, check_flag, check_non_negative, check_range
 from issrl.learner.return_grid import ReturnGridConfig
+from issrl.learner.return_tree import ReturnTreeConfig
 from issrl.learner.rewards import REWARD_SCHEMES, EnvRewards, Rewards
 from issrl.learner.segmented import SegmentationConfig
 from issrl.learner.states import FixedGridConfig
@@ -33,11 +34,12 @@ __all__ = [
 
 ACTION_MODES = ("paper", "primitive")
 
-StatesConfig = SegmentationConfig | ReturnGridConfig | FixedGridConfig
+StatesConfig = SegmentationConfig | ReturnGridConfig | ReturnTreeConfig | FixedGridConfig
 """A state-space strategy's settings."""
 
 STRATEGIES: dict[str, type[SegmentationConfig] | type[ReturnGridConfig]] = {
     SegmentationConfig.strategy: SegmentationConfig, ReturnGridConfig.strategy: ReturnGridConfig,
+    ReturnTreeConfig.strategy: ReturnTreeConfig,
 }
 """The strategies a configuration file can name (a fixed grid is given as an object)."""
 

@@ -87,6 +87,10 @@ class ReturnGridConfig:
     def build(self, context: BuildContext) -> ReturnGrid:
         rewards = context.rewards
         assert isinstance(rewards, TimeRewards)
+        import os
+        if os.environ.get("ISS_TREE") == "1":  # probe: the return tree instead (issrl.learner.return_tree)
+            from issrl.learner.return_tree import ReturnTree
+            return ReturnTree(context.dim, context.n_primitives, rewards, context.facts.lost_position_features)
         return ReturnGrid(context.dim, context.n_primitives, self.after, rewards,
                           sides=context.facts.lost_position_features)
 
