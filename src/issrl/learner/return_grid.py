@@ -33,6 +33,8 @@ state trying every primitive by optimism (carried over by eq. 3-4 the same grids
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import combinations
+import os
 from typing import Any, ClassVar
 
 import numpy as np
@@ -110,6 +112,9 @@ class ReturnGrid(Cells):
         self.dim, self.n_primitives, self.after, self.max_cells = dim, n_primitives, after, max_cells
         self.sides, self.rewards = tuple(sides), rewards
         self.cuts: list[list[float]] = [[] for _ in range(dim)]
+        # PROBE (advantage directions): rows are extra candidate features z = d . s, set at the build.
+        self.directions = np.zeros((0, dim))
+        self.offsets = np.zeros(0)
         self.visited = np.zeros(self.n_states, dtype=bool)
         self.trials = 0
         """Trials recorded so far (`after` once the grid is built)."""
@@ -131,11 +136,48 @@ class ReturnGrid(Cells):
         """Whether the grid has replaced the one cell."""
         return self._built
 
+    def _augment(self, points: np.ndarray) -> np.ndarray:
+        if not len(self.directions):
+            return points
+        return np.column_stack([points, points @ self.directions.T + self.offsets])
+
     def classify(self, s: np.ndarray) -> int:
-        return int(grid_cells(np.asarray(s, dtype=np.float64)[None, :], self.cuts)[0])
+        return int(grid_cells(self._augment(np.asarray(s, dtype=np.float64)[None, :]), self.cuts)[0])
 
     def classify_many(self, points: np.ndarray) -> np.ndarray:
-        return grid_cells(np.asarray(points, dtype=np.float64).reshape(-1, self.dim), self.cuts)
+        return grid_cells(self._augment(np.asarray(points, dtype=np.float64).reshape(-1, self.dim)), self.cuts)
+
+    def _advantage_directions(self, points: np.ndarray, primitives: np.ndarray, returns: np.ndarray) -> np.ndarray:
+        """PROBE: per primitive a least-squares fit of the return on the features; for each pair of
+        fitted primitives the difference of their slopes, the direction along which their preference
+        changes (ISS_ADV=pairs; ISS_ADV=mean: each primitive against the mean of the others)."""
+        mode = os.environ.get("ISS_ADV", "")
+        scale = points.std(axis=0)
+        scale[scale == 0] = 1.0
+        x = np.column_stack([points / scale, np.ones(len(points))])
+        need = int(os.environ.get("ISS_ADV_MIN", "50"))
+        slopes = {}
+        for a in range(self.n_primitives):
+            rows = primitives == a
+            if rows.sum() >= max(need, 2 * x.shape[1]):
+                coef, *_ = np.linalg.lstsq(x[rows], returns[rows], rcond=None)
+                slopes[a] = coef
+        if len(slopes) < 2:
+            return np.zeros((0, self.dim)), np.zeros(0)
+        if mode == "mean" and len(slopes) > 2:
+            diffs = [w - np.mean([v for b, v in slopes.items() if b != a], axis=0) for a, w in slopes.items()]
+        else:
+            diffs = [slopes[a] - slopes[b] for a, b in combinations(sorted(slopes), 2)]
+        rows, offsets = [], []
+        for d in diffs:
+            norm = np.linalg.norm(d[:-1])
+            if norm > 0:
+                rows.append(d[:-1] / norm / scale)   # back to raw units, z in the features' spread
+                offsets.append(d[-1] / norm)         # z = 0 where the fitted returns tie
+        out = np.array(rows).reshape(-1, self.dim)
+        if os.environ.get("ISS_ADV_PRINT"):
+            print("directions (standardised)", np.round(out * scale, 2).tolist(), np.round(offsets, 2).tolist(), flush=True)
+        return out, np.array(offsets)
 
     def observe(self, primitive: int, s: np.ndarray, s_next: np.ndarray, state: int) -> int | None:
         self.visited[state] = True
@@ -166,16 +208,28 @@ class ReturnGrid(Cells):
         afresh); else None."""
         if self._built or not end_of_trial or self.trials < self.after or self._open:
             return None
-        steps = RecordedSteps(np.array(self._points).reshape(-1, self.dim), np.array(self._primitives, dtype=np.int64),
-                              np.array(self._trial_of, dtype=np.int64), np.array(self._returns))
+        raw = np.array(self._points).reshape(-1, self.dim)
+        primitives, returns = np.array(self._primitives, dtype=np.int64), np.array(self._returns)
+        if os.environ.get("ISS_ADV"):
+            self.directions, self.offsets = self._advantage_directions(raw, primitives, returns)
+        n_features = self.dim + len(self.directions)
+        steps = RecordedSteps(self._augment(raw), primitives, np.array(self._trial_of, dtype=np.int64), returns)
         found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
                                max_per_feature=GRID_CUTS_PER_FEATURE)
         found = needed_cuts(steps, found, self.n_primitives, GRID_KEEP_T)
         old = self.n_states
-        cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(self.dim)]
+        cuts = [sorted(c.threshold for c in found if c.feature == k) for k in range(n_features)]
+        if os.environ.get("ISS_ADV_PRINT"):
+            print("cuts", [(k, np.round(c, 3).tolist()) for k, c in enumerate(cuts) if c], flush=True)
         self.cuts = [c or [0.0] if k in self.sides else c for k, c in enumerate(cuts)]
+        zero = os.environ.get("ISS_ADV_ZERO", "")
+        for k in range(self.dim, n_features):   # PROBE: the tie of the fitted returns as a cut
+            if zero == "add" or (zero == "rated" and self.cuts[k]):
+                self.cuts[k] = sorted(set(self.cuts[k]) | {0.0})
+            elif zero == "only":
+                self.cuts[k] = [0.0]
         self.visited = np.zeros(self.n_states, dtype=bool)
-        self.visited[np.unique(self.classify_many(steps.points))] = True
+        self.visited[np.unique(grid_cells(steps.points, self.cuts))] = True
         self._points, self._primitives, self._trial_of, self._returns = [], [], [], []
         self._built = True
         return np.zeros((old, self.n_states))
