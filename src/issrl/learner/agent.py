@@ -29,6 +29,8 @@ from gymnasium import spaces
 
 from issrl.learner.action_generation import ActionGenerator, Macro
 from issrl.learner.config import ISSConfig
+import os
+_OPTU = bool(os.environ.get("ISS_OPTU"))
 from issrl.learner.facts import TaskFacts
 from issrl.learner.norm import Norm
 from issrl.learner.rewards import action_returns
@@ -199,7 +201,13 @@ class ISSAgent(TrialLearner):
             env_return += float(reward)
             macro.steps += 1
             macro.earned.append(float(reward))
+            if _OPTU and reward > 0 and rewards.scheme == "env":  # PROBE: optimism r_max / (1 - gamma)
+                bound = float(reward) / (1.0 - rewards.gamma)
+                if values.optimism is None or bound > values.optimism:
+                    values.optimism = bound
             index = states.observe(primitive, s, s_next, state)
+            if hasattr(states, "reward_seen"):  # PROBE (ISS_ENVGRID): the grid's record of the env's rewards
+                states.reward_seen(float(reward))
             if index is not None:
                 macro.data.append(index)
             next_state = states.classify(s_next)

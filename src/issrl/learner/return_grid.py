@@ -42,9 +42,13 @@ import numpy as np
 from issrl.learner.checks import check_count
 from issrl.learner.rewards import Rewards, TimeRewards
 from issrl.learner.states import BuildContext, Cells, FinishedTrial
-from issrl.segmentation.cut_support import RecordedSteps, grid_cells, needed_cuts, step_returns, supported_cuts
+from issrl.segmentation.cut_support import RecordedSteps, grid_cells, needed_cuts, returns_to_go, step_returns, supported_cuts
 
 __all__ = ["GRID_CELLS", "GRID_CUTS_PER_FEATURE", "GRID_KEEP_T", "GRID_MIN_T", "ReturnGrid", "ReturnGridConfig"]
+
+import os
+ENVGRID = bool(os.environ.get("ISS_ENVGRID"))
+"""PROBE: the record's returns are the environment's rewards to go (a time limit: endless acting at the last reward)."""
 
 GRID_CELLS = 20
 """Cells the grid may have."""
@@ -79,7 +83,7 @@ class ReturnGridConfig:
 
     def check_with(self, rewards: Rewards) -> None:
         """The record's returns are per control step: the rewards must be `TimeRewards`."""
-        if not isinstance(rewards, TimeRewards):
+        if not isinstance(rewards, TimeRewards) and not (ENVGRID and rewards.scheme == "env"):
             raise ValueError(f"states.strategy='return-grid' rates cuts by returns per control step: it needs "
                              f"values.rewards.scheme='time', not {rewards.scheme!r}")
 
@@ -88,7 +92,6 @@ class ReturnGridConfig:
 
     def build(self, context: BuildContext) -> ReturnGrid:
         rewards = context.rewards
-        assert isinstance(rewards, TimeRewards)
         return ReturnGrid(context.dim, context.n_primitives, self.after, rewards,
                           sides=context.facts.lost_position_features)
 
@@ -125,6 +128,7 @@ class ReturnGrid(Cells):
         self._open = 0
         """Steps of the trial in progress (the record's last ones, their returns not yet known)."""
         self._built = False
+        self._env_rewards: list[float] = []
 
     # ------------------------------------------------------------------ the StateSpace protocol
     @property
@@ -189,6 +193,11 @@ class ReturnGrid(Cells):
         return None
 
     # ------------------------------------------------------------------ recording and building
+    def reward_seen(self, reward: float) -> None:
+        """PROBE (ISS_ENVGRID): the environment's reward of the step just observed."""
+        if ENVGRID and not self._built:
+            self._env_rewards.append(reward)
+
     def end_trial(self, trial: FinishedTrial) -> None:
         """The trial in progress ended (a termination, with the goal or not, or a time limit): its
         steps' returns to the end of the trial (`step_returns`)."""
@@ -196,8 +205,14 @@ class ReturnGrid(Cells):
             return
         last = np.arange(self._open) == self._open - 1
         r = self.rewards
-        returns = step_returns(last & trial.terminated, last & trial.success, last, r.gamma, r.step_cost, r.goal,
-                               r.failure)
+        if ENVGRID:
+            earned = np.array(self._env_rewards[-self._open:])
+            self._env_rewards = []
+            tail = np.where(last & ~np.asarray(trial.terminated), earned[-1] / (1.0 - r.gamma), 0.0)
+            returns = returns_to_go(earned, last, r.gamma, tail)
+        else:
+            returns = step_returns(last & trial.terminated, last & trial.success, last, r.gamma, r.step_cost, r.goal,
+                                   r.failure)
         self._returns.extend(returns.tolist())
         self._open = 0
         self.trials += 1
