@@ -151,7 +151,8 @@ class ReturnGrid(Cells):
     def classify_many(self, points: np.ndarray) -> np.ndarray:
         return grid_cells(self._augment(np.asarray(points, dtype=np.float64).reshape(-1, self.dim)), self.cuts)
 
-    def _advantage_directions(self, points: np.ndarray, primitives: np.ndarray, returns: np.ndarray) -> np.ndarray:
+    def _advantage_directions(self, points: np.ndarray, primitives: np.ndarray, returns: np.ndarray,
+                              baseline: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """PROBE: per primitive a least-squares fit of the return on the features; for each pair of
         fitted primitives the difference of their slopes, the direction along which their preference
         changes (ISS_ADV=pairs; ISS_ADV=mean: each primitive against the mean of the others)."""
@@ -161,11 +162,24 @@ class ReturnGrid(Cells):
         x = np.column_stack([points / scale, np.ones(len(points))])
         need = int(os.environ.get("ISS_ADV_MIN", "50"))
         slopes = {}
-        for a in range(self.n_primitives):
-            rows = primitives == a
-            if rows.sum() >= max(need, 2 * x.shape[1]):
+        fitted = [a for a in range(self.n_primitives) if (primitives == a).sum() >= max(need, 2 * x.shape[1])]
+        if baseline is None:
+            for a in fitted:
+                rows = primitives == a
                 coef, *_ = np.linalg.lstsq(x[rows], returns[rows], rcond=None)
                 slopes[a] = coef
+        elif len(fitted) >= 2:
+            # PROBE (ISS_ADV_BASE): one level per baseline cell shared by every primitive, each
+            # primitive's own slopes and intercept beside it (their differences are estimable).
+            keep = np.isin(primitives, fitted)
+            cells = np.unique(baseline[keep], return_inverse=True)[1]
+            blocks = [np.eye(cells.max() + 1)[cells]]
+            for a in fitted:
+                blocks.append(x[keep] * (primitives[keep] == a)[:, None])
+            coef, *_ = np.linalg.lstsq(np.column_stack(blocks), returns[keep], rcond=None)
+            start = cells.max() + 1
+            for i, a in enumerate(fitted):
+                slopes[a] = coef[start + i * x.shape[1]: start + (i + 1) * x.shape[1]]
         if len(slopes) < 2:
             return np.zeros((0, self.dim)), np.zeros(0)
         if mode == "mean" and len(slopes) > 2:
@@ -226,7 +240,15 @@ class ReturnGrid(Cells):
         raw = np.array(self._points).reshape(-1, self.dim)
         primitives, returns = np.array(self._primitives, dtype=np.int64), np.array(self._returns)
         if os.environ.get("ISS_ADV"):
-            self.directions, self.offsets = self._advantage_directions(raw, primitives, returns)
+            baseline = None
+            if os.environ.get("ISS_ADV_BASE"):   # PROBE: the axis grid's cells as the shared baseline
+                axis = RecordedSteps(raw, primitives, np.array(self._trial_of, dtype=np.int64), returns)
+                axis_found = supported_cuts(axis, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
+                                            max_per_feature=GRID_CUTS_PER_FEATURE)
+                axis_found = needed_cuts(axis, axis_found, self.n_primitives, GRID_KEEP_T)
+                baseline = grid_cells(raw, [sorted(c.threshold for c in axis_found if c.feature == k)
+                                            for k in range(self.dim)])
+            self.directions, self.offsets = self._advantage_directions(raw, primitives, returns, baseline)
         n_features = self.dim + len(self.directions)
         steps = RecordedSteps(self._augment(raw), primitives, np.array(self._trial_of, dtype=np.int64), returns)
         found = supported_cuts(steps, self.n_primitives, self.max_cells, "fit", min_t=GRID_MIN_T,
