@@ -23,6 +23,11 @@ from issrl.learner.values import QValues
 if TYPE_CHECKING:
     from issrl.learner.config import ActionsConfig
 
+import os
+_UCB = float(os.environ.get("ISS_UCB", "0"))
+_KNOWN = int(os.environ.get("ISS_KNOWN", "1"))
+"""PROBE: c of a count bonus when exploring, c x (spread of the known values) / sqrt(1 + uses)."""
+
 __all__ = ["ActionGenerator", "Macro", "eq2_primitive"]
 
 
@@ -116,6 +121,8 @@ class ActionGenerator:
             assert previous is not None
             return Macro(state, previous.action, s)
         untried = columns[~values.tried[state, columns]] if explore and values.tried is not None else columns[:0]
+        if explore and values.optimism is not None and _KNOWN > 1:  # PROBE: known after ISS_KNOWN uses
+            untried = columns[values.uses[state, columns] < _KNOWN]
         if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
         elif len(untried):

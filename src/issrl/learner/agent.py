@@ -29,6 +29,8 @@ from gymnasium import spaces
 
 from issrl.learner.action_generation import ActionGenerator, Macro
 from issrl.learner.config import ISSConfig
+import os
+_OPTU = bool(os.environ.get("ISS_OPTU"))
 from issrl.learner.facts import TaskFacts
 from issrl.learner.norm import Norm
 from issrl.learner.rewards import action_returns
@@ -189,6 +191,8 @@ class ISSAgent(TrialLearner):
         steps, env_return = 0, 0.0
         transitions: list[MacroTransition] = []
         trial_data: list[list[int]] = []
+        trial_rewards: list[float] = []  # PROBE (tie split): every control step's reward
+        stored_at: list[tuple[int, int]] = []  # PROBE (tie split): (datum, control step) of each stored step
         while True:
             primitive = actions.primitive(macro, s, rng)
             obs, reward, terminated, truncated, _ = env.step(primitive)
@@ -199,9 +203,15 @@ class ISSAgent(TrialLearner):
             env_return += float(reward)
             macro.steps += 1
             macro.earned.append(float(reward))
+            trial_rewards.append(float(reward))
+            if _OPTU and reward > 0 and rewards.scheme == "env":  # PROBE: optimism r_max / (1 - gamma)
+                bound = float(reward) / (1.0 - rewards.gamma)
+                if values.optimism is None or bound > values.optimism:
+                    values.optimism = bound
             index = states.observe(primitive, s, s_next, state)
             if index is not None:
                 macro.data.append(index)
+                stored_at.append((index, steps - 1))
             next_state = states.classify(s_next)
             success = is_success(terminated, truncated, float(reward), env_return, self.success_rule_)
             done = terminated or truncated
@@ -219,7 +229,9 @@ class ISSAgent(TrialLearner):
                         states.reweigh()
                     returns = action_returns([t.reward for t in transitions],
                                              [rewards.discount(t.steps) for t in transitions], terminated)
-                    states.end_trial(FinishedTrial(trial_data, returns, terminated, success))
+                    step_g = action_returns(trial_rewards, [rewards.discount(1)] * len(trial_rewards), terminated)
+                    data_returns = [(i, step_g[k]) for i, k in stored_at]
+                    states.end_trial(FinishedTrial(trial_data, returns, terminated, success, data_returns))
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)

@@ -133,7 +133,7 @@ class SegmentedStates:
         """The control steps of the trial in progress, while the thresholds are not yet known."""
         self._data_after_trial = 0
         """The data stored when the last trial ended (a trial that adds none may refine the radius)."""
-        self.splits = {"A": 0, "B": 0, "V": 0, "M": 0}
+        self.splits = {"A": 0, "B": 0, "V": 0, "M": 0, "T": 0}
         """Splits made so far by policy A (prediction), B (reward), the value split and the motion
         split, for diagnosis (not saved)."""
         store = DataStore(context.norm.weights, context.n_primitives, self._in_use().eps, config.beta, config.max_data)
@@ -241,6 +241,9 @@ class SegmentedStates:
     def end_trial(self, trial: FinishedTrial) -> None:
         """The value split's returns for each action's data (last action first), and the
         data-scaled thresholds while they are not known."""
+        if "tie" in self.config.split_by and trial.data_returns:
+            indices, values = zip(*trial.data_returns)
+            self.store.record_step_return(np.array(indices), np.array(values))
         if "value" in self.config.split_by:
             for data, value in zip(reversed(trial.data), reversed(trial.returns)):
                 if data:
@@ -263,6 +266,7 @@ class SegmentedStates:
             splits = segmentation.reward_resegment()
             valued = segmentation.value_resegment()
             splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued})
+            splits += segmentation.tie_resegment(skip={split.parent for split in splits})
         splits += segmentation.resegment()
         if not splits:
             return None

@@ -49,6 +49,8 @@ class FinishedTrial(NamedTuple):
     """Whether it ended in a terminal state (else at the time limit)."""
     success: bool
     """Whether it reached the goal."""
+    data_returns: list[tuple[int, float]] | None = None
+    """PROBE (tie split): each stored step's datum and the discounted return from that control step."""
 
 
 @dataclass(frozen=True)

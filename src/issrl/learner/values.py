@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from issrl.segmentation.transfer import transfer_q
+import os
+_KNOWN = int(os.environ.get("ISS_KNOWN", "1"))
 
 if TYPE_CHECKING:
     from issrl.learner.states import StateSpace
@@ -53,6 +55,8 @@ class QValues:
                  track_tried: bool = False) -> None:
         self.n_primitives = n_primitives
         self.initial_q = initial_q
+        self.optimism: float | None = None
+        """PROBE (ISS_OPTU): the value of an untried action in the bootstrap, once set."""
         self.with_targets = with_targets
         self.q = np.full((n_states, n_primitives + (n_states if with_targets else 0)), initial_q)
         self.targets = np.zeros((n_states, n_states), dtype=bool)
@@ -88,8 +92,14 @@ class QValues:
         q = self.q[state, columns]
         if self.tried is not None:
             tried = self.tried[state, columns]
+            if self.optimism is not None and _KNOWN > 1:
+                tried = self.uses[state, columns] >= _KNOWN
             if tried.any():
+                if self.optimism is not None and not tried.all():  # PROBE (ISS_OPTU)
+                    return max(float(q[tried].max()), self.optimism)
                 return float(q[tried].max())
+            if self.optimism is not None:
+                return self.optimism
         return float(q.max())
 
     def add_target(self, state: int, successor: int, action: int) -> None:

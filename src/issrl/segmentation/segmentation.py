@@ -33,7 +33,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import os
+
 import numpy as np
+from scipy import stats
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
 
@@ -45,7 +48,16 @@ from issrl.segmentation.nearest import IncrementalNearest
 
 __all__ = ["SPLIT_POLICIES", "Segmentation", "Split"]
 
-SPLIT_POLICIES = ("prediction", "reward", "value", "motion")
+_TIE_NEED = int(os.environ.get("TIE_NEED", "3"))
+"""PROBE (tie split): a pair of primitives is tested once each has TIE_NEED x (dim + 1) step
+returns in the state (data, or visits with TIE_VISITS=1)."""
+_TIE_VISITS = bool(os.environ.get("TIE_VISITS"))
+_TIE_BIND = bool(os.environ.get("TIE_BIND"))
+"""PROBE: the tie binds as a cut side along its direction (an extra axis of the side table)."""
+_TIE_P = float(os.environ["TIE_P"]) if "TIE_P" in os.environ else None
+"""PROBE: the tie's F-test level (unset: value_split_p)."""
+
+SPLIT_POLICIES = ("prediction", "reward", "value", "motion", "tie")
 """The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, "value"
 (V, after U-Tree: the returns that followed one primitive differ between the halves; it needs the
 returns recorded per datum, `DataStore.record_return`) and "motion" (M: a sensor output moves one
@@ -134,6 +146,10 @@ class Segmentation:
         self._centroids: dict[int, np.ndarray] = {}
         self._sides: list[tuple[CutSide, ...]] = [()]
         self._sides_flat: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._tie_axes = np.zeros((0, store.dim))
+        """PROBE (TIE_BIND): unit directions in scaled coordinates; side axis dim + k is the
+        projection on row k."""
+        self._tie_checked: dict[tuple[int, int], int] = {}
         self._last_query: tuple[tuple[int, bytes], tuple[tuple[np.ndarray, np.ndarray], int]] | None = None
 
     # ------------------------------------------------------------------ lookups
@@ -168,10 +184,16 @@ class Segmentation:
         if not self._sides[state]:
             return state
         scaled = self.store.scaled(np.asarray(s, dtype=np.float64))
-        allowed = self._states_on_sides(scaled)
+        allowed = self._states_on_sides(self._augmented(scaled))
         if allowed[state]:
             return state
         return self._nearest_allowed(scaled, allowed)
+
+    def _augmented(self, scaled: np.ndarray) -> np.ndarray:
+        """Scaled coordinates followed by their projections on the tie directions (PROBE)."""
+        if not len(self._tie_axes):
+            return scaled
+        return np.concatenate([scaled, scaled @ self._tie_axes.T], axis=-1)
 
     def classify_many(self, points: np.ndarray) -> np.ndarray:
         """`classify` of each row of `points` at once (one k-d tree over the representatives)."""
@@ -181,8 +203,9 @@ class Segmentation:
         scaled = self.store.scaled(np.asarray(points, dtype=np.float64))
         _, nearest = cKDTree(self.store.scaled(self.store.s[:n])).query(scaled)
         states = self.labels[np.asarray(nearest, dtype=np.int64)].astype(np.int64)
-        for row in np.flatnonzero(~self._on_sides(states, scaled)):
-            states[row] = self._nearest_allowed(scaled[row], self._states_on_sides(scaled[row]))
+        augmented = self._augmented(scaled)
+        for row in np.flatnonzero(~self._on_sides(states, augmented)):
+            states[row] = self._nearest_allowed(scaled[row], self._states_on_sides(augmented[row]))
         return states
 
     def cut_sides(self, state: int) -> tuple[CutSide, ...]:
@@ -296,7 +319,15 @@ class Segmentation:
         self._index = IncrementalNearest(store.dim)
         for i in range(store.n):
             self._index.add(store.scaled(store.s[i]), i)
-        self._sides = [tuple(CutSide(side.axis, side.threshold * float(ratio[side.axis]), side.beyond) for side in sides)
+        dim = store.dim
+        factor = np.ones(dim + len(self._tie_axes))
+        factor[:dim] = ratio
+        if len(self._tie_axes):
+            turned = self._tie_axes / ratio
+            lengths = np.linalg.norm(turned, axis=1)
+            self._tie_axes = turned / lengths[:, None]
+            factor[dim:] = 1.0 / lengths
+        self._sides = [tuple(CutSide(side.axis, side.threshold * float(factor[side.axis]), side.beyond) for side in sides)
                        for sides in self._sides]
         self._sides_flat = None
         self._last_query = None
@@ -314,12 +345,14 @@ class Segmentation:
             "model_intercept": np.array([self._models[k].intercept for k in keys]).reshape(-1, dim),
             "model_variance": np.array([self._models[k].residual_variance for k in keys], dtype=np.float64),
             "model_n": np.array([self._models[k].n_data for k in keys], dtype=np.int64),
+            "tie_axes": self._tie_axes.copy(),
         }
         values = {
             "n_states": self.n_states,
             "fitted_size": [[k[0], k[1], v] for k, v in sorted(self._fitted_size.items())],
             "reward_checked": [[k[0], k[1], v] for k, v in sorted(self._reward_checked.items())],
             "value_checked": [[k[0], k[1], v] for k, v in sorted(self._value_checked.items())],
+            "tie_checked": [[k[0], k[1], v] for k, v in sorted(self._tie_checked.items())],
             "dirty": sorted(self._dirty),
             "cut_sides": [[[side.axis, side.threshold, side.beyond] for side in sides] for sides in self._sides],
         }
@@ -353,6 +386,8 @@ class Segmentation:
         self._fitted_size = {(int(a), int(b)): int(v) for a, b, v in values["fitted_size"]}
         self._reward_checked = {(int(a), int(b)): int(v) for a, b, v in values["reward_checked"]}
         self._value_checked = {(int(a), int(b)): int(v) for a, b, v in values["value_checked"]}
+        self._tie_checked = {(int(a), int(b)): int(v) for a, b, v in values.get("tie_checked", [])}
+        self._tie_axes = np.asarray(arrays.get("tie_axes", np.zeros((0, store.dim))), dtype=np.float64).reshape(-1, store.dim)
         self._dirty = {int(k) for k in values["dirty"]}
         self._sides = [tuple(CutSide(int(axis), float(threshold), bool(beyond)) for axis, threshold, beyond in sides)
                        for sides in saved_sides]
@@ -502,6 +537,101 @@ class Segmentation:
             if halves is not None:
                 splits.append(self._keep_split(state, halves, "M", split_states, cut))
         return splits
+
+    def tie_resegment(self, skip: set[int]) -> list[Split]:
+        """PROBE (tie split): split a state where two primitives' fitted returns tie.
+
+        For each state not in `skip` and each pair of primitives with the need in step returns,
+        a weighted least-squares line of each primitive's mean step return per datum on the
+        scaled sensor output; the state's data are divided by the sign of the lines' difference,
+        kept if an F-test finds the slopes differ (against one slope shared by both, separate
+        levels) and both sides keep `min_region_data`. The pair of smallest p is taken.
+        """
+        splits: list[Split] = []
+        store = self.store
+        n, dim, n_primitives = store.n, store.dim, store.n_primitives
+        if "tie" not in self.split_by or n == 0:
+            return splits
+        level = self.value_split_p if _TIE_P is None else _TIE_P
+        need = _TIE_NEED * (dim + 1)
+        counts = store.step_return_count[:n]
+        labels, primitives = self.labels[:n], store.primitive[:n]
+        size = self.n_states * n_primitives
+        pair = labels * n_primitives + primitives
+        has = counts > 0
+        support = np.bincount(pair[has], weights=counts[has] if _TIE_VISITS else None, minlength=size)
+        support = support.reshape(self.n_states, n_primitives)
+        split_states = set(skip)
+        for state in range(self.n_states):
+            if state in split_states or self.n_states >= self.max_states:
+                continue
+            ready = np.flatnonzero(support[state] >= need)
+            if len(ready) < 2:
+                continue
+            best: tuple[float, np.ndarray, float] | None = None
+            for i, a in enumerate(ready):
+                for b in ready[i + 1:]:
+                    key = (state, int(a) * n_primitives + int(b))
+                    if not self._due(key, int(min(support[state, a], support[state, b])), self._tie_checked):
+                        continue
+                    found = self._tie_fit(state, int(a), int(b))
+                    if found is not None and found[0] <= level and (best is None or found[0] < best[0]):
+                        best = found
+            if best is None:
+                continue
+            _, direction, offset = best
+            members = self.members(state)
+            points = store.scaled(store.s[members])
+            beyond = points @ direction + offset > 0
+            halves = self._halves_if_large(members[~beyond], members[beyond])
+            if halves is None:
+                continue
+            cut = None
+            if _TIE_BIND:
+                length = float(np.linalg.norm(direction))
+                self._tie_axes = np.vstack([self._tie_axes, direction / length])
+                cut = AxisCut(dim + len(self._tie_axes) - 1, -offset / length, 1.0)
+            splits.append(self._keep_split(state, halves, "T", split_states, cut))
+        return splits
+
+    def _tie_fit(self, state: int, a: int, b: int) -> tuple[float, np.ndarray, float] | None:
+        """The F-test's p, and the difference of primitive a's and b's fitted lines (slope, level)."""
+        store = self.store
+        n = store.n
+        rows_of = {}
+        for m in (a, b):
+            rows_of[m] = np.flatnonzero((self.labels[:n] == state) & (store.primitive[:n] == m)
+                                        & (store.step_return_count[:n] > 0))
+        dim = store.dim
+        fits, rss_full = [], 0.0
+        xs, ys, ws = [], [], []
+        for m in (a, b):
+            rows = rows_of[m]
+            x = store.scaled(store.s[rows])
+            y = store.step_return_sum[rows] / store.step_return_count[rows]
+            w = np.sqrt(store.step_return_count[rows].astype(np.float64))
+            design = np.column_stack([x, np.ones(len(rows))])
+            coef, *_ = np.linalg.lstsq(design * w[:, None], y * w, rcond=None)
+            rss_full += float(np.sum(((design @ coef - y) * w) ** 2))
+            fits.append(coef)
+            xs.append(x), ys.append(y), ws.append(w)
+        n_rows = sum(len(y) for y in ys)
+        dof = n_rows - 2 * (dim + 1)
+        if dof <= 0:
+            return None
+        shared = np.vstack([np.column_stack([xs[0], np.ones(len(ys[0])), np.zeros(len(ys[0]))]),
+                            np.column_stack([xs[1], np.zeros(len(ys[1])), np.ones(len(ys[1]))])])
+        y, w = np.concatenate(ys), np.concatenate(ws)
+        coef, *_ = np.linalg.lstsq(shared * w[:, None], y * w, rcond=None)
+        rss_shared = float(np.sum(((shared @ coef - y) * w) ** 2))
+        if rss_full <= 0.0:
+            return None
+        f_value = max(rss_shared - rss_full, 0.0) / dim / (rss_full / dof)
+        p = float(stats.f.sf(f_value, dim, dof))
+        difference = fits[0] - fits[1]
+        if not np.any(difference[:dim]):
+            return None
+        return p, difference[:dim], float(difference[dim])
 
     @staticmethod
     def _due(key: tuple[int, int], support: int, checked: dict[tuple[int, int], int]) -> bool:
