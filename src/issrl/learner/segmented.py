@@ -32,7 +32,7 @@ from issrl.learner.rewards import Rewards
 from issrl.learner.scales import Scales, scales_from_steps
 from issrl.learner.states import BuildContext, FinishedTrial, LocalModels
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.segmentation import SPLIT_POLICIES, Segmentation
+from issrl.segmentation.segmentation import _TIE_GATE, SPLIT_POLICIES, Segmentation
 from issrl.segmentation.transfer import count_matrix
 
 __all__ = ["SegmentationConfig", "SegmentedStates"]
@@ -264,8 +264,9 @@ class SegmentedStates:
         splits = []
         if end_of_trial:
             splits = segmentation.reward_resegment()
-            valued = segmentation.value_resegment()
-            splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued})
+            held = segmentation.tie_unready() if _TIE_GATE and "tie" in self.config.split_by else set()
+            valued = segmentation.value_resegment(skip=held)
+            splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)
             splits += segmentation.tie_resegment(skip={split.parent for split in splits})
         splits += segmentation.resegment()
         if not splits:

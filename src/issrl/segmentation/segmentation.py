@@ -54,6 +54,12 @@ returns in the state (data, or visits with TIE_VISITS=1)."""
 _TIE_VISITS = bool(os.environ.get("TIE_VISITS"))
 _TIE_BIND = bool(os.environ.get("TIE_BIND"))
 """PROBE: the tie binds as a cut side along its direction (an extra axis of the side table)."""
+_TIE_REVERSE = bool(os.environ.get("TIE_REVERSE"))
+"""PROBE: keep a tie only where the two primitives' mean step returns on each side favour the one
+its lines favour there (the cut changes the better primitive, U-Tree's question)."""
+_TIE_GATE = bool(os.environ.get("TIE_GATE"))
+"""PROBE: the value and motion splits hold back in a state until two of its primitives have the
+tie's need."""
 _TIE_P = float(os.environ["TIE_P"]) if "TIE_P" in os.environ else None
 """PROBE: the tie's F-test level (unset: value_split_p)."""
 
@@ -467,7 +473,7 @@ class Segmentation:
             splits.append(self._keep_split(state, halves, "B", split_states))
         return splits
 
-    def value_resegment(self) -> list[Split]:
+    def value_resegment(self, skip: set[int] | None = None) -> list[Split]:
         """Split regions where the returns that followed one primitive differ between the halves
         (the value split, beyond the paper; after McCallum's U-Tree).
 
@@ -485,7 +491,7 @@ class Segmentation:
         pair = np.where(counts > 0, labels * n_primitives + primitives, -1)
         support_by = np.bincount(pair[pair >= 0], weights=counts[pair >= 0], minlength=self.n_states * n_primitives)
         data_by = np.bincount(pair[pair >= 0], minlength=self.n_states * n_primitives)
-        split_states: set[int] = set()
+        split_states: set[int] = set(skip or ())
         for flat in np.flatnonzero(data_by >= 2 * self.min_outcome_support):
             state, m = divmod(int(flat), n_primitives)
             if state in split_states:
@@ -568,7 +574,7 @@ class Segmentation:
             ready = np.flatnonzero(support[state] >= need)
             if len(ready) < 2:
                 continue
-            best: tuple[float, np.ndarray, float] | None = None
+            best: tuple[float, np.ndarray, float, int, int] | None = None
             for i, a in enumerate(ready):
                 for b in ready[i + 1:]:
                     key = (state, int(a) * n_primitives + int(b))
@@ -576,13 +582,15 @@ class Segmentation:
                         continue
                     found = self._tie_fit(state, int(a), int(b))
                     if found is not None and found[0] <= level and (best is None or found[0] < best[0]):
-                        best = found
+                        best = (*found, int(a), int(b))
             if best is None:
                 continue
-            _, direction, offset = best
+            _, direction, offset, a, b = best
             members = self.members(state)
             points = store.scaled(store.s[members])
             beyond = points @ direction + offset > 0
+            if _TIE_REVERSE and not self._tie_reverses(members, beyond, a, b):
+                continue
             halves = self._halves_if_large(members[~beyond], members[beyond])
             if halves is None:
                 continue
@@ -593,6 +601,36 @@ class Segmentation:
                 cut = AxisCut(dim + len(self._tie_axes) - 1, -offset / length, 1.0)
             splits.append(self._keep_split(state, halves, "T", split_states, cut))
         return splits
+
+    def tie_unready(self) -> set[int]:
+        """PROBE (TIE_GATE): the states in which fewer than two primitives have the tie's need."""
+        store = self.store
+        n = store.n
+        need = _TIE_NEED * (store.dim + 1)
+        counts = store.step_return_count[:n]
+        pair = self.labels[:n] * store.n_primitives + store.primitive[:n]
+        has = counts > 0
+        support = np.bincount(pair[has], weights=counts[has] if _TIE_VISITS else None,
+                              minlength=self.n_states * store.n_primitives).reshape(self.n_states, store.n_primitives)
+        return {int(s) for s in np.flatnonzero((support >= need).sum(axis=1) < 2)}
+
+    def _tie_reverses(self, members: np.ndarray, beyond: np.ndarray, a: int, b: int) -> bool:
+        """Whether a's mean step return exceeds b's beyond the tie (where a's line is above) and
+        falls below it on the other side, each mean weighted by visits."""
+        store = self.store
+        counts = store.step_return_count[members]
+        sums = store.step_return_sum[members]
+        primitives = store.primitive[members]
+        gaps = []
+        for side in (beyond, ~beyond):
+            means = []
+            for m in (a, b):
+                rows = side & (primitives == m) & (counts > 0)
+                if not rows.any():
+                    return False
+                means.append(sums[rows].sum() / counts[rows].sum())
+            gaps.append(means[0] - means[1])
+        return gaps[0] > 0 > gaps[1]
 
     def _tie_fit(self, state: int, a: int, b: int) -> tuple[float, np.ndarray, float] | None:
         """The F-test's p, and the difference of primitive a's and b's fitted lines (slope, level)."""
