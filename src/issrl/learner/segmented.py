@@ -264,10 +264,17 @@ class SegmentedStates:
         splits = []
         if end_of_trial:
             splits = segmentation.reward_resegment()
-            held = segmentation.tie_unready() if _TIE_GATE and "tie" in self.config.split_by else set()
-            valued = segmentation.value_resegment(skip=held)
-            splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)
-            splits += segmentation.tie_resegment(skip={split.parent for split in splits})
+            if _TIE_GATE and "tie" in self.config.split_by:
+                tied = segmentation.tie_resegment(skip={split.parent for split in splits})
+                held = {split.parent for split in splits + tied}
+                if not (_TIE_GATE == "first" and segmentation.ties_made()):
+                    held |= segmentation.tie_unready()
+                valued = segmentation.value_resegment(skip=held)
+                splits += tied + valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)
+            else:
+                valued = segmentation.value_resegment()
+                splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued})
+                splits += segmentation.tie_resegment(skip={split.parent for split in splits})
         splits += segmentation.resegment()
         if not splits:
             return None

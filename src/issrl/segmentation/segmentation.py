@@ -57,9 +57,11 @@ _TIE_BIND = bool(os.environ.get("TIE_BIND"))
 _TIE_REVERSE = bool(os.environ.get("TIE_REVERSE"))
 """PROBE: keep a tie only where the two primitives' mean step returns on each side favour the one
 its lines favour there (the cut changes the better primitive, U-Tree's question)."""
-_TIE_GATE = bool(os.environ.get("TIE_GATE"))
-"""PROBE: the value and motion splits hold back in a state until two of its primitives have the
-tie's need."""
+_TIE_GATE = os.environ.get("TIE_GATE")
+"""PROBE: the tie split runs first, and the value and motion splits hold back in a state until two
+of its primitives have the tie's need (TIE_GATE=first: only until the first tie is made)."""
+_TIE_PARALLEL = float(os.environ["TIE_PARALLEL"]) if "TIE_PARALLEL" in os.environ else None
+"""PROBE: no tie whose direction's |cos| with an earlier tie's exceeds this (the MountainCar ladder)."""
 _TIE_P = float(os.environ["TIE_P"]) if "TIE_P" in os.environ else None
 """PROBE: the tie's F-test level (unset: value_split_p)."""
 
@@ -591,6 +593,9 @@ class Segmentation:
             beyond = points @ direction + offset > 0
             if _TIE_REVERSE and not self._tie_reverses(members, beyond, a, b):
                 continue
+            if _TIE_PARALLEL is not None and len(self._tie_axes) and np.max(
+                np.abs(self._tie_axes @ direction)) > _TIE_PARALLEL * float(np.linalg.norm(direction)):
+                continue
             halves = self._halves_if_large(members[~beyond], members[beyond])
             if halves is None:
                 continue
@@ -601,6 +606,10 @@ class Segmentation:
                 cut = AxisCut(dim + len(self._tie_axes) - 1, -offset / length, 1.0)
             splits.append(self._keep_split(state, halves, "T", split_states, cut))
         return splits
+
+    def ties_made(self) -> int:
+        """PROBE (TIE_GATE=first): how many tie cuts are bound."""
+        return len(self._tie_axes)
 
     def tie_unready(self) -> set[int]:
         """PROBE (TIE_GATE): the states in which fewer than two primitives have the tie's need."""
