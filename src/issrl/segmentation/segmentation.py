@@ -62,6 +62,8 @@ _TIE_GATE = os.environ.get("TIE_GATE")
 of its primitives have the tie's need (TIE_GATE=first: only until the first tie is made)."""
 _TIE_PARALLEL = float(os.environ["TIE_PARALLEL"]) if "TIE_PARALLEL" in os.environ else None
 """PROBE: no tie whose direction's |cos| with an earlier tie's exceeds this (the MountainCar ladder)."""
+_TIE_GLOBAL = bool(os.environ.get("TIE_GLOBAL"))
+"""PROBE: the tie is fitted over the whole record and cuts every state it crosses."""
 _TIE_P = float(os.environ["TIE_P"]) if "TIE_P" in os.environ else None
 """PROBE: the tie's F-test level (unset: value_split_p)."""
 
@@ -570,6 +572,8 @@ class Segmentation:
         support = np.bincount(pair[has], weights=counts[has] if _TIE_VISITS else None, minlength=size)
         support = support.reshape(self.n_states, n_primitives)
         split_states = set(skip)
+        if _TIE_GLOBAL:
+            return self._global_tie(support.sum(axis=0), need, level, split_states)
         for state in range(self.n_states):
             if state in split_states or self.n_states >= self.max_states:
                 continue
@@ -607,6 +611,49 @@ class Segmentation:
             splits.append(self._keep_split(state, halves, "T", split_states, cut))
         return splits
 
+    def _global_tie(self, support: np.ndarray, need: float, level: float, split_states: set[int]) -> list[Split]:
+        """PROBE (TIE_GLOBAL): the tie fitted over the whole record, pair by pair; the best new one
+        (no |cos| above 0.9 with a bound tie) cuts every state with data on both of its sides."""
+        store = self.store
+        n_primitives, dim = store.n_primitives, store.dim
+        ready = np.flatnonzero(support >= need)
+        best: tuple[float, np.ndarray, float] | None = None
+        for i, a in enumerate(ready):
+            for b in ready[i + 1:]:
+                key = (-1, int(a) * n_primitives + int(b))
+                if not self._due(key, int(min(support[a], support[b])), self._tie_checked):
+                    continue
+                found = self._tie_fit(None, int(a), int(b))
+                if found is None or found[0] > level or (best is not None and found[0] >= best[0]):
+                    continue
+                length = float(np.linalg.norm(found[1]))
+                if len(self._tie_axes) and np.max(np.abs(self._tie_axes @ found[1])) > 0.9 * length:
+                    continue
+                best = found
+        splits: list[Split] = []
+        if best is None:
+            return splits
+        _, direction, offset = best
+        length = float(np.linalg.norm(direction))
+        axis = direction / length
+        made = False
+        for state in range(self.n_states):
+            if state in split_states or self.n_states >= self.max_states:
+                continue
+            members = self.members(state)
+            if not len(members):
+                continue
+            beyond = store.scaled(store.s[members]) @ direction + offset > 0
+            if beyond.all() or not beyond.any():
+                continue
+            halves = members[~beyond], members[beyond]
+            if not made:
+                self._tie_axes = np.vstack([self._tie_axes, axis])
+                made = True
+            cut = AxisCut(dim + len(self._tie_axes) - 1, -offset / length, 1.0)
+            splits.append(self._keep_split(state, halves, "T", split_states, cut))
+        return splits
+
     def ties_made(self) -> int:
         """PROBE (TIE_GATE=first): how many tie cuts are bound."""
         return len(self._tie_axes)
@@ -641,14 +688,15 @@ class Segmentation:
             gaps.append(means[0] - means[1])
         return gaps[0] > 0 > gaps[1]
 
-    def _tie_fit(self, state: int, a: int, b: int) -> tuple[float, np.ndarray, float] | None:
-        """The F-test's p, and the difference of primitive a's and b's fitted lines (slope, level)."""
+    def _tie_fit(self, state: int | None, a: int, b: int) -> tuple[float, np.ndarray, float] | None:
+        """The F-test's p, and the difference of primitive a's and b's fitted lines (slope, level),
+        over the state's data (state None: over every datum, TIE_GLOBAL)."""
         store = self.store
         n = store.n
         rows_of = {}
+        within = np.ones(n, dtype=bool) if state is None else self.labels[:n] == state
         for m in (a, b):
-            rows_of[m] = np.flatnonzero((self.labels[:n] == state) & (store.primitive[:n] == m)
-                                        & (store.step_return_count[:n] > 0))
+            rows_of[m] = np.flatnonzero(within & (store.primitive[:n] == m) & (store.step_return_count[:n] > 0))
         dim = store.dim
         fits, rss_full = [], 0.0
         xs, ys, ws = [], [], []
