@@ -267,7 +267,10 @@ class SegmentedStates:
             if _TIE_GATE and "tie" in self.config.split_by:
                 tied = segmentation.tie_resegment(skip={split.parent for split in splits})
                 held = {split.parent for split in splits + tied}
-                if not (_TIE_GATE == "first" and segmentation.ties_made()):
+                if _TIE_GATE == "root":
+                    if segmentation.n_states == 1 and not segmentation.tie_tested():
+                        held.add(0)
+                elif not (_TIE_GATE == "first" and segmentation.ties_made()):
                     held |= segmentation.tie_unready()
                 valued = segmentation.value_resegment(skip=held)
                 splits += tied + valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)

@@ -59,11 +59,15 @@ _TIE_REVERSE = bool(os.environ.get("TIE_REVERSE"))
 its lines favour there (the cut changes the better primitive, U-Tree's question)."""
 _TIE_GATE = os.environ.get("TIE_GATE")
 """PROBE: the tie split runs first, and the value and motion splits hold back in a state until two
-of its primitives have the tie's need (TIE_GATE=first: only until the first tie is made)."""
+of its primitives have the tie's need (TIE_GATE=first: only until the first tie is made; root:
+only the one first state, until a tie is first fitted)."""
 _TIE_PARALLEL = float(os.environ["TIE_PARALLEL"]) if "TIE_PARALLEL" in os.environ else None
 """PROBE: no tie whose direction's |cos| with an earlier tie's exceeds this (the MountainCar ladder)."""
 _TIE_GLOBAL = bool(os.environ.get("TIE_GLOBAL"))
 """PROBE: the tie is fitted over the whole record and cuts every state it crosses."""
+_TIE_ROUNDOFF = bool(os.environ.get("TIE_ROUNDOFF"))
+"""PROBE: no tie where the returns differ only by round-off (a task's truncated trials of a constant
+reward give every step the same return, whose F-test otherwise reads the rounding)."""
 _TIE_P = float(os.environ["TIE_P"]) if "TIE_P" in os.environ else None
 """PROBE: the tie's F-test level (unset: value_split_p)."""
 
@@ -654,6 +658,10 @@ class Segmentation:
             splits.append(self._keep_split(state, halves, "T", split_states, cut))
         return splits
 
+    def tie_tested(self) -> bool:
+        """PROBE (TIE_GATE=root): whether any tie has been fitted yet."""
+        return bool(self._tie_checked)
+
     def ties_made(self) -> int:
         """PROBE (TIE_GATE=first): how many tie cuts are bound."""
         return len(self._tie_axes)
@@ -717,6 +725,8 @@ class Segmentation:
         shared = np.vstack([np.column_stack([xs[0], np.ones(len(ys[0])), np.zeros(len(ys[0]))]),
                             np.column_stack([xs[1], np.zeros(len(ys[1])), np.ones(len(ys[1]))])])
         y, w = np.concatenate(ys), np.concatenate(ws)
+        if _TIE_ROUNDOFF and np.ptp(y) <= 1e-9 * (1.0 + float(np.abs(y).max())):
+            return None
         coef, *_ = np.linalg.lstsq(shared * w[:, None], y * w, rcond=None)
         rss_shared = float(np.sum(((shared @ coef - y) * w) ** 2))
         if rss_full <= 0.0:
