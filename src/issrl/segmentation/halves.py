@@ -16,6 +16,9 @@ from scipy.stats import ks_2samp
 
 __all__ = ["goal_shares_differ", "returns_differ"]
 
+import os
+_EXACT = bool(os.environ.get("ISS_EXACT"))
+
 Outcomes = list[list[int]]
 """[[goals, others] of the first half, [goals, others] of the second]."""
 
@@ -33,6 +36,10 @@ def goal_shares_differ(table: Outcomes, gap: float) -> bool:
 def returns_differ(first: np.ndarray, second: np.ndarray, p: float) -> bool:
     """A two-sample Kolmogorov-Smirnov test on the two halves' returns gives a p-value <= `p`
     (scipy's exact p-value where it can compute one, else its asymptotic one, without a warning)."""
+    if _EXACT:  # PROBE: returns equal but for rounding do not differ
+        both = np.concatenate([first, second])
+        if np.ptp(both) <= 1e-9 * (1.0 + float(np.abs(both).max())):
+            return False
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="ks_2samp: Exact calculation unsuccessful", category=RuntimeWarning)
         return bool(ks_2samp(first, second).pvalue <= p)
