@@ -68,6 +68,9 @@ _TIE_GLOBAL = bool(os.environ.get("TIE_GLOBAL"))
 _TIE_ROUNDOFF = bool(os.environ.get("TIE_ROUNDOFF"))
 """PROBE: no tie where the returns differ only by round-off (a task's truncated trials of a constant
 reward give every step the same return, whose F-test otherwise reads the rounding)."""
+_EVEN_HALVES = bool(os.environ.get("ISS_EVEN_HALVES"))
+"""PROBE: where one primitive's returns in a state are equal but for rounding, the value split
+halves the state by 2-means (a deliberate cut without evidence, in place of F52's accident)."""
 _TIE_P = float(os.environ["TIE_P"]) if "TIE_P" in os.environ else None
 """PROBE: the tie's F-test level (unset: value_split_p)."""
 
@@ -508,6 +511,11 @@ class Segmentation:
                 continue
             rows = np.flatnonzero(pair == flat)
             mean_return = store.return_sum[rows] / counts[rows]
+            if _EVEN_HALVES and np.ptp(mean_return) <= 1e-9 * (1.0 + float(np.abs(mean_return).max())):
+                halves = self._two_means(self.members(state), None)
+                if halves is not None:
+                    splits.append(self._keep_split(state, halves, "V", split_states))
+                continue
             halves = self._halves_seeded_by(state, rows, mean_return > np.median(mean_return))
             if halves is None:
                 continue
