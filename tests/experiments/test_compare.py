@@ -214,7 +214,7 @@ def test_every_run_s_setup_is_json_data_that_names_the_learner_s_settings():
         env.close()
     env = TASKS["MountainCar-v0"].make_env()
     assert run_setup("iss", TASKS["MountainCar-v0"], env)["learner"]["config"]["states"]["split_by"] == [
-        "motion", "reward", "value"]
+        "motion", "reward", "value", "tie"]
     tiles = run_setup("tilecoding", TASKS["MountainCar-v0"], env)["learner"]
     assert (tiles["class"], tiles["gamma"], tiles["step_size"], tiles["coder"]["tilings"]) == ("SarsaLambdaAgent", 1.0, 0.5, 8)
 

@@ -204,6 +204,23 @@ def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
 
 
+def test_the_default_balances_the_pole_by_a_tie_cut_and_resumes_exactly(tmp_path):
+    # CartPole pays +1 a step, so the tie split acts: on seed 0 the first tie cut comes within 50
+    # episodes and the pole stays up for all 500 steps of each of episodes 61-80 (F53).
+    env = gym.make("CartPole-v1")
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0)
+    first = agent.train(env, 50)
+    assert max(first.steps[:20]) < 30 and agent.states_.splits["T"] >= 1
+    assert len(agent.states_.segmentation.tie_directions()) == agent.states_.splits["T"]
+    assert agent.values_.optimism == pytest.approx(100.0)  # +1 over 1 - 0.99
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    straight = _rows(agent.train(env, 30))
+    resumed = _rows(loaded.train(env, 30))
+    assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
+    assert [row["steps"] for row in straight[-20:]] == [500] * 20
+
+
 def test_replay_changes_learning_only_when_asked():
     plain, _ = trained(trials=15)
     replayed, _ = trained(trials=15, values={"replay_backward": True})

@@ -11,7 +11,7 @@ from issrl.learner.action_generation import ActionGenerator
 from issrl.learner.config import ActionsConfig, ISSConfig, ValuesConfig
 from issrl.learner.facts import LostObjects, TaskFacts
 from issrl.learner.rewards import EnvRewards, PaperRewards
-from issrl.learner.values import QValues
+from issrl.learner.values import KNOWN_AFTER, QValues
 from issrl.trials import return_rule
 from tests.tasks import Pit
 
@@ -58,6 +58,37 @@ def test_an_untried_action_comes_first_only_when_exploring():
     s = np.zeros(1)
     assert chooser.choose(values, None, 0, s, rng, explore=True).action == 0
     assert chooser.choose(values, None, 0, s, rng, explore=False).action == 1
+
+
+def test_a_positive_reward_makes_actions_not_yet_known_optimistic_by_hand():
+    values = QValues(n_states=1, n_primitives=2, initial_q=0.0, with_targets=False, track_tried=True)
+    values.see_reward(-1.0, EnvRewards(gamma=0.9), terminated=False)
+    values.see_reward(2.0, PaperRewards(), terminated=False)
+    values.see_reward(5.0, EnvRewards(gamma=0.9), terminated=True)  # a goal's reward, as the point task's
+    assert values.optimism is None, "no positive reward of the environment's own on a step that went on yet"
+    values.see_reward(0.5, EnvRewards(gamma=0.9), terminated=False)
+    values.see_reward(1.0, EnvRewards(gamma=0.9), terminated=False)
+    values.see_reward(0.2, EnvRewards(gamma=0.9), terminated=False)
+    assert values.optimism == pytest.approx(10.0)  # the largest, 1, over 1 - 0.9
+    for _ in range(KNOWN_AFTER - 1):
+        values.update(0, 0, 3.0, 0.0, 1.0, 0.9, True)
+    assert values.best(0, np.arange(2)) == pytest.approx(10.0), "neither action known yet"
+    chooser = ActionGenerator(ActionsConfig(epsilon=0.0), 2, LostObjects(), np.ones(1))
+    assert {chooser.choose(values, None, 0, np.zeros(1), np.random.default_rng(k), explore=True).action
+            for k in range(8)} == {0, 1}, "19 uses: action 0 is still tried as if unknown"
+    values.update(0, 0, 30.0, 0.0, 1.0, 0.9, True)
+    assert values.best(0, np.arange(2)) == pytest.approx(30.0), "known after 20 uses, and above the bound"
+    values.update(0, 0, 3.0, 0.0, 1.0, 0.9, True)
+    assert values.best(0, np.arange(2)) == pytest.approx(10.0), "action 1, unknown, is worth the bound"
+    assert chooser.choose(values, None, 0, np.zeros(1), np.random.default_rng(0), explore=True).action == 1
+    again = QValues.from_arrays(values.arrays(), 2, 0.0, 1, False, track_tried=True)
+    assert again.optimism == pytest.approx(10.0)
+
+
+def test_without_tracking_what_was_tried_no_value_is_optimistic():
+    values = QValues(n_states=1, n_primitives=2, initial_q=0.0, with_targets=False, track_tried=False)
+    values.see_reward(1.0, EnvRewards(gamma=0.9), terminated=False)
+    assert values.optimism is None and "optimism" not in values.arrays()
 
 
 # ---------------------------------------------------------------- learning

@@ -104,8 +104,9 @@ class ActionGenerator:
     ) -> Macro:
         """Epsilon-greedy over the offered actions (ties broken at random); when exploring and the
         values track what was tried (`QValues.tried`), an offered action never tried in the state
-        comes before the greedy choice, and among equally valued ones the least used
-        (`QValues.uses`; docs/research-log.md F42).
+        comes before the greedy choice (once the values are optimistic, one not yet known,
+        `QValues.known`), and among equally valued ones the least used (`QValues.uses`;
+        docs/research-log.md F42).
 
         `previous`: the action that just ended. With `ActionsConfig.persist`, a repeated primitive
         cut by the step cap in the state it started in, having moved the sensor output by more
@@ -115,7 +116,8 @@ class ActionGenerator:
         if self._persists(values, state, s, columns, previous):
             assert previous is not None
             return Macro(state, previous.action, s)
-        untried = columns[~values.tried[state, columns]] if explore and values.tried is not None else columns[:0]
+        known = values.known(state, columns) if explore else None
+        untried = columns[~known] if known is not None else columns[:0]
         if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
         elif len(untried):

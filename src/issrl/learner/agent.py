@@ -189,6 +189,8 @@ class ISSAgent(TrialLearner):
         steps, env_return = 0, 0.0
         transitions: list[MacroTransition] = []
         trial_data: list[list[int]] = []
+        earned: list[float] = []  # every control step's reward from the environment
+        stored_at: list[tuple[int, int]] = []  # (datum, control step) of each stored step
         while True:
             primitive = actions.primitive(macro, s, rng)
             obs, reward, terminated, truncated, _ = env.step(primitive)
@@ -199,9 +201,12 @@ class ISSAgent(TrialLearner):
             env_return += float(reward)
             macro.steps += 1
             macro.earned.append(float(reward))
+            earned.append(float(reward))
+            values.see_reward(float(reward), rewards, terminated)
             index = states.observe(primitive, s, s_next, state)
             if index is not None:
                 macro.data.append(index)
+                stored_at.append((index, steps - 1))
             next_state = states.classify(s_next)
             success = is_success(terminated, truncated, float(reward), env_return, self.success_rule_)
             done = terminated or truncated
@@ -219,7 +224,10 @@ class ISSAgent(TrialLearner):
                         states.reweigh()
                     returns = action_returns([t.reward for t in transitions],
                                              [rewards.discount(t.steps) for t in transitions], terminated)
-                    states.end_trial(FinishedTrial(trial_data, returns, terminated, success))
+                    from_step = action_returns(earned, [rewards.discount(1)] * len(earned), terminated)
+                    states.end_trial(FinishedTrial(trial_data, returns, terminated, success,
+                                                   [(i, from_step[k]) for i, k in stored_at],
+                                                   values.optimism is not None))
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)

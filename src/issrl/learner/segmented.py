@@ -5,8 +5,16 @@ control step's (primitive, sensor output, gradient) goes into the data store (4.
 is checked against its region's local model; inconsistent regions are refitted and split (policy
 A), regions whose primitive led both to the goal and elsewhere are split by the reward (policy B),
 and, beyond the paper, states are split where the returns that followed a primitive differ (the
-value split, after U-Tree) or where a sensor output's motion reverses or stops (the motion split,
-`issrl.segmentation.motion`). The splitting itself is `issrl.segmentation.Segmentation`'s.
+value split, after U-Tree), where a sensor output's motion reverses or stops (the motion split,
+`issrl.segmentation.motion`) or where two primitives' fitted returns tie (the tie split,
+`issrl.segmentation.tie`). The splitting itself is `issrl.segmentation.Segmentation`'s.
+
+The tie split acts once the task pays while it goes on (`FinishedTrial.paying`: CartPole's +1 a
+step; not MountainCar's or Acrobot's costs, where ties and holding the value split back both cost
+the goal, F51). It is then tried first at the end of a trial, and the value and motion splits hold
+back in a state until two of its primitives have the visits the tie's test needs: they come in the
+first trials and leave each state to one primitive, and the tie is then never tested
+(docs/research-log.md F51, F53).
 
 A control step across a visibility change (an object appears or is lost: the +-L jump) is no
 gradient and is not stored (docs/design.md); it also breaks a gradient window's run.
@@ -48,12 +56,13 @@ class SegmentationConfig:
     local_models: ClassVar[bool] = True
     saved: ClassVar[bool] = True
 
-    split_by: tuple[str, ...] = ("motion", "reward", "value")
+    split_by: tuple[str, ...] = ("motion", "reward", "value", "tie")
     """The policies that split states (`issrl.segmentation.SPLIT_POLICIES`): the paper's
     "prediction" (A: a primitive's local model misfits) and "reward" (B: a primitive led both to
     the goal and elsewhere); beyond it "value" (the returns that followed a primitive differ
     between the halves, after U-Tree) and "motion" (a sensor output's motion reverses, or a
-    primitive's motion of it stops, across a threshold)."""
+    primitive's motion of it stops, across a threshold) and "tie" (two primitives' fitted returns
+    tie along a hyperplane; it acts once the task pays while it goes on, `FinishedTrial.paying`)."""
     eps: float | None = None
     """Similarity threshold of the merge rule (4.1); None: from the first trial's steps
     (`issrl.learner.scales`)."""
@@ -133,9 +142,11 @@ class SegmentedStates:
         """The control steps of the trial in progress, while the thresholds are not yet known."""
         self._data_after_trial = 0
         """The data stored when the last trial ended (a trial that adds none may refine the radius)."""
-        self.splits = {"A": 0, "B": 0, "V": 0, "M": 0}
-        """Splits made so far by policy A (prediction), B (reward), the value split and the motion
-        split, for diagnosis (not saved)."""
+        self.paying = False
+        """Whether the task has paid while it went on (`FinishedTrial.paying`): the tie split acts."""
+        self.splits = {"A": 0, "B": 0, "V": 0, "M": 0, "T": 0}
+        """Splits made so far by policy A (prediction), B (reward), the value, motion and tie
+        splits, for diagnosis (not saved)."""
         store = DataStore(context.norm.weights, context.n_primitives, self._in_use().eps, config.beta, config.max_data)
         self._over(store)
 
@@ -239,8 +250,12 @@ class SegmentedStates:
         self.segmentation.reweigh(self.context.norm.weights)
 
     def end_trial(self, trial: FinishedTrial) -> None:
-        """The value split's returns for each action's data (last action first), and the
-        data-scaled thresholds while they are not known."""
+        """The tie split's step returns, the value split's returns for each action's data (last
+        action first), and the data-scaled thresholds while they are not known."""
+        self.paying = self.paying or trial.paying
+        if "tie" in self.config.split_by and trial.step_returns:
+            indices, values = zip(*trial.step_returns)
+            self.store.record_step_returns(np.array(indices), np.array(values))
         if "value" in self.config.split_by:
             for data, value in zip(reversed(trial.data), reversed(trial.returns)):
                 if data:
@@ -253,16 +268,22 @@ class SegmentedStates:
         self._moves = []
 
     def resegment(self, end_of_trial: bool) -> np.ndarray | None:
-        """Policy B, the value split and the motion split (at the end of a trial, when outcomes are
-        known), then policy A (4.2)."""
+        """Policy B, the tie split where it acts, the value split and the motion split (at the end
+        of a trial, when outcomes are known), then policy A (4.2); the module docstring says
+        which states the value and motion splits hold back from."""
         segmentation = self.segmentation
         old_labels = segmentation.labels[: self.store.n].copy()
         n_old = segmentation.n_states
         splits = []
         if end_of_trial:
             splits = segmentation.reward_resegment()
-            valued = segmentation.value_resegment()
-            splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued})
+            held: set[int] = set()
+            if self.paying and "tie" in self.config.split_by:
+                tied = segmentation.tie_resegment(skip={split.parent for split in splits})
+                held = {split.parent for split in splits + tied} | segmentation.tie_unready()
+                splits += tied
+            valued = segmentation.value_resegment(skip=held)
+            splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)
         splits += segmentation.resegment()
         if not splits:
             return None
@@ -291,11 +312,13 @@ class SegmentedStates:
     def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         arrays, document = self.segmentation.state_arrays()
         document["scales"] = None if self.scales is None else asdict(self.scales)
+        document["paying"] = self.paying
         return {**self.store.arrays(), **arrays}, document
 
     def restore(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
         if document.get("scales") is not None:
             self.scales = Scales(**document["scales"])
+        self.paying = bool(document.get("paying", False))
         cfg, context = self.config, self.context
         store = DataStore.from_arrays(arrays, context.norm.weights, context.n_primitives, self._in_use().eps, cfg.beta,
                                       cfg.max_data)

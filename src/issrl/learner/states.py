@@ -19,6 +19,7 @@ actions, eq. 2, drive by) and `saved` (whether a model file can rebuild it); and
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, Protocol
 
@@ -49,6 +50,12 @@ class FinishedTrial(NamedTuple):
     """Whether it ended in a terminal state (else at the time limit)."""
     success: bool
     """Whether it reached the goal."""
+    step_returns: Sequence[tuple[int, float]] = ()
+    """(datum, the discounted return of the environment's rewards from the control step it was
+    stored at) for each stored step: the tie split's record."""
+    paying: bool = False
+    """Whether the task pays while it goes on: a positive reward of the environment's on a step
+    that did not terminate its trial, in this trial or an earlier one (`QValues.optimism`)."""
 
 
 @dataclass(frozen=True)

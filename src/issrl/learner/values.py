@@ -19,9 +19,14 @@ import numpy as np
 from issrl.segmentation.transfer import transfer_q
 
 if TYPE_CHECKING:
+    from issrl.learner.rewards import Rewards
     from issrl.learner.states import StateSpace
 
-__all__ = ["MacroTransition", "QValues", "q_learning_update", "replay"]
+__all__ = ["KNOWN_AFTER", "MacroTransition", "QValues", "q_learning_update", "replay"]
+
+KNOWN_AFTER = 20
+"""Where the values are optimistic (`QValues.optimism`), an action counts as known in a state after
+this many updates there (R-max's rule; docs/research-log.md F47, F53)."""
 
 
 def q_learning_update(q: float, reward: float, next_value: float, alpha: float, gamma: float, terminal: bool) -> float:
@@ -47,6 +52,14 @@ class QValues:
             known to be optimistic, the environment's own rewards (`issrl.learner.rewards.EnvRewards`).
         uses: (the shape of q) how often each action was updated, kept with `tried`: among equally
             valued actions the least used is chosen when exploring.
+        optimism: where the values track what was tried, under the environment's own rewards,
+            once the environment pays a positive reward on a step that does not end the trial
+            (a task that pays while it goes on): the largest such over 1 - gamma, the most an
+            endless run of them is worth (None before). From then on an action is known in a state after
+            `KNOWN_AFTER` updates there (`known`); one not yet known is tried first and is worth
+            `optimism` in the bootstrap. Where every reward is +1 a step (CartPole) a value from
+            a future not yet seen is pessimistic, and the action that fails slowly would keep
+            its state (docs/research-log.md F47, F53).
     """
 
     def __init__(self, n_states: int, n_primitives: int, initial_q: float, with_targets: bool,
@@ -58,6 +71,7 @@ class QValues:
         self.targets = np.zeros((n_states, n_states), dtype=bool)
         self.tried: np.ndarray | None = np.zeros(self.q.shape, dtype=bool) if track_tried else None
         self.uses: np.ndarray | None = np.zeros(self.q.shape, dtype=np.int64) if track_tried else None
+        self.optimism: float | None = None
 
     @property
     def n_states(self) -> int:
@@ -82,14 +96,39 @@ class QValues:
             self.uses[state, action] += 1
         self.q[state, action] = q_learning_update(self.q[state, action], reward, next_value, alpha, gamma, terminal)
 
+    def see_reward(self, reward: float, rewards: Rewards, terminated: bool) -> None:
+        """Raise `optimism` to a positive reward of the environment's over 1 - gamma, paid on a
+        step that did not terminate the trial (the environment's own rewards, values that track
+        what was tried; a goal's one reward, as the point task's, is no run of them)."""
+        if (reward > 0 and not terminated and self.uses is not None and rewards.scheme == "env"
+                and rewards.gamma < 1.0):
+            bound = reward / (1.0 - rewards.gamma)
+            if self.optimism is None or bound > self.optimism:
+                self.optimism = bound
+
+    def known(self, state: int, columns: np.ndarray) -> np.ndarray | None:
+        """Which of `columns` have a value to trust in a state: tried, or, once the values are
+        optimistic, updated `KNOWN_AFTER` times there (None: the values do not track it)."""
+        if self.tried is None or self.uses is None:
+            return None
+        if self.optimism is not None:
+            return self.uses[state, columns] >= KNOWN_AFTER
+        return self.tried[state, columns]
+
     def best(self, state: int, columns: np.ndarray) -> float:
-        """The state's value, the largest of `columns`' values: of those tried, where the values
-        track what was tried and any was (an untried action has no value to bootstrap from)."""
+        """The state's value, the largest of `columns`' values: of those known, where the values
+        track what was tried and any is (an untried action has no value to bootstrap from), and at
+        least `optimism` while one is not known."""
         q = self.q[state, columns]
-        if self.tried is not None:
-            tried = self.tried[state, columns]
-            if tried.any():
-                return float(q[tried].max())
+        known = self.known(state, columns)
+        if known is None:
+            return float(q.max())
+        if known.any():
+            if self.optimism is not None and not known.all():
+                return max(float(q[known].max()), self.optimism)
+            return float(q[known].max())
+        if self.optimism is not None:
+            return self.optimism
         return float(q.max())
 
     def add_target(self, state: int, successor: int, action: int) -> None:
@@ -141,6 +180,8 @@ class QValues:
         found = {"q": self.q, "targets": self.targets}
         if self.tried is not None:
             found["tried"], found["uses"] = self.tried, self.uses
+        if self.optimism is not None:
+            found["optimism"] = np.array(self.optimism)
         return found
 
     @classmethod
@@ -163,6 +204,10 @@ class QValues:
         values.q, values.targets = arrays["q"].astype(np.float64), arrays["targets"].astype(bool)
         if track_tried:
             values.tried, values.uses = arrays["tried"].astype(bool), arrays["uses"].astype(np.int64)
+        if "optimism" in arrays:
+            if arrays["optimism"].shape != ():
+                raise ValueError(f"saved array 'optimism' has shape {arrays['optimism'].shape}, expected ()")
+            values.optimism = float(arrays["optimism"])
         return values
 
 

@@ -13,7 +13,8 @@ primitive is the candidate i, found with a k-d tree per primitive (`IncrementalN
 Each datum also counts how often it was observed (`count`) and how the macro actions that passed
 through it ended (`goal_count`, `other_count`, for the reward split of section 4.2), and, beyond
 the paper, the discounted returns that followed them (`return_sum`, `return_count`, for the value
-split).
+split) and the discounted returns from the control step each was stored at (`step_return_sum`,
+`step_return_count`, for the tie split).
 """
 
 from __future__ import annotations
@@ -54,6 +55,8 @@ class DataStore:
         self.other_count = np.empty(capacity, dtype=np.int64)
         self.return_sum = np.empty(capacity)
         self.return_count = np.empty(capacity, dtype=np.int64)
+        self.step_return_sum = np.empty(capacity)
+        self.step_return_count = np.empty(capacity, dtype=np.int64)
         self.n = 0
         self._by_primitive = [IncrementalNearest(self.dim) for _ in range(n_primitives)]
 
@@ -123,12 +126,15 @@ class DataStore:
         self.other_count[i] = 0
         self.return_sum[i] = 0.0
         self.return_count[i] = 0
+        self.step_return_sum[i] = 0.0
+        self.step_return_count[i] = 0
         self.n += 1
         self._by_primitive[primitive].add(self.scaled(s), i)
         return i
 
     def _grow(self) -> None:
-        for name in ("s", "sdot", "primitive", "count", "goal_count", "other_count", "return_sum", "return_count"):
+        for name in ("s", "sdot", "primitive", "count", "goal_count", "other_count", "return_sum", "return_count",
+                     "step_return_sum", "step_return_count"):
             array = getattr(self, name)
             setattr(self, name, np.concatenate([array, np.empty_like(array)]))
 
@@ -144,6 +150,13 @@ class DataStore:
         np.add.at(self.return_sum, indices, value)
         np.add.at(self.return_count, indices, 1)
 
+    def record_step_returns(self, indices: np.ndarray, values: np.ndarray) -> None:
+        """Add to each datum listed the discounted return from the control step it was stored at, to
+        the end of its trial (the tie split, beyond the paper); a datum may be listed more than once."""
+        indices = np.asarray(indices, dtype=np.int64)
+        np.add.at(self.step_return_sum, indices, np.asarray(values, dtype=np.float64))
+        np.add.at(self.step_return_count, indices, 1)
+
     # ------------------------------------------------------------------ persistence
     def arrays(self) -> dict[str, np.ndarray]:
         """The stored data as plain arrays (for saving)."""
@@ -157,6 +170,8 @@ class DataStore:
             "data_other_count": self.other_count[:n].copy(),
             "data_return_sum": self.return_sum[:n].copy(),
             "data_return_count": self.return_count[:n].copy(),
+            "data_step_return_sum": self.step_return_sum[:n].copy(),
+            "data_step_return_count": self.step_return_count[:n].copy(),
         }
 
     @classmethod
@@ -166,12 +181,14 @@ class DataStore:
         """Rebuild a store from `arrays()` output; the k-d trees are rebuilt in insertion order.
 
         Arrays that do not fit together raise a ValueError naming the array. A model saved before
-        returns were recorded has none: its data start with no returns.
+        returns (or step returns) were recorded has none: its data start with none.
         """
         n, dim = len(arrays["data_s"]), len(weights)
-        arrays = {"data_return_sum": np.zeros(n), "data_return_count": np.zeros(n, dtype=np.int64), **arrays}
+        arrays = {**{name: np.zeros(n) for name in ("data_return_sum", "data_step_return_sum")},
+                  **{name: np.zeros(n, dtype=np.int64) for name in ("data_return_count", "data_step_return_count")},
+                  **arrays}
         names = ("data_s", "data_sdot", "data_primitive", "data_count", "data_goal_count", "data_other_count",
-                 "data_return_sum", "data_return_count")
+                 "data_return_sum", "data_return_count", "data_step_return_sum", "data_step_return_count")
         for name in names:
             shape = (n, dim) if name in ("data_s", "data_sdot") else (n,)
             if arrays[name].shape != shape:
@@ -187,4 +204,6 @@ class DataStore:
         store.other_count[: store.n] = arrays["data_other_count"]
         store.return_sum[: store.n] = arrays["data_return_sum"]
         store.return_count[: store.n] = arrays["data_return_count"]
+        store.step_return_sum[: store.n] = arrays["data_step_return_sum"]
+        store.step_return_count[: store.n] = arrays["data_step_return_count"]
         return store

@@ -18,8 +18,9 @@ the paper). States split, one region at a time, by:
   centroids of the goal-leading and of the other data, and the split is kept only if the halves
   differ in how often that primitive reached the goal;
 - beyond the paper, the value split (after U-Tree: the returns that followed one primitive differ
-  between the halves) and the motion split (a sensor output's motion reverses or a primitive's
-  motion of it stops across a threshold, `issrl.segmentation.motion`).
+  between the halves), the motion split (a sensor output's motion reverses or a primitive's
+  motion of it stops across a threshold, `issrl.segmentation.motion`) and the tie split (two
+  primitives' fitted returns tie along a hyperplane, `issrl.segmentation.tie`).
 
 Re-segmentation is incremental: a new datum whose gradient its region's model mispredicts by more
 than `prediction_threshold` (or a region whose primitive has gathered enough data for a first or a
@@ -42,15 +43,22 @@ from issrl.segmentation.halves import goal_shares_differ, returns_differ
 from issrl.segmentation.local_model import LocalModel, fit_local_model
 from issrl.segmentation.motion import AxisCut, CutSide, best_motion_cut
 from issrl.segmentation.nearest import IncrementalNearest
+from issrl.segmentation.tie import Tie, fit_tie
 
 __all__ = ["SPLIT_POLICIES", "Segmentation", "Split"]
 
-SPLIT_POLICIES = ("prediction", "reward", "value", "motion")
+SPLIT_POLICIES = ("prediction", "reward", "value", "motion", "tie")
 """The paper's two split policies, A (prediction) and B (reward), and, beyond the paper, "value"
 (V, after U-Tree: the returns that followed one primitive differ between the halves; it needs the
 returns recorded per datum, `DataStore.record_return`) and "motion" (M: a sensor output moves one
 way on one side of a threshold and the other way on the other, or a primitive moves it on one
-side and not on the other, `issrl.segmentation.motion`)."""
+side and not on the other, `issrl.segmentation.motion`) and "tie" (T: two primitives' fitted
+returns tie, `issrl.segmentation.tie`; it needs the step returns recorded per datum,
+`DataStore.record_step_returns`)."""
+
+TIE_VISITS = 30
+"""The tie split tests two primitives in a state once each has this many visits per fitted
+coefficient (dim + 1) there (docs/research-log.md F51)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +67,7 @@ class Split:
 
     parent: int
     child: int
-    policy: str  # "A" (prediction), "B" (reward), "V" (value) or "M" (motion)
+    policy: str  # "A" (prediction), "B" (reward), "V" (value), "M" (motion) or "T" (tie)
 
 
 class Segmentation:
@@ -77,12 +85,13 @@ class Segmentation:
         max_states: the partition never grows past this many states.
         rng: the owner's random generator (2-means initialisation).
         split_by: the policies that split states (`SPLIT_POLICIES`): "prediction" (A) and
-            "reward" (B), the paper's two, and "value" and "motion" beyond it. Without
+            "reward" (B), the paper's two, and "value", "motion" and "tie" beyond it. Without
             "prediction" a misfit no longer splits a state; the local models are still fitted if
             `fit_models`.
         value_split_p: the value split (policy "value") keeps a split when a two-sample
             Kolmogorov-Smirnov test on the halves' mean returns per datum (one primitive) gives a
-            p-value at most this (McCallum's U-Tree test, on the halves of 2-means).
+            p-value at most this (McCallum's U-Tree test, on the halves of 2-means); the tie
+            split when its F-test gives a p-value at most this.
         fit_models: whether local models are fitted at all. Without policy A and without eq. 2
             (the primitive action mode) nothing reads them, and fitting them was the largest
             part of the learner's time per step.
@@ -134,6 +143,10 @@ class Segmentation:
         self._centroids: dict[int, np.ndarray] = {}
         self._sides: list[tuple[CutSide, ...]] = [()]
         self._sides_flat: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._tie_axes = np.zeros((0, store.dim))
+        """The tie cuts' unit directions in scaled coordinates: a cut side's axis dim + k is the
+        projection on row k (`_augmented`)."""
+        self._tie_checked: dict[tuple[int, int], int] = {}
         self._last_query: tuple[tuple[int, bytes], tuple[tuple[np.ndarray, np.ndarray], int]] | None = None
 
     # ------------------------------------------------------------------ lookups
@@ -168,10 +181,17 @@ class Segmentation:
         if not self._sides[state]:
             return state
         scaled = self.store.scaled(np.asarray(s, dtype=np.float64))
-        allowed = self._states_on_sides(scaled)
+        allowed = self._states_on_sides(self._augmented(scaled))
         if allowed[state]:
             return state
         return self._nearest_allowed(scaled, allowed)
+
+    def _augmented(self, scaled: np.ndarray) -> np.ndarray:
+        """Scaled coordinates followed by their projections on the tie cuts' directions: the
+        axes the cut sides are on."""
+        if not len(self._tie_axes):
+            return scaled
+        return np.concatenate([scaled, scaled @ self._tie_axes.T], axis=-1)
 
     def classify_many(self, points: np.ndarray) -> np.ndarray:
         """`classify` of each row of `points` at once (one k-d tree over the representatives)."""
@@ -181,13 +201,19 @@ class Segmentation:
         scaled = self.store.scaled(np.asarray(points, dtype=np.float64))
         _, nearest = cKDTree(self.store.scaled(self.store.s[:n])).query(scaled)
         states = self.labels[np.asarray(nearest, dtype=np.int64)].astype(np.int64)
-        for row in np.flatnonzero(~self._on_sides(states, scaled)):
-            states[row] = self._nearest_allowed(scaled[row], self._states_on_sides(scaled[row]))
+        augmented = self._augmented(scaled)
+        for row in np.flatnonzero(~self._on_sides(states, augmented)):
+            states[row] = self._nearest_allowed(scaled[row], self._states_on_sides(augmented[row]))
         return states
 
     def cut_sides(self, state: int) -> tuple[CutSide, ...]:
-        """The sides of the motion cuts that bind a state: its own and its ancestors' (`classify`)."""
+        """The sides of the motion and tie cuts that bind a state: its own and its ancestors'
+        (`classify`; a tie cut's axis is dim + k, the k-th of `tie_directions`)."""
         return self._sides[state]
+
+    def tie_directions(self) -> np.ndarray:
+        """The tie cuts' unit directions in the scaled sensor space, a row each."""
+        return self._tie_axes.copy()
 
     def _on_sides(self, states: np.ndarray, scaled: np.ndarray) -> np.ndarray:
         """Whether each scaled point is on the cut sides of the state beside it."""
@@ -296,7 +322,15 @@ class Segmentation:
         self._index = IncrementalNearest(store.dim)
         for i in range(store.n):
             self._index.add(store.scaled(store.s[i]), i)
-        self._sides = [tuple(CutSide(side.axis, side.threshold * float(ratio[side.axis]), side.beyond) for side in sides)
+        dim = store.dim
+        factor = np.ones(dim + len(self._tie_axes))
+        factor[:dim] = ratio
+        if len(self._tie_axes):  # a tie's direction turns in the new norm, and its unit length changes
+            turned = self._tie_axes / ratio
+            lengths = np.linalg.norm(turned, axis=1)
+            self._tie_axes = turned / lengths[:, None]
+            factor[dim:] = 1.0 / lengths
+        self._sides = [tuple(CutSide(side.axis, side.threshold * float(factor[side.axis]), side.beyond) for side in sides)
                        for sides in self._sides]
         self._sides_flat = None
         self._last_query = None
@@ -314,12 +348,14 @@ class Segmentation:
             "model_intercept": np.array([self._models[k].intercept for k in keys]).reshape(-1, dim),
             "model_variance": np.array([self._models[k].residual_variance for k in keys], dtype=np.float64),
             "model_n": np.array([self._models[k].n_data for k in keys], dtype=np.int64),
+            "tie_axes": self._tie_axes.copy(),
         }
         values = {
             "n_states": self.n_states,
             "fitted_size": [[k[0], k[1], v] for k, v in sorted(self._fitted_size.items())],
             "reward_checked": [[k[0], k[1], v] for k, v in sorted(self._reward_checked.items())],
             "value_checked": [[k[0], k[1], v] for k, v in sorted(self._value_checked.items())],
+            "tie_checked": [[k[0], k[1], v] for k, v in sorted(self._tie_checked.items())],
             "dirty": sorted(self._dirty),
             "cut_sides": [[[side.axis, side.threshold, side.beyond] for side in sides] for sides in self._sides],
         }
@@ -353,9 +389,18 @@ class Segmentation:
         self._fitted_size = {(int(a), int(b)): int(v) for a, b, v in values["fitted_size"]}
         self._reward_checked = {(int(a), int(b)): int(v) for a, b, v in values["reward_checked"]}
         self._value_checked = {(int(a), int(b)): int(v) for a, b, v in values["value_checked"]}
+        self._tie_checked = {(int(a), int(b)): int(v) for a, b, v in values.get("tie_checked", [])}
+        tie_axes = np.asarray(arrays.get("tie_axes", np.zeros((0, store.dim))), dtype=np.float64)
+        if tie_axes.ndim != 2 or tie_axes.shape[1] != store.dim:
+            raise ValueError(f"saved tie directions have shape {tie_axes.shape}, expected (k, {store.dim})")
+        self._tie_axes = tie_axes
         self._dirty = {int(k) for k in values["dirty"]}
         self._sides = [tuple(CutSide(int(axis), float(threshold), bool(beyond)) for axis, threshold, beyond in sides)
                        for sides in saved_sides]
+        axes = [side.axis for sides in self._sides for side in sides]
+        if axes and not 0 <= min(axes) <= max(axes) < store.dim + len(tie_axes):
+            raise ValueError(f"saved cut sides name axes {min(axes)}-{max(axes)}, beyond the {store.dim} features "
+                             f"and {len(tie_axes)} tie directions")
         self._sides_flat = None
 
     # ------------------------------------------------------------------ re-segmentation
@@ -432,9 +477,9 @@ class Segmentation:
             splits.append(self._keep_split(state, halves, "B", split_states))
         return splits
 
-    def value_resegment(self) -> list[Split]:
+    def value_resegment(self, skip: set[int] | None = None) -> list[Split]:
         """Split regions where the returns that followed one primitive differ between the halves
-        (the value split, beyond the paper; after McCallum's U-Tree).
+        (the value split, beyond the paper; after McCallum's U-Tree), none of the states in `skip`.
 
         For each (state, primitive) with returns recorded at `min_outcome_support` data or more,
         the state's data are divided by 2-means seeded at the centroids of that primitive's data
@@ -450,7 +495,7 @@ class Segmentation:
         pair = np.where(counts > 0, labels * n_primitives + primitives, -1)
         support_by = np.bincount(pair[pair >= 0], weights=counts[pair >= 0], minlength=self.n_states * n_primitives)
         data_by = np.bincount(pair[pair >= 0], minlength=self.n_states * n_primitives)
-        split_states: set[int] = set()
+        split_states: set[int] = set(skip or ())
         for flat in np.flatnonzero(data_by >= 2 * self.min_outcome_support):
             state, m = divmod(int(flat), n_primitives)
             if state in split_states:
@@ -502,6 +547,78 @@ class Segmentation:
             if halves is not None:
                 splits.append(self._keep_split(state, halves, "M", split_states, cut))
         return splits
+
+    def tie_resegment(self, skip: set[int]) -> list[Split]:
+        """Split states where two primitives' fitted returns tie (the tie split, beyond the paper;
+        `issrl.segmentation.tie`), at most once each, none of the states in `skip`.
+
+        A pair of primitives is tested in a state once each has `TIE_VISITS` x (dim + 1) visits
+        with step returns there, and again when the fewer of the two has grown by half; of the
+        pairs whose F-test passes at `value_split_p` the one of smallest p divides the state's
+        data, if both sides keep `min_region_data`. The cut binds along the tie's direction
+        (`cut_sides`), as a motion split's does.
+        """
+        splits: list[Split] = []
+        store = self.store
+        n, dim, n_primitives = store.n, store.dim, store.n_primitives
+        if "tie" not in self.split_by or n == 0:
+            return splits
+        support = self._tie_support()
+        split_states = set(skip)
+        for state in range(self.n_states):
+            if state in split_states or self.n_states >= self.max_states:
+                continue
+            ready = np.flatnonzero(support[state] >= TIE_VISITS * (dim + 1))
+            best: tuple[Tie, int, int] | None = None
+            for i, a in enumerate(ready):
+                for b in ready[i + 1:]:
+                    key = (state, int(a) * n_primitives + int(b))
+                    if not self._due(key, int(min(support[state, a], support[state, b])), self._tie_checked):
+                        continue
+                    tie = self._tie_between(state, int(a), int(b))
+                    if tie is not None and tie.p <= self.value_split_p and (best is None or tie.p < best[0].p):
+                        best = (tie, int(a), int(b))
+            if best is None:
+                continue
+            tie = best[0]
+            members = self.members(state)
+            beyond = tie.beyond(store.scaled(store.s[members]))
+            halves = self._halves_if_large(members[~beyond], members[beyond])
+            if halves is None:
+                continue
+            length = float(np.linalg.norm(tie.direction))
+            self._tie_axes = np.vstack([self._tie_axes, tie.direction / length])
+            cut = AxisCut(dim + len(self._tie_axes) - 1, -tie.offset / length, 1.0)
+            splits.append(self._keep_split(state, halves, "T", split_states, cut))
+        return splits
+
+    def tie_unready(self) -> set[int]:
+        """The states in which fewer than two primitives have the tie split's visits
+        (`tie_resegment`)."""
+        need = TIE_VISITS * (self.store.dim + 1)
+        return {int(s) for s in np.flatnonzero((self._tie_support() >= need).sum(axis=1) < 2)}
+
+    def _tie_support(self) -> np.ndarray:
+        """(n_states, n_primitives) visits with step returns of each primitive's data in each state."""
+        store = self.store
+        n, n_primitives = store.n, store.n_primitives
+        counts = store.step_return_count[:n]
+        pair = self.labels[:n] * n_primitives + store.primitive[:n]
+        has = counts > 0
+        support = np.bincount(pair[has], weights=counts[has], minlength=self.n_states * n_primitives)
+        return support.reshape(self.n_states, n_primitives)
+
+    def _tie_between(self, state: int, a: int, b: int) -> Tie | None:
+        """`fit_tie` of primitives a and b over a state's data with step returns."""
+        store = self.store
+        n = store.n
+        within = (self.labels[:n] == state) & (store.step_return_count[:n] > 0)
+        sides = []
+        for m in (a, b):
+            rows = np.flatnonzero(within & (store.primitive[:n] == m))
+            counts = store.step_return_count[rows]
+            sides.append((store.scaled(store.s[rows]), store.step_return_sum[rows] / counts, counts))
+        return fit_tie(sides[0], sides[1])
 
     @staticmethod
     def _due(key: tuple[int, int], support: int, checked: dict[tuple[int, int], int]) -> bool:

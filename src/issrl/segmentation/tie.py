@@ -1,0 +1,71 @@
+"""Where two primitives' fitted returns tie: the tie split's test (beyond the paper).
+
+In a state, each of two primitives' data carries the mean discounted return from the control
+steps it was stored at (`DataStore.step_return_sum`). A least-squares line of those returns on the
+scaled sensor output is fitted per primitive, each datum weighted by its visits; where the two
+lines tie, the preference between the primitives changes, and the state is divided along
+that hyperplane. The division is kept where an F-test finds the two slopes different, against
+one slope shared by both with a level each (docs/research-log.md F50, F51, F53).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+__all__ = ["Tie", "fit_tie"]
+
+
+@dataclass(frozen=True)
+class Tie:
+    """The difference of two primitives' fitted lines, a's less b's: `direction` @ x + `offset` is
+    positive where a's fitted return is the larger (x scaled), and `p` the F-test's p-value."""
+
+    p: float
+    direction: np.ndarray
+    offset: float
+
+    def beyond(self, points: np.ndarray) -> np.ndarray:
+        """Whether each row of `points` (scaled) lies where a's fitted return is the larger.
+
+        >>> Tie(0.01, np.array([2.0]), -2.0).beyond(np.array([[0.5], [1.5]])).tolist()
+        [False, True]
+        """
+        return np.asarray(points) @ self.direction + self.offset > 0
+
+
+def fit_tie(a: tuple[np.ndarray, np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray, np.ndarray]) -> Tie | None:
+    """The tie of primitive a's and b's fitted returns, each given as (points, mean returns,
+    visits) of its data; None where the fit leaves no degrees of freedom or no residual, or the
+    two slopes are the same.
+
+    The F statistic compares the residuals of the two separate lines with those of one slope
+    shared by both (a level each), on dim and n - 2 (dim + 1) degrees of freedom.
+    """
+    dim = a[0].shape[1]
+    fits, rss_full = [], 0.0
+    xs, ys, ws = [], [], []
+    for x, y, visits in (a, b):
+        w = np.sqrt(np.asarray(visits, dtype=np.float64))
+        design = np.column_stack([x, np.ones(len(y))])
+        coef, *_ = np.linalg.lstsq(design * w[:, None], y * w, rcond=None)
+        rss_full += float(np.sum(((design @ coef - y) * w) ** 2))
+        fits.append(coef)
+        xs.append(x), ys.append(y), ws.append(w)
+    dof = sum(len(y) for y in ys) - 2 * (dim + 1)
+    if dof <= 0:
+        return None
+    shared = np.vstack([np.column_stack([xs[0], np.ones(len(ys[0])), np.zeros(len(ys[0]))]),
+                        np.column_stack([xs[1], np.zeros(len(ys[1])), np.ones(len(ys[1]))])])
+    y, w = np.concatenate(ys), np.concatenate(ws)
+    coef, *_ = np.linalg.lstsq(shared * w[:, None], y * w, rcond=None)
+    rss_shared = float(np.sum(((shared @ coef - y) * w) ** 2))
+    if rss_full <= 0.0:
+        return None
+    f_value = max(rss_shared - rss_full, 0.0) / dim / (rss_full / dof)
+    difference = fits[0] - fits[1]
+    if not np.any(difference[:dim]):
+        return None
+    return Tie(float(stats.f.sf(f_value, dim, dof)), difference[:dim], float(difference[dim]))
