@@ -55,11 +55,11 @@ class QValues:
         optimism: where the values track what was tried, under the environment's own rewards,
             once the environment pays a positive reward on a step that does not end the trial
             (a task that pays while it goes on): the largest such over 1 - gamma, the most an
-            endless run of them is worth (None before). From then on an action is known in a state after
-            `KNOWN_AFTER` updates there (`known`); one not yet known is tried first and is worth
-            `optimism` in the bootstrap. Where every reward is +1 a step (CartPole) a value from
-            a future not yet seen is pessimistic, and the action that fails slowly would keep
-            its state (docs/research-log.md F47, F53).
+            endless run of them is worth (None before). From then on an action is known in a
+            state after `KNOWN_AFTER` updates there (`known`); one not yet known is tried first
+            and is worth `optimism` in the bootstrap. Where every reward is +1 a step (CartPole)
+            a value from a future not yet seen is pessimistic, and the action that fails slowly
+            would keep its state (docs/research-log.md F47, F53).
     """
 
     def __init__(self, n_states: int, n_primitives: int, initial_q: float, with_targets: bool,
