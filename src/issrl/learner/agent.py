@@ -31,6 +31,7 @@ from issrl.learner.action_generation import ActionGenerator, Macro
 from issrl.learner.config import ISSConfig
 import os
 _OPTU = bool(os.environ.get("ISS_OPTU"))
+_EVEN_TIME = os.environ.get("ISS_EVEN_HALVES") == "time"  # PROBE: each datum's control step in its trial
 from issrl.learner.facts import TaskFacts
 from issrl.learner.norm import Norm
 from issrl.learner.rewards import action_returns
@@ -230,7 +231,7 @@ class ISSAgent(TrialLearner):
                     returns = action_returns([t.reward for t in transitions],
                                              [rewards.discount(t.steps) for t in transitions], terminated)
                     step_g = action_returns(trial_rewards, [rewards.discount(1)] * len(trial_rewards), terminated)
-                    data_returns = [(i, step_g[k]) for i, k in stored_at]
+                    data_returns = [(i, float(k) if _EVEN_TIME else step_g[k]) for i, k in stored_at]
                     states.end_trial(FinishedTrial(trial_data, returns, terminated, success, data_returns))
                 t = states.resegment(end_of_trial=done)
                 if t is not None:

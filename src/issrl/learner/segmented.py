@@ -32,7 +32,7 @@ from issrl.learner.rewards import Rewards
 from issrl.learner.scales import Scales, scales_from_steps
 from issrl.learner.states import BuildContext, FinishedTrial, LocalModels
 from issrl.segmentation.datastore import DataStore
-from issrl.segmentation.segmentation import _TIE_GATE, SPLIT_POLICIES, Segmentation
+from issrl.segmentation.segmentation import _EVEN_TIME, _TIE_GATE, SPLIT_POLICIES, Segmentation
 from issrl.segmentation.transfer import count_matrix
 
 __all__ = ["SegmentationConfig", "SegmentedStates"]
@@ -241,7 +241,7 @@ class SegmentedStates:
     def end_trial(self, trial: FinishedTrial) -> None:
         """The value split's returns for each action's data (last action first), and the
         data-scaled thresholds while they are not known."""
-        if "tie" in self.config.split_by and trial.data_returns:
+        if ("tie" in self.config.split_by or _EVEN_TIME) and trial.data_returns:
             indices, values = zip(*trial.data_returns)
             self.store.record_step_return(np.array(indices), np.array(values))
         if "value" in self.config.split_by:

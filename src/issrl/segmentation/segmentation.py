@@ -69,6 +69,9 @@ _TIE_ROUNDOFF = bool(os.environ.get("TIE_ROUNDOFF"))
 """PROBE: no tie where the returns differ only by round-off (a task's truncated trials of a constant
 reward give every step the same return, whose F-test otherwise reads the rounding)."""
 _EVEN_HALVES = bool(os.environ.get("ISS_EVEN_HALVES"))
+_EVEN_TIME = os.environ.get("ISS_EVEN_HALVES") == "time"
+"""PROBE: ISS_EVEN_HALVES=time seeds those halves by the data's mean control step in their trials
+(early and late), the guess at what F52's accidental cuts follow."""
 """PROBE: where one primitive's returns in a state are equal but for rounding, the value split
 halves the state by 2-means (a deliberate cut without evidence, in place of F52's accident)."""
 _TIE_P = float(os.environ["TIE_P"]) if "TIE_P" in os.environ else None
@@ -512,6 +515,20 @@ class Segmentation:
             rows = np.flatnonzero(pair == flat)
             mean_return = store.return_sum[rows] / counts[rows]
             if _EVEN_HALVES and np.ptp(mean_return) <= 1e-9 * (1.0 + float(np.abs(mean_return).max())):
+                if _EVEN_TIME:
+                    timed = store.step_return_count[rows] > 0
+                    place = np.where(timed, store.step_return_sum[rows] / np.maximum(store.step_return_count[rows], 1), 0.0)
+                    if timed.sum() < 2 * self.min_outcome_support:
+                        continue
+                    later = place > np.median(place[timed])
+                    halves = self._halves_seeded_by(state, rows[timed], later[timed])
+                    if halves is None:
+                        continue
+                    in_second = np.isin(rows[timed], halves[1])
+                    if min(in_second.sum(), (~in_second).sum()) < self.min_outcome_support:
+                        continue
+                    splits.append(self._keep_split(state, halves, "V", split_states))
+                    continue
                 halves = self._two_means(self.members(state), None)
                 if halves is not None:
                     splits.append(self._keep_split(state, halves, "V", split_states))
