@@ -569,18 +569,18 @@ class Segmentation:
             if state in split_states or self.n_states >= self.max_states:
                 continue
             ready = np.flatnonzero(support[state] >= TIE_VISITS * (dim + 1))
-            best: tuple[Tie, int, int] | None = None
+            best: Tie | None = None
             for i, a in enumerate(ready):
                 for b in ready[i + 1:]:
                     key = (state, int(a) * n_primitives + int(b))
                     if not self._due(key, int(min(support[state, a], support[state, b])), self._tie_checked):
                         continue
                     tie = self._tie_between(state, int(a), int(b))
-                    if tie is not None and tie.p <= self.value_split_p and (best is None or tie.p < best[0].p):
-                        best = (tie, int(a), int(b))
+                    if tie is not None and tie.p <= self.value_split_p and (best is None or tie.p < best.p):
+                        best = tie
             if best is None:
                 continue
-            tie = best[0]
+            tie = best
             members = self.members(state)
             beyond = tie.beyond(store.scaled(store.s[members]))
             halves = self._halves_if_large(members[~beyond], members[beyond])
