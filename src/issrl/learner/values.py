@@ -24,7 +24,8 @@ if TYPE_CHECKING:
 
 __all__ = ["KNOWN_AFTER", "MacroTransition", "QValues", "q_learning_update", "replay"]
 
-KNOWN_AFTER = 20
+import os
+KNOWN_AFTER = int(os.environ.get("ISS_KNOWN_AFTER", "20"))  # PROBE
 """Where the values are optimistic (`QValues.optimism`), an action counts as known in a state after
 this many updates there (R-max's rule; docs/research-log.md F47, F53)."""
 

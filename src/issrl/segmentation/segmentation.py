@@ -56,7 +56,8 @@ side and not on the other, `issrl.segmentation.motion`) and "tie" (T: two primit
 returns tie, `issrl.segmentation.tie`; it needs the step returns recorded per datum,
 `DataStore.record_step_returns`)."""
 
-TIE_VISITS = 30
+import os
+TIE_VISITS = int(os.environ.get("ISS_TIE_VISITS", "30"))  # PROBE
 """The tie split tests two primitives in a state once each has this many visits per fitted
 coefficient (dim + 1) there (docs/research-log.md F51)."""
 
