@@ -9,12 +9,13 @@ value split, after U-Tree), where a sensor output's motion reverses or stops (th
 `issrl.segmentation.motion`) or where two primitives' fitted returns tie (the tie split,
 `issrl.segmentation.tie`). The splitting itself is `issrl.segmentation.Segmentation`'s.
 
-The tie split acts once the task pays while it goes on (`FinishedTrial.paying`: CartPole's +1 a
-step; not MountainCar's or Acrobot's costs, where ties and holding the value split back both cost
-the goal, F51). It is then tried first at the end of a trial, and the value and motion splits hold
-back in a state until two of its primitives have the visits the tie's test needs: they come in the
-first trials and leave each state to one primitive, and the tie is then never tested
-(docs/research-log.md F51, F53).
+The tie split acts once the task pays while it goes on under the environment's rewards
+(`FinishedTrial.paying`, set where `QValues.optimism` is: CartPole's +1 a step; not MountainCar's or
+Acrobot's costs, where ties and holding the value split back both cost the goal, F51). It is then
+tried at the end of a trial after policy B and before the value and motion splits, and those two
+hold back in a state until two of its primitives have the visits the tie's test needs: left free,
+the value and motion splits cut in the first trials and leave each state to one primitive under
+greedy choice, and no state then gathers the visits of two (docs/research-log.md F51, F53).
 
 A control step across a visibility change (an object appears or is lost: the +-L jump) is no
 gradient and is not stored (docs/design.md); it also breaks a gradient window's run.
@@ -62,7 +63,8 @@ class SegmentationConfig:
     the goal and elsewhere); beyond it "value" (the returns that followed a primitive differ
     between the halves, after U-Tree) and "motion" (a sensor output's motion reverses, or a
     primitive's motion of it stops, across a threshold) and "tie" (two primitives' fitted returns
-    tie along a hyperplane; it acts once the task pays while it goes on, `FinishedTrial.paying`)."""
+    tie along a hyperplane; it acts once the task pays while it goes on under the environment's
+    rewards, `FinishedTrial.paying`)."""
     eps: float | None = None
     """Similarity threshold of the merge rule (4.1); None: from the first trial's steps
     (`issrl.learner.scales`)."""

@@ -55,7 +55,8 @@ class FinishedTrial(NamedTuple):
     stored at) for each stored step: the tie split's record."""
     paying: bool = False
     """Whether the task pays while it goes on: a positive reward of the environment's on a step
-    that did not terminate its trial, in this trial or an earlier one (`QValues.optimism`)."""
+    that did not terminate its trial, in this trial or an earlier one, under the environment's own
+    rewards (`QValues.optimism` is set)."""
 
 
 @dataclass(frozen=True)
