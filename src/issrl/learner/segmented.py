@@ -145,7 +145,8 @@ class SegmentedStates:
         self._data_after_trial = 0
         """The data stored when the last trial ended (a trial that adds none may refine the radius)."""
         self.paying = False
-        """Whether the task has paid while it went on (`FinishedTrial.paying`): the tie split acts."""
+        """Whether the task has paid while it went on, as the last trial told (`FinishedTrial.paying`,
+        which never goes back): the tie split acts. Not saved: a resumed run's next trial tells it."""
         self.splits = {"A": 0, "B": 0, "V": 0, "M": 0, "T": 0}
         """Splits made so far by policy A (prediction), B (reward), the value, motion and tie
         splits, for diagnosis (not saved)."""
@@ -254,7 +255,7 @@ class SegmentedStates:
     def end_trial(self, trial: FinishedTrial) -> None:
         """The tie split's step returns, the value split's returns for each action's data (last
         action first), and the data-scaled thresholds while they are not known."""
-        self.paying = self.paying or trial.paying
+        self.paying = trial.paying
         if "tie" in self.config.split_by and trial.step_returns:
             indices, values = zip(*trial.step_returns)
             self.store.record_step_returns(np.array(indices), np.array(values))
@@ -314,13 +315,11 @@ class SegmentedStates:
     def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         arrays, document = self.segmentation.state_arrays()
         document["scales"] = None if self.scales is None else asdict(self.scales)
-        document["paying"] = self.paying
         return {**self.store.arrays(), **arrays}, document
 
     def restore(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
         if document.get("scales") is not None:
             self.scales = Scales(**document["scales"])
-        self.paying = bool(document.get("paying", False))
         cfg, context = self.config, self.context
         store = DataStore.from_arrays(arrays, context.norm.weights, context.n_primitives, self._in_use().eps, cfg.beta,
                                       cfg.max_data)

@@ -568,7 +568,7 @@ class Segmentation:
         for state in range(self.n_states):
             if state in split_states or self.n_states >= self.max_states:
                 continue
-            ready = np.flatnonzero(support[state] >= TIE_VISITS * (dim + 1))
+            ready = np.flatnonzero(support[state] >= self._tie_need())
             best: Tie | None = None
             for i, a in enumerate(ready):
                 for b in ready[i + 1:]:
@@ -595,8 +595,11 @@ class Segmentation:
     def tie_unready(self) -> set[int]:
         """The states in which fewer than two primitives have the tie split's visits
         (`tie_resegment`)."""
-        need = TIE_VISITS * (self.store.dim + 1)
-        return {int(s) for s in np.flatnonzero((self._tie_support() >= need).sum(axis=1) < 2)}
+        return {int(s) for s in np.flatnonzero((self._tie_support() >= self._tie_need()).sum(axis=1) < 2)}
+
+    def _tie_need(self) -> int:
+        """The visits each of two primitives needs in a state before their tie is tested."""
+        return TIE_VISITS * (self.store.dim + 1)
 
     def _tie_support(self) -> np.ndarray:
         """(n_states, n_primitives) visits with step returns of each primitive's data in each state."""

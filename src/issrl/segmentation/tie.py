@@ -53,7 +53,9 @@ def fit_tie(a: tuple[np.ndarray, np.ndarray, np.ndarray], b: tuple[np.ndarray, n
         coef, *_ = np.linalg.lstsq(design * w[:, None], y * w, rcond=None)
         rss_full += float(np.sum(((design @ coef - y) * w) ** 2))
         fits.append(coef)
-        xs.append(x), ys.append(y), ws.append(w)
+        xs.append(x)
+        ys.append(y)
+        ws.append(w)
     dof = sum(len(y) for y in ys) - 2 * (dim + 1)
     if dof <= 0:
         return None
