@@ -56,9 +56,10 @@ side and not on the other, `issrl.segmentation.motion`) and "tie" (T: two primit
 returns tie, `issrl.segmentation.tie`; it needs the step returns recorded per datum,
 `DataStore.record_step_returns`)."""
 
-TIE_VISITS = 30
+TIE_VISITS = 90
 """The tie split tests two primitives in a state once each has this many visits per fitted
-coefficient (dim + 1) there (docs/research-log.md F51)."""
+coefficient (dim + 1) there (docs/research-log.md F51, F55: the first tie's direction is the
+policy, and more visits fit it better)."""
 
 
 @dataclass(frozen=True)
