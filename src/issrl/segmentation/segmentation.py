@@ -568,6 +568,9 @@ class Segmentation:
         for state in range(self.n_states):
             if state in split_states or self.n_states >= self.max_states:
                 continue
+            import os
+            if os.environ.get("ISS_TIE_ONCE") and any(side.axis >= dim for side in self._sides[state]):
+                continue
             ready = np.flatnonzero(support[state] >= self._tie_need())
             best: Tie | None = None
             for i, a in enumerate(ready):
@@ -599,7 +602,8 @@ class Segmentation:
 
     def _tie_need(self) -> int:
         """The visits each of two primitives needs in a state before their tie is tested."""
-        return TIE_VISITS * (self.store.dim + 1)
+        import os
+        return int(os.environ.get("ISS_TIE_VISITS", TIE_VISITS)) * (self.store.dim + 1)
 
     def _tie_support(self) -> np.ndarray:
         """(n_states, n_primitives) visits with step returns of each primitive's data in each state."""
