@@ -231,6 +231,14 @@ class ISSAgent(TrialLearner):
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)
+                    import os
+                    renewed = getattr(getattr(states, "segmentation", None), "renewed", [])
+                    if os.environ.get("ISS_TIE_RENEW") and renewed and values.uses is not None:
+                        for pair in renewed:
+                            values.uses[list(pair), :values.n_primitives] = 0
+                            if os.environ.get("ISS_TIE_RENEW") == "fresh":
+                                values.tried[list(pair), :values.n_primitives] = False
+                        states.segmentation.renewed = []
                     next_state = states.classify(s_next)
                 if done:
                     if cfg.values.replay_backward:

@@ -559,6 +559,7 @@ class Segmentation:
         (`cut_sides`), as a motion split's does.
         """
         splits: list[Split] = []
+        self.renewed = []
         store = self.store
         n, dim, n_primitives = store.n, store.dim, store.n_primitives
         if "tie" not in self.split_by or n == 0:
@@ -592,7 +593,9 @@ class Segmentation:
             length = float(np.linalg.norm(tie.direction))
             self._tie_axes = np.vstack([self._tie_axes, tie.direction / length])
             cut = AxisCut(dim + len(self._tie_axes) - 1, -tie.offset / length, 1.0)
-            splits.append(self._keep_split(state, halves, "T", split_states, cut))
+            split = self._keep_split(state, halves, "T", split_states, cut)
+            self.renewed.append((split.parent, split.child))
+            splits.append(split)
         return splits
 
     def tie_unready(self) -> set[int]:
