@@ -112,7 +112,8 @@ class QValues:
         if self.tried is None or self.uses is None:
             return None
         if self.optimism is not None:
-            return self.uses[state, columns] >= KNOWN_AFTER
+            import os
+            return self.uses[state, columns] >= int(os.environ.get("ISS_KNOWN_AFTER", KNOWN_AFTER))
         return self.tried[state, columns]
 
     def best(self, state: int, columns: np.ndarray) -> float:
