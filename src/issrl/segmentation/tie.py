@@ -68,6 +68,23 @@ def fit_tie(a: tuple[np.ndarray, np.ndarray, np.ndarray], b: tuple[np.ndarray, n
         return None
     f_value = max(rss_shared - rss_full, 0.0) / dim / (rss_full / dof)
     difference = fits[0] - fits[1]
+    import os
+    prune = os.environ.get("ISS_TIE_PRUNE")
+    if prune:  # probe: keep only the coefficients whose two slopes differ significantly
+        sigma2 = rss_full / dof
+        var = np.zeros(dim + 1)
+        for x, w in zip(xs, ws):
+            design = np.column_stack([x, np.ones(len(x))]) * w[:, None]
+            var += np.diag(np.linalg.pinv(design.T @ design))
+        z = difference[:dim] / np.sqrt(np.maximum(sigma2 * var[:dim], 1e-300))
+        pk = 2 * stats.t.sf(np.abs(z), dof)
+        drop = pk > float(prune)
+        centre = np.concatenate(xs).mean(axis=0)
+        difference = difference.copy()
+        difference[dim] += float(difference[:dim][drop] @ centre[drop])
+        difference[:dim][drop] = 0.0
+        if os.environ.get("ISS_TIE_PRINT"):
+            print("tie p", np.round(pk, 4).tolist(), "drop", drop.tolist(), flush=True)
     if not np.any(difference[:dim]):
         return None
     return Tie(float(stats.f.sf(f_value, dim, dof)), difference[:dim], float(difference[dim]))
