@@ -205,11 +205,11 @@ def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
 
 
 def test_the_default_balances_the_pole_by_a_tie_cut_and_resumes_exactly(tmp_path):
-    # CartPole pays +1 a step, so the tie split acts: on seed 0 the first tie cut comes within 130
-    # episodes and the pole stays up for all 500 steps of each of episodes 141-160 (F53, F55).
+    # CartPole pays +1 a step, so the tie split acts: on seed 0 the first tie cut comes within 50
+    # episodes and the pole stays up for all 500 steps of each of episodes 61-80 (F53).
     env = gym.make("CartPole-v1")
     agent = ISSAgent(env.observation_space, env.action_space, seed=0)
-    first = agent.train(env, 130)
+    first = agent.train(env, 50)
     assert max(first.steps[:20]) < 30 and agent.states_.splits["T"] >= 1
     assert len(agent.states_.segmentation.tie_directions()) == agent.states_.splits["T"]
     assert agent.values_.optimism == pytest.approx(100.0)  # +1 over 1 - 0.99

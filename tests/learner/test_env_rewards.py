@@ -75,9 +75,9 @@ def test_a_positive_reward_makes_actions_not_yet_known_optimistic_by_hand():
     assert values.best(0, np.arange(2)) == pytest.approx(10.0), "neither action known yet"
     chooser = ActionGenerator(ActionsConfig(epsilon=0.0), 2, LostObjects(), np.ones(1))
     assert {chooser.choose(values, None, 0, np.zeros(1), np.random.default_rng(k), explore=True).action
-            for k in range(8)} == {0, 1}, "one use short: action 0 is still tried as if unknown"
+            for k in range(8)} == {0, 1}, "19 uses: action 0 is still tried as if unknown"
     values.update(0, 0, 30.0, 0.0, 1.0, 0.9, True)
-    assert values.best(0, np.arange(2)) == pytest.approx(30.0), "known after KNOWN_AFTER uses, and above the bound"
+    assert values.best(0, np.arange(2)) == pytest.approx(30.0), "known after 20 uses, and above the bound"
     values.update(0, 0, 3.0, 0.0, 1.0, 0.9, True)
     assert values.best(0, np.arange(2)) == pytest.approx(10.0), "action 1, unknown, is worth the bound"
     assert chooser.choose(values, None, 0, np.zeros(1), np.random.default_rng(0), explore=True).action == 1
@@ -98,7 +98,7 @@ def _pit_runs(config: ISSConfig, success_when: str) -> list[list[int]]:
     for seed in range(5):
         agent = ISSAgent(env.observation_space, env.action_space, config=config,
                          task=TaskFacts(success_when=success_when), seed=seed)
-        found.append(agent.train(env, 80).steps[-10:])  # an action is known after KNOWN_AFTER updates
+        found.append(agent.train(env, 30).steps[-10:])
     return found
 
 

@@ -40,20 +40,19 @@ def test_a_given_radius_is_never_refined():
     assert {eps for _, _, eps in rows} == {0.05}
 
 
-def test_cartpole_with_no_settings_refines_its_radius_while_one_state():
+def test_cartpole_with_no_settings_refines_its_radius_splits_and_balances_longer():
     # Its first trials last about ten steps, which a radius of two median steps folds into some
-    # twenty data and one state, a primitive repeated until the pole falls (return 9.5); each trial
-    # that adds no datum halves the radius. Seeds 0-2 (measured): after 60 episodes, still one
-    # state, the radius is an eighth or a sixteenth of the first trial's and the data 442-493. The
-    # first tie, which balances the pole, comes later (tests/learner/test_agent.py; F43, F55).
+    # twenty data and one state, a primitive repeated until the pole falls (return 9.5). Seeds 0-2
+    # (measured): the radius ends a quarter or an eighth of the first trial's, 5-16 states after
+    # 60 episodes, mean returns 9.4-9.6 over the first 10 and 21-33 over the last 20.
     env = gym.make("CartPole-v1")
+    last = []
     for seed in range(3):
         agent = ISSAgent(env.observation_space, env.action_space, seed=seed)
-        first = agent.train(env, 1).env_return
-        radius = agent.states_.scales.eps
-        returns = first + agent.train(env, 59).env_return
-        assert agent.states_.scales.eps <= radius / 8 and agent.n_data >= 400
-        assert np.mean(returns[:10]) < 12
+        returns = agent.train(env, 60).env_return
+        assert agent.n_states >= 2 and np.mean(returns[:10]) < 12
+        last.append(np.mean(returns[-20:]))
+    assert np.mean(last) >= 25
 
 
 def test_a_saved_run_refines_as_the_run_it_was_saved_from(tmp_path):

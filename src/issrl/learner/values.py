@@ -24,9 +24,10 @@ if TYPE_CHECKING:
 
 __all__ = ["KNOWN_AFTER", "MacroTransition", "QValues", "q_learning_update", "replay"]
 
-KNOWN_AFTER = 60
+KNOWN_AFTER = 20
 """Where the values are optimistic (`QValues.optimism`), an action counts as known in a state after
-this many updates there (R-max's rule; docs/research-log.md F47, F53, F55)."""
+this many updates there (R-max's rule; docs/research-log.md F47, F53; 60 with the tie at 90, F55,
+was not better)."""
 
 
 def q_learning_update(q: float, reward: float, next_value: float, alpha: float, gamma: float, terminal: bool) -> float:
@@ -59,7 +60,7 @@ class QValues:
             state after `KNOWN_AFTER` updates there (`known`); one not yet known is tried first
             and is worth `optimism` in the bootstrap. Where every reward is +1 a step (CartPole)
             a value from a future not yet seen is pessimistic, and the action that fails slowly
-            would keep its state (docs/research-log.md F47, F53, F55).
+            would keep its state (docs/research-log.md F47, F53).
     """
 
     def __init__(self, n_states: int, n_primitives: int, initial_q: float, with_targets: bool,

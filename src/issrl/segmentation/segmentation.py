@@ -56,10 +56,9 @@ side and not on the other, `issrl.segmentation.motion`) and "tie" (T: two primit
 returns tie, `issrl.segmentation.tie`; it needs the step returns recorded per datum,
 `DataStore.record_step_returns`)."""
 
-TIE_VISITS = 90
+TIE_VISITS = 30
 """The tie split tests two primitives in a state once each has this many visits per fitted
-coefficient (dim + 1) there (docs/research-log.md F51, F55: the first tie's direction is the
-policy, and more visits fit it better)."""
+coefficient (dim + 1) there (docs/research-log.md F51; 90, F55, was not better)."""
 
 
 @dataclass(frozen=True)
