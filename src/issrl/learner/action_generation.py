@@ -117,6 +117,16 @@ class ActionGenerator:
             assert previous is not None
             return Macro(state, previous.action, s)
         known = values.known(state, columns) if explore else None
+        import os
+        segmentation = getattr(states, "segmentation", None)
+        if (known is not None and os.environ.get("ISS_TRAP") and segmentation is not None
+                and getattr(states, "paying", False) and not len(segmentation.tie_directions())):
+            support = segmentation._tie_support()  # probe: reaches in
+            if state < len(support):
+                prim = columns < self.n_primitives
+                wanting = np.zeros(len(columns), dtype=bool)
+                wanting[prim] = support[state, columns[prim]] < segmentation._tie_need()
+                known = known & ~wanting
         untried = columns[~known] if known is not None else columns[:0]
         if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
