@@ -8,7 +8,7 @@ from scipy import stats
 
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import TIE_VISITS, Segmentation
-from issrl.segmentation.tie import fit_tie
+from issrl.segmentation.tie import fit_tie, manly_lambda, manly_transform
 
 X = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
 R = np.array([1.0, -2.0, 0.0, 2.0, -1.0])  # orthogonal to 1 and to X: the lines fit exactly
@@ -20,7 +20,7 @@ def test_the_tie_of_two_crossing_lines_by_hand():
     # slope (0, by symmetry) with a level each (1 and 1) leaves 2 x (2.5 + 0.1) = 5.2, so
     # F = (5.2 - 0.2) / 1 / (0.2 / (10 - 4)) = 150 on (1, 6) degrees of freedom.
     ones = np.ones(5)
-    tie = fit_tie((X[:, None], X + 0.1 * R, ones), (X[:, None], 2.0 - X + 0.1 * R, ones))
+    tie = fit_tie((X[:, None], X + 0.1 * R, ones), (X[:, None], 2.0 - X + 0.1 * R, ones), 0.01)
     assert tie is not None
     assert tie.direction == pytest.approx([2.0]) and tie.offset == pytest.approx(-2.0)
     assert tie.p == pytest.approx(stats.f.sf(150.0, 1, 6))
@@ -29,9 +29,11 @@ def test_the_tie_of_two_crossing_lines_by_hand():
 
 def test_parallel_lines_or_too_few_data_make_no_tie():
     ones = np.ones(5)
-    parallel = fit_tie((X[:, None], X + 0.1 * R, ones), (X[:, None], X + 1.0 + 0.1 * R, ones))
+    a, b = (X[:, None], X + 0.1 * R, ones), (X[:, None], X + 1.0 + 0.1 * R, ones)
+    parallel = fit_tie(a, b, 1.0)
     assert parallel is not None and parallel.p > 0.5, "the same slope, another level: no tie to trust"
-    few = fit_tie((X[:2, None], X[:2], ones[:2]), (X[:2, None], X[:2], ones[:2]))
+    assert fit_tie(a, b, 0.01) is None, "no feature whose slopes differ"
+    few = fit_tie((X[:2, None], X[:2], ones[:2]), (X[:2, None], X[:2], ones[:2]), 1.0)
     assert few is None, "4 data, 4 coefficients: no degrees of freedom"
 
 
@@ -41,13 +43,73 @@ def test_swapping_the_primitives_turns_the_tie_around(seed):
     rng = np.random.default_rng(seed)
     a = (rng.normal(size=(12, 2)), rng.normal(size=12), rng.integers(1, 5, 12))
     b = (rng.normal(size=(9, 2)), rng.normal(size=9), rng.integers(1, 5, 9))
-    ab, ba = fit_tie(a, b), fit_tie(b, a)
+    ab, ba = fit_tie(a, b, 1.0), fit_tie(b, a, 1.0)
     assert ab is not None and ba is not None
     assert ab.p == pytest.approx(ba.p, rel=1e-6, abs=1e-12)
     assert ab.direction == pytest.approx(-ba.direction) and ab.offset == pytest.approx(-ba.offset)
     points = rng.normal(size=(20, 2))
     off_tie = np.abs(points @ ab.direction + ab.offset) > 1e-9
     assert (ab.beyond(points) != ba.beyond(points))[off_tie].all()
+
+
+def test_returns_that_fall_with_a_logarithm_tie_where_their_lines_do():
+    # a's returns -log(3 - x), b's -log(3 - (1.5 - 0.5 x)): both increasing in a line that ties
+    # with the other's at x = 1. Manly's transform at lam = -1 makes them those lines exactly, so
+    # the chosen lam is near -1 and the tie near 1; lines through the returns themselves cross
+    # at 0.95.
+    x = np.linspace(0.0, 2.0, 21)
+    ones = np.ones(21)
+    a = (x[:, None], -np.log(3.0 - x), ones)
+    b = (x[:, None], -np.log(3.0 - (1.5 - 0.5 * x)), ones)
+    assert manly_lambda(a, b) == pytest.approx(-1.0, abs=0.05)
+    tie = fit_tie(a, b, 0.01)
+    assert tie is not None
+    assert -tie.offset / tie.direction[0] == pytest.approx(1.0, abs=0.002)
+    plain = np.polyfit(x, a[1], 1) - np.polyfit(x, b[1], 1)
+    assert -plain[1] / plain[0] == pytest.approx(0.951, abs=0.001)
+
+
+def test_a_feature_whose_slopes_are_the_same_leaves_the_direction():
+    # a's returns x + 0.5 z, b's 2 - x + 0.5 z, with a wobble: z's two slopes are the same, so z is
+    # dropped and the lines refitted on x alone (z is orthogonal to x here): a's less b's 2x - 2.
+    x = np.linspace(0.0, 2.0, 9)
+    z = np.array([1.0, -1.0, 1.0, -1.0, 0.0, 1.0, -1.0, 1.0, -1.0])
+    wobble = 0.01 * np.array([1.0, 1.0, -1.0, -1.0, 0.0, -1.0, -1.0, 1.0, 1.0])
+    points, ones = np.column_stack([x, z]), np.ones(9)
+    a, b = (points, x + 0.5 * z + wobble, ones), (points, 2.0 - x + 0.5 * z - wobble, ones)
+    tie = fit_tie(a, b, 0.01)
+    assert tie is not None
+    assert tie.direction[1] == 0.0
+    assert tie.direction[0] == pytest.approx(2.0, rel=0.01) and tie.offset == pytest.approx(-2.0, rel=0.01)
+
+
+def test_linear_returns_are_left_as_they_are():
+    assert manly_lambda((X[:, None], X + 0.1 * R, np.ones(5)), (X[:, None], 2.0 - X + 0.1 * R, np.ones(5))) == 0.0
+    assert manly_lambda((X[:, None], np.ones(5), np.ones(5)), (X[:, None], np.ones(5), np.ones(5))) == 0.0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-1e3, 1e3), st.floats(1e-3, 1e3))
+def test_the_transform_rises_with_the_return(centre, scale):
+    returns = np.linspace(-3.0, 3.0, 13) * scale + centre
+    for lam in (-1.0 / scale, 0.0, 1.0 / scale):
+        assert np.all(np.diff(manly_transform(returns, lam, centre)) > 0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(-3, 3), st.floats(-100.0, 100.0))
+def test_the_tie_does_not_depend_on_the_returns_units_or_level(seed, power, shift):
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=(30, 2))
+    a = (x[:15], np.exp(x[:15] @ [0.5, -0.3]) + 0.1 * rng.normal(size=15), rng.integers(1, 5, 15))
+    b = (x[15:], np.exp(x[15:] @ [-0.2, 0.4]) + 0.1 * rng.normal(size=15), rng.integers(1, 5, 15))
+    moved = [(p, y * 2.0 ** power + shift, v) for p, y, v in (a, b)]
+    one, other = fit_tie(a, b, 1.0), fit_tie(*moved, 1.0)
+    assert one is not None and other is not None
+    assert one.p == pytest.approx(other.p, rel=1e-6, abs=1e-12)
+    length, other_length = np.linalg.norm(one.direction), np.linalg.norm(other.direction)
+    assert one.direction / length == pytest.approx(other.direction / other_length, abs=1e-6)
+    assert one.offset / length == pytest.approx(other.offset / other_length, abs=1e-6)
 
 
 def _crossing() -> Segmentation:
