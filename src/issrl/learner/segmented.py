@@ -90,7 +90,8 @@ class SegmentationConfig:
     """Policy B keeps a split only if the halves' goal shares differ by at least this much."""
     value_split_p: float = 0.01
     """The value split keeps a split when a Kolmogorov-Smirnov test on the halves' mean returns per
-    datum gives p <= this."""
+    datum gives p <= this; the tie split's F-test level, and the level at which a feature enters a
+    tie's direction."""
     max_states: int = 300
     """The partition never grows past this many states."""
 

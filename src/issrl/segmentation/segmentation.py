@@ -91,7 +91,8 @@ class Segmentation:
         value_split_p: the value split (policy "value") keeps a split when a two-sample
             Kolmogorov-Smirnov test on the halves' mean returns per datum (one primitive) gives a
             p-value at most this (McCallum's U-Tree test, on the halves of 2-means); the tie
-            split when its F-test gives a p-value at most this.
+            split when its F-test gives a p-value at most this, along the features whose two
+            slopes differ at this level.
         fit_models: whether local models are fitted at all. Without policy A and without eq. 2
             (the primitive action mode) nothing reads them, and fitting them was the largest
             part of the learner's time per step.
@@ -555,8 +556,9 @@ class Segmentation:
         A pair of primitives is tested in a state once each has `TIE_VISITS` x (dim + 1) visits
         with step returns there, and again when the fewer of the two has grown by half; of the
         pairs whose F-test passes at `value_split_p` the one of smallest p divides the state's
-        data, if both sides keep `min_region_data`. The cut binds along the tie's direction
-        (`cut_sides`), as a motion split's does.
+        data, if both sides keep `min_region_data`, along the features whose slopes differ at that
+        level (`fit_tie`). The cut binds along the tie's direction (`cut_sides`), as a motion
+        split's does.
         """
         splits: list[Split] = []
         store = self.store
