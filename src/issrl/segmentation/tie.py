@@ -85,6 +85,33 @@ def fit_tie(a: tuple[np.ndarray, np.ndarray, np.ndarray], b: tuple[np.ndarray, n
         difference[:dim][drop] = 0.0
         if os.environ.get("ISS_TIE_PRINT"):
             print("tie p", np.round(pk, 4).tolist(), "drop", drop.tolist(), flush=True)
+    refit = os.environ.get("ISS_TIE_REFIT")
+    if refit:  # probe: backward elimination, the least significant coefficient dropped and both lines refitted
+        keep = list(range(dim))
+        while keep:
+            k = len(keep)
+            coefs, var, rss = [], np.zeros(k + 1), 0.0
+            for x, y, w in zip(xs, ys, ws):
+                design = np.column_stack([x[:, keep], np.ones(len(y))])
+                c, *_ = np.linalg.lstsq(design * w[:, None], y * w, rcond=None)
+                rss += float(np.sum(((design @ c - y) * w) ** 2))
+                var += np.diag(np.linalg.pinv((design * w[:, None]).T @ (design * w[:, None])))
+                coefs.append(c)
+            rdof = sum(len(y) for y in ys) - 2 * (k + 1)
+            diff = coefs[0] - coefs[1]
+            z = diff[:k] / np.sqrt(np.maximum(rss / rdof * var[:k], 1e-300))
+            pk = 2 * stats.t.sf(np.abs(z), rdof)
+            worst = int(np.argmax(pk))
+            if pk[worst] <= float(refit):
+                break
+            keep.pop(worst)
+        if not keep:
+            return None
+        difference = np.zeros(dim + 1)
+        difference[keep] = diff[:len(keep)]
+        difference[dim] = diff[len(keep)]
+        if os.environ.get("ISS_TIE_PRINT"):
+            print("tie refit keep", keep, "dir", np.round(difference, 3).tolist(), flush=True)
     if not np.any(difference[:dim]):
         return None
     return Tie(float(stats.f.sf(f_value, dim, dof)), difference[:dim], float(difference[dim]))
