@@ -621,7 +621,7 @@ class Segmentation:
             rows = np.flatnonzero(within & (store.primitive[:n] == m))
             counts = store.step_return_count[rows]
             sides.append((store.scaled(store.s[rows]), store.step_return_sum[rows] / counts, counts))
-        return fit_tie(sides[0], sides[1])
+        return fit_tie(sides[0], sides[1], self.value_split_p)
 
     @staticmethod
     def _due(key: tuple[int, int], support: int, checked: dict[tuple[int, int], int]) -> bool:
