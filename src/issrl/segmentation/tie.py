@@ -67,39 +67,6 @@ def manly_transform(returns: np.ndarray, lam: float, centre: float) -> np.ndarra
     return np.expm1(lam * (np.asarray(returns, dtype=np.float64) - centre)) / lam
 
 
-def _separate_rss(sides: tuple[Side, Side], ys: tuple[np.ndarray, np.ndarray]) -> float:
-    """The visit-weighted residual of a line per primitive fitted to `ys`."""
-    rss = 0.0
-    for (x, _, visits), y in zip(sides, ys):
-        w = np.sqrt(np.asarray(visits, dtype=np.float64))
-        design = np.column_stack([x, np.ones(len(y))]) * w[:, None]
-        coef, *_ = np.linalg.lstsq(design, y * w, rcond=None)
-        rss += float(np.sum((design @ coef - y * w) ** 2))
-    return rss
-
-
-def manly_lambda(a: Side, b: Side) -> float:
-    """The lam of `manly_transform` whose two lines, one per primitive, leave the least residual,
-    over +-1 / (`MANLY_SCALES` x the returns' standard deviation) and 0 (0 where the returns do not
-    spread or no transform leaves less)."""
-    returns = np.concatenate([a[1], b[1]])
-    spread = float(np.std(returns))
-    if not spread > 0.0:
-        return 0.0
-    centre = float(returns.mean())
-    best, best_rss = 0.0, _separate_rss((a, b), (a[1], b[1]))
-    with np.errstate(over="ignore", invalid="ignore"):
-        for scale in MANLY_SCALES:
-            for lam in (-1.0 / (scale * spread), 1.0 / (scale * spread)):
-                ys = (manly_transform(a[1], lam, centre), manly_transform(b[1], lam, centre))
-                if not all(np.isfinite(y).all() for y in ys):
-                    continue
-                rss = _separate_rss((a, b), ys)
-                if rss < best_rss:
-                    best, best_rss = lam, rss
-    return best
-
-
 def _lines(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, float, np.ndarray]:
     """A visit-weighted line per primitive on the `features` columns: a's coefficients less b's
     (slopes, then the level), the two lines' residual, and the variances of that difference's
@@ -113,6 +80,29 @@ def _lines(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, f
         variance += np.diag(np.linalg.pinv(design.T @ design))
         coefs.append(coef)
     return coefs[0] - coefs[1], rss, variance
+
+
+def manly_lambda(a: Side, b: Side) -> float:
+    """The lam of `manly_transform` whose two lines, one per primitive, leave the least residual,
+    over +-1 / (`MANLY_SCALES` x the returns' standard deviation) and 0 (0 where the returns do not
+    spread or no transform leaves less)."""
+    returns = np.concatenate([a[1], b[1]])
+    spread = float(np.std(returns))
+    if not spread > 0.0:
+        return 0.0
+    centre = float(returns.mean())
+    features = list(range(a[0].shape[1]))
+    best, best_rss = 0.0, _lines((a, b), features)[1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        for scale in MANLY_SCALES:
+            for lam in (-1.0 / (scale * spread), 1.0 / (scale * spread)):
+                ys = (manly_transform(a[1], lam, centre), manly_transform(b[1], lam, centre))
+                if not all(np.isfinite(y).all() for y in ys):
+                    continue
+                rss = _lines(((a[0], ys[0], a[2]), (b[0], ys[1], b[2])), features)[1]
+                if rss < best_rss:
+                    best, best_rss = lam, rss
+    return best
 
 
 def _features_that_differ(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
