@@ -14,7 +14,8 @@ are fitted to Manly's exponential transform of the returns, (exp(lam (R - mean R
 (lam = 0: the returns themselves), its lam the one whose two lines leave the least residual;
 centred at the returns' mean, its log-Jacobian sums to zero over the data, so the least residual
 is the greatest Gaussian likelihood (Manly 1976, "Exponential data transformations", The
-Statistician 25; docs/research-log.md F56).
+Statistician 25). The tie's direction keeps the features whose two slopes differ at the split's
+level, by backward elimination (`_features_that_differ`; docs/research-log.md F56).
 """
 
 from __future__ import annotations
@@ -137,7 +138,8 @@ def fit_tie(a: Side, b: Side, level: float) -> Tie | None:
     dim = a[0].shape[1]
     lam = manly_lambda(a, b)
     centre = float(np.concatenate([a[1], b[1]]).mean())
-    sides = ((a[0], manly_transform(a[1], lam, centre), a[2]), (b[0], manly_transform(b[1], lam, centre), b[2]))
+    sides = ((a[0], manly_transform(a[1], lam, centre), a[2]),
+             (b[0], manly_transform(b[1], lam, centre), b[2]))
     dof = sum(len(y) for _, y, _ in sides) - 2 * (dim + 1)
     if dof <= 0:
         return None
