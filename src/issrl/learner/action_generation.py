@@ -118,8 +118,14 @@ class ActionGenerator:
             return Macro(state, previous.action, s)
         known = values.known(state, columns) if explore else None
         untried = columns[~known] if known is not None else columns[:0]
+        lacking = getattr(states, "wanted", lambda _: None)(state) if explore else None
+        short = columns[(columns < self.n_primitives) & (lacking[np.minimum(columns, self.n_primitives - 1)] > 0)] \
+            if lacking is not None else columns[:0]
         if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
+        elif len(short) and not len(untried):
+            most = short[lacking[short] == lacking[short].max()]
+            action = int(most[rng.integers(len(most))]) if len(most) > 1 else int(most[0])
         elif len(untried):
             action = int(untried[rng.integers(len(untried))]) if len(untried) > 1 else int(untried[0])
         else:

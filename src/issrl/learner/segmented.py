@@ -295,6 +295,15 @@ class SegmentedStates:
             self.splits[split.policy] += 1
         return count_matrix(old_labels, segmentation.labels[: self.store.n], n_old, segmentation.n_states)
 
+    def wanted(self, state: int) -> np.ndarray | None:
+        """PROBE: visits each primitive lacks for the tie's test in a state (None: no tie acts)."""
+        import os
+        if os.environ.get("ISS_TIE_TRIES") != "1" or not (self.paying and "tie" in self.config.split_by):
+            return None
+        if self.segmentation.n_states != 1:
+            return None
+        return self.segmentation.tie_shortfall(state)
+
     def local_models(self, state: int) -> LocalModels | None:
         found = [(m, model) for m in range(self.store.n_primitives) if (model := self.segmentation.model(state, m)) is not None]
         if not found:

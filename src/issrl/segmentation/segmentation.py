@@ -599,6 +599,10 @@ class Segmentation:
         (`tie_resegment`)."""
         return {int(s) for s in np.flatnonzero((self._tie_support() >= self._tie_need()).sum(axis=1) < 2)}
 
+    def tie_shortfall(self, state: int) -> np.ndarray:
+        """The visits with step returns each primitive lacks in a state before its tie is tested."""
+        return np.maximum(self._tie_need() - self._tie_support()[state], 0.0)
+
     def _tie_need(self) -> int:
         """The visits each of two primitives needs in a state before their tie is tested."""
         return TIE_VISITS * (self.store.dim + 1)
