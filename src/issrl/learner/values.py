@@ -160,7 +160,12 @@ class QValues:
                 found[:, p:] = (moved.T @ tried[:, p:p + n_old] @ moved) > 0
             self.tried = found
             uses = np.zeros(found.shape, dtype=np.int64)
-            uses[:, :p] = moved.T @ self.uses[:n_old, :p]
+            import os
+            if os.environ.get("ISS_USES_SHARE") == "1":  # PROBE: a new state's uses by its share of the old data
+                share = t / np.maximum(t.sum(axis=1, keepdims=True), 1)
+                uses[:, :p] = np.floor(share.T @ self.uses[:n_old, :p] + 1e-9).astype(np.int64)
+            else:
+                uses[:, :p] = moved.T @ self.uses[:n_old, :p]
             if self.with_targets:
                 uses[:, p:] = moved.T @ self.uses[:n_old, p:p + n_old] @ moved
             self.uses = uses
