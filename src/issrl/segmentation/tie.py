@@ -15,7 +15,7 @@ are fitted to Manly's exponential transform of the returns, (exp(lam (R - mean R
 centred at the returns' mean, its log-Jacobian sums to zero over the data, so the least residual
 is the greatest Gaussian likelihood (Manly 1976, "Exponential data transformations", The
 Statistician 25). The tie's direction keeps the features whose two slopes differ at the split's
-level, by backward elimination (`_features_that_differ`; docs/research-log.md F56).
+level, by forward selection (`_features_that_differ`; docs/research-log.md F56, F58).
 """
 
 from __future__ import annotations
@@ -107,21 +107,24 @@ def manly_lambda(a: Side, b: Side) -> float:
 
 
 def _features_that_differ(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
-    """Backward elimination: the feature whose two slopes differ least significantly (a t-test on
-    their difference) is dropped and the lines refitted, until every kept one differs at `level`;
-    the kept features and the last fit's difference (`_lines`)."""
-    features = list(range(sides[0][0].shape[1]))
-    while True:
-        difference, rss, variance = _lines(sides, features)
-        dof = sum(len(y) for _, y, _ in sides) - 2 * (len(features) + 1)
-        if not features or dof <= 0 or rss <= 0.0:
-            return features, difference
-        t = difference[:-1] / np.sqrt(np.maximum(rss / dof * variance[:-1], np.finfo(float).tiny))
-        p = 2.0 * stats.t.sf(np.abs(t), dof)
-        worst = int(np.argmax(p))
-        if p[worst] <= level:
-            return features, difference
-        features.pop(worst)
+    """Forward selection: from no feature, the one with which the two lines leave the least
+    residual is added while its two slopes differ at `level` (a t-test on their difference); the
+    kept features and the last fit's difference (`_lines`)."""
+    dim = sides[0][0].shape[1]
+    n = sum(len(y) for _, y, _ in sides)
+    features: list[int] = []
+    kept = _lines(sides, features)[0]
+    while len(features) < dim:
+        fits = [(f, *_lines(sides, features + [f])) for f in range(dim) if f not in features]
+        feature, difference, rss, variance = min(fits, key=lambda fit: fit[2])
+        dof = n - 2 * (len(features) + 2)
+        if dof <= 0:
+            break
+        t = difference[-2] / np.sqrt(max(max(rss, 0.0) / dof * variance[-2], np.finfo(float).tiny))
+        if 2.0 * stats.t.sf(abs(t), dof) > level:
+            break
+        features, kept = features + [feature], difference
+    return features, kept
 
 
 def fit_tie(a: Side, b: Side, level: float) -> Tie | None:

@@ -1,0 +1,135 @@
+"""Which features the first tie keeps: backward elimination (the product, research-log F56) against
+forward selection and the best subset of the same size, each fitted on the record at CartPole's
+first split and played alone (docs/research-log.md F58).
+
+Each seed's learner (`ISSConfig()`) trains until its first split (`research.first_tie`); on that
+record the two primitives' lines are fitted to the Manly-transformed returns (`manly_lambda`) on
+three choices of features:
+
+- "backward": `fit_tie` as the product does, dropping the least significant slope difference
+  until every kept one differs at `value_split_p`;
+- "forward": from no feature, adding the one whose lines leave the least residual while its
+  slope difference is significant at that level;
+- "subset": of the subsets of the backward choice's size whose every slope difference is
+  significant, the one leaving the least residual.
+
+Each rule, "push left where primitive 0's fitted return is the larger", is played over reset seeds
+1000-1019 (`research.first_tie.play`).
+
+    python -m research.tie_selection --seeds 100 101 102 --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+from collections.abc import Sequence
+
+import numpy as np
+from joblib import Parallel, delayed
+from scipy import stats
+
+from issrl.learner.segmented import SegmentationConfig
+from issrl.segmentation.tie import _lines, fit_tie, manly_lambda, manly_transform
+from research.first_tie import Side, first_record, play
+
+
+def _slope_p(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, float, np.ndarray]:
+    """The lines' difference on `features`, their residual and each slope difference's t-test p."""
+    difference, rss, variance = _lines(sides, features)
+    dof = sum(len(y) for _, y, _ in sides) - 2 * (len(features) + 1)
+    if dof <= 0 or rss <= 0.0:
+        return difference, rss, np.ones(len(features))
+    t = difference[:-1] / np.sqrt(np.maximum(rss / dof * variance[:-1], np.finfo(float).tiny))
+    return difference, rss, 2.0 * stats.t.sf(np.abs(t), dof)
+
+
+def forward(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
+    """Forward selection: add the feature leaving the least residual while its p <= `level`."""
+    dim = sides[0][0].shape[1]
+    features: list[int] = []
+    difference = _lines(sides, features)[0]
+    while len(features) < dim:
+        fits = [(f, *_slope_p(sides, features + [f])) for f in range(dim) if f not in features]
+        f, diff, _, p = min(fits, key=lambda fit: fit[2])
+        if p[-1] > level:
+            break
+        features, difference = features + [f], diff
+    return features, difference
+
+
+def subset(sides: tuple[Side, Side], level: float, size: int) -> tuple[list[int], np.ndarray] | None:
+    """The least-residual subset of `size` features whose every slope difference is significant."""
+    dim = sides[0][0].shape[1]
+    best = None
+    for features in itertools.combinations(range(dim), size):
+        difference, rss, p = _slope_p(sides, list(features))
+        if np.all(p <= level) and (best is None or rss < best[0]):
+            best = (rss, list(features), difference)
+    return None if best is None else (best[1], best[2])
+
+
+def measure(seed: int, episodes: int) -> dict[str, object]:
+    """One seed's row: each choice's features and its rule's mean return."""
+    found = first_record(seed, episodes)
+    if found is None:
+        return {"seed": seed, "episodes": None}
+    sides, weights, taken = found
+    level = SegmentationConfig().value_split_p
+    lam = manly_lambda(*sides)
+    centre = float(np.concatenate([sides[0][1], sides[1][1]]).mean())
+    moved = tuple((x, manly_transform(y, lam, centre), v) for x, y, v in sides)
+    row: dict[str, object] = {"seed": seed, "episodes": taken}
+    tie = fit_tie(*sides, level)
+    chosen = {"backward": None if tie is None else ([int(i) for i in np.flatnonzero(tie.direction)], None)}
+    chosen["forward"] = forward(moved, level)
+    size = len(chosen["backward"][0]) if tie is not None else 0
+    chosen["subset"] = subset(moved, level, size) if size else None
+    for name, choice in chosen.items():
+        if choice is None or not choice[0]:
+            row[name], row[name + "_features"] = None, []
+            continue
+        features = choice[0]
+        if name == "backward":
+            direction, offset = tie.direction, tie.offset
+        else:
+            direction = np.zeros(sides[0][0].shape[1])
+            direction[features] = choice[1][:-1]
+            offset = float(choice[1][-1])
+        row[name], row[name + "_features"] = play(direction, offset, weights), features
+    return row
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
+    parser.add_argument("--episodes", type=int, default=500, help="episodes to wait for the first split")
+    parser.add_argument("--jobs", type=int, default=1)
+    args = parser.parse_args(argv)
+    rows = Parallel(n_jobs=args.jobs)(delayed(measure)(seed, args.episodes) for seed in args.seeds)
+    names = ("backward", "forward", "subset")
+    print("seed  episodes  " + "  ".join(f"{n:>8s}" for n in names) + "  features (backward / forward / subset)")
+    for row in rows:
+        if row["episodes"] is None:
+            print(f"{row['seed']:4d}  none")
+            continue
+        cells = "  ".join(f"{row[n]:8.1f}" if row[n] is not None else "    none" for n in names)
+        print(f"{row['seed']:4d}  {row['episodes']:8d}  {cells}  "
+              + " / ".join(str(row[n + "_features"]) for n in names))
+    split = [row for row in rows if row["episodes"] is not None]
+    base = np.array([r["backward"] if r["backward"] is not None else 9.4 for r in split])
+    for name in names:
+        # A choice that keeps no feature makes no split: its seed plays the one-state learner's
+        # stand-in, the pole falling at once, counted as the fewest steps any rule here held.
+        values = np.array([r[name] if r[name] is not None else 9.4 for r in split])
+        line = f"{name:9s} mean {values.mean():6.1f} over {len(split)} seeds, held 499+ on {(values >= 499).sum()}"
+        if name != "backward":
+            diff = values - base
+            up, down = int((diff > 0.5).sum()), int((diff < -0.5).sum())
+            p = stats.wilcoxon(values, base, alternative="greater").pvalue if up + down else 1.0
+            line += f"; against backward {up} up, {down} down, one-sided Wilcoxon p {p:.3f}"
+        print(line)
+
+
+if __name__ == "__main__":
+    main()
