@@ -1,15 +1,15 @@
-"""Which features the first tie keeps: backward elimination (the product, research-log F56) against
-forward selection and the best subset of the same size, each fitted on the record at CartPole's
+"""Which features the first tie keeps: backward elimination (research-log F56) against forward
+selection (the product's `features_that_differ`, F58) and the best subset of the same size, each fitted on the record at CartPole's
 first split and played alone (docs/research-log.md F58).
 
 Each seed's learner (`ISSConfig()`) trains until its first split (`research.first_tie`); on that
 record the two primitives' lines are fitted to the Manly-transformed returns (`manly_lambda`) on
 three choices of features:
 
-- "backward": `fit_tie` as the product does, dropping the least significant slope difference
-  until every kept one differs at `value_split_p`;
-- "forward": from no feature, adding the one whose lines leave the least residual while its
-  slope difference is significant at that level;
+- "backward": dropping the least significant slope difference until every kept one differs at
+  `value_split_p` (the product's choice from F56 to F58);
+- "forward": `fit_tie` as the product does, from no feature adding the one with which the lines
+  leave the least residual while its slope difference is significant at that level;
 - "subset": of the subsets of the backward choice's size whose every slope difference is
   significant, the one leaving the least residual.
 
@@ -35,27 +35,25 @@ from research.first_tie import Side, first_record, play
 
 
 def _slope_p(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, float, np.ndarray]:
-    """The lines' difference on `features`, their residual and each slope difference's t-test p."""
+    """The lines' difference on `features`, their residual and each slope difference's t-test p
+    (0 where the fit leaves no degrees of freedom or no residual, where the elimination stopped)."""
     difference, rss, variance = _lines(sides, features)
     dof = sum(len(y) for _, y, _ in sides) - 2 * (len(features) + 1)
     if dof <= 0 or rss <= 0.0:
-        return difference, rss, np.ones(len(features))
+        return difference, rss, np.zeros(len(features))
     t = difference[:-1] / np.sqrt(np.maximum(rss / dof * variance[:-1], np.finfo(float).tiny))
     return difference, rss, 2.0 * stats.t.sf(np.abs(t), dof)
 
 
-def forward(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
-    """Forward selection: add the feature leaving the least residual while its p <= `level`."""
-    dim = sides[0][0].shape[1]
-    features: list[int] = []
-    difference = _lines(sides, features)[0]
-    while len(features) < dim:
-        fits = [(f, *_slope_p(sides, features + [f])) for f in range(dim) if f not in features]
-        f, diff, _, p = min(fits, key=lambda fit: fit[2])
-        if p[-1] > level:
-            break
-        features, difference = features + [f], diff
-    return features, difference
+def backward(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
+    """Backward elimination (the product's choice at 725d339): drop the feature whose slope
+    difference is the least significant and refit, until every kept one has p <= `level`."""
+    features = list(range(sides[0][0].shape[1]))
+    while True:
+        difference, _, p = _slope_p(sides, features)
+        if not features or np.all(p <= level):
+            return features, difference
+        features.pop(int(np.argmax(p)))
 
 
 def subset(sides: tuple[Side, Side], level: float, size: int) -> tuple[list[int], np.ndarray] | None:
@@ -81,16 +79,15 @@ def measure(seed: int, episodes: int) -> dict[str, object]:
     moved = tuple((x, manly_transform(y, lam, centre), v) for x, y, v in sides)
     row: dict[str, object] = {"seed": seed, "episodes": taken}
     tie = fit_tie(*sides, level)
-    chosen = {"backward": None if tie is None else ([int(i) for i in np.flatnonzero(tie.direction)], None)}
-    chosen["forward"] = forward(moved, level)
-    size = len(chosen["backward"][0]) if tie is not None else 0
-    chosen["subset"] = subset(moved, level, size) if size else None
+    chosen = {"backward": backward(moved, level),
+              "forward": None if tie is None else ([int(i) for i in np.flatnonzero(tie.direction)], None)}
+    chosen["subset"] = subset(moved, level, len(chosen["backward"][0])) if chosen["backward"][0] else None
     for name, choice in chosen.items():
         if choice is None or not choice[0]:
             row[name], row[name + "_features"] = None, []
             continue
         features = choice[0]
-        if name == "backward":
+        if name == "forward":
             direction, offset = tie.direction, tie.offset
         else:
             direction = np.zeros(sides[0][0].shape[1])

@@ -15,7 +15,7 @@ are fitted to Manly's exponential transform of the returns, (exp(lam (R - mean R
 centred at the returns' mean, its log-Jacobian sums to zero over the data, so the least residual
 is the greatest Gaussian likelihood (Manly 1976, "Exponential data transformations", The
 Statistician 25). The tie's direction keeps the features whose two slopes differ at the split's
-level, by forward selection (`_features_that_differ`; docs/research-log.md F56, F58).
+level, by forward selection (`features_that_differ`; docs/research-log.md F56, F58).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-__all__ = ["Tie", "fit_tie", "manly_lambda", "manly_transform"]
+__all__ = ["Tie", "features_that_differ", "fit_tie", "manly_lambda", "manly_transform"]
 
 MANLY_SCALES = np.geomspace(0.1, 1000.0, 41)
 """The transform's candidate scales 1 / |lam|, in standard deviations of the returns, each with
@@ -106,7 +106,7 @@ def manly_lambda(a: Side, b: Side) -> float:
     return best
 
 
-def _features_that_differ(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
+def features_that_differ(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
     """Forward selection: from no feature, the one with which the two lines leave the least
     residual is added while its two slopes differ at `level` (a t-test on their difference); the
     kept features and the last fit's difference (`_lines`)."""
@@ -134,9 +134,10 @@ def fit_tie(a: Side, b: Side, level: float) -> Tie | None:
 
     The F statistic compares the residuals of the two separate lines with those of one slope
     shared by both (a level each), on dim and n - 2 (dim + 1) degrees of freedom. The tie's
-    direction keeps the features whose slopes differ at `level` (`_features_that_differ`): where
+    direction keeps the features whose slopes differ at `level` (`features_that_differ`): where
     two features move together in the record, as a cart's and its pole's velocities do while one
-    primitive is pushed on, the split between their weights is the fit's noise (research-log F56).
+    primitive is pushed on, the split between their weights is the fit's noise (research-log F56),
+    and the one with which the lines leave the less residual is taken (F58).
     """
     dim = a[0].shape[1]
     lam = manly_lambda(a, b)
@@ -158,7 +159,7 @@ def fit_tie(a: Side, b: Side, level: float) -> Tie | None:
     coef, *_ = np.linalg.lstsq(shared * w[:, None], y * w, rcond=None)
     rss_shared = float(np.sum(((shared @ coef - y) * w) ** 2))
     f_value = max(rss_shared - rss_full, 0.0) / dim / (rss_full / dof)
-    features, difference = _features_that_differ(sides, level)
+    features, difference = features_that_differ(sides, level)
     direction = np.zeros(dim)
     direction[features] = difference[:-1]
     if not np.any(direction):
