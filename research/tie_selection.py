@@ -30,14 +30,14 @@ from joblib import Parallel, delayed
 from scipy import stats
 
 from issrl.learner.segmented import SegmentationConfig
-from issrl.segmentation.tie import _lines, fit_tie, manly_lambda, manly_transform
+from issrl.segmentation.tie import fit_lines, fit_tie, manly_lambda, manly_transform
 from research.first_tie import Side, first_record, play
 
 
 def _slope_p(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, float, np.ndarray]:
     """The lines' difference on `features`, their residual and each slope difference's t-test p
     (0 where the fit leaves no degrees of freedom or no residual, where the elimination stopped)."""
-    difference, rss, variance = _lines(sides, features)
+    difference, rss, variance = fit_lines(sides, features)
     dof = sum(len(y) for _, y, _ in sides) - 2 * (len(features) + 1)
     if dof <= 0 or rss <= 0.0:
         return difference, rss, np.zeros(len(features))

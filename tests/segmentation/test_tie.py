@@ -8,7 +8,7 @@ from scipy import stats
 
 from issrl.segmentation.datastore import DataStore
 from issrl.segmentation.segmentation import TIE_VISITS, Segmentation
-from issrl.segmentation.tie import features_that_differ, fit_tie, manly_lambda, manly_transform
+from issrl.segmentation.tie import features_that_differ, fit_lines, fit_tie, manly_lambda, manly_transform
 
 X = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
 R = np.array([1.0, -2.0, 0.0, 2.0, -1.0])  # orthogonal to 1 and to X: the lines fit exactly
@@ -94,20 +94,12 @@ def test_of_two_features_that_move_together_the_tie_keeps_the_one_the_returns_fo
         x = rng.uniform(0.0, 2.0, 20)
         v = x + 0.2 * rng.standard_normal(20)
         sides.append((np.column_stack([x, v]), level + sign * x + 0.3 * rng.standard_normal(20), np.ones(20)))
-    alone = [sum(float(np.sum((np.polyval(np.polyfit(points[:, f], y, 1), points[:, f]) - y) ** 2))
-                 for points, y, _ in sides) for f in (0, 1)]
+    alone = [fit_lines(tuple(sides), [f])[1] for f in (0, 1)]
     assert alone[1] > 1.15 * alone[0]
     tie = fit_tie(sides[0], sides[1], 0.01)
     assert tie is not None
     assert tie.direction[1] == 0.0 and tie.direction[0] == pytest.approx(2.0, rel=0.2)
     assert -tie.offset / tie.direction[0] == pytest.approx(1.0, abs=0.1)
-
-
-def _residual(x, y, visits):
-    """The visit-weighted residual of the least-squares line of y on x's columns."""
-    design = np.column_stack([x, np.ones(len(y))]) * np.sqrt(visits)[:, None]
-    coef, *_ = np.linalg.lstsq(design, y * np.sqrt(visits), rcond=None)
-    return float(np.sum((design @ coef - y * np.sqrt(visits)) ** 2))
 
 
 @settings(max_examples=40, deadline=None)
@@ -120,7 +112,7 @@ def test_the_first_feature_kept_leaves_the_least_residual_alone(seed):
     b = (points[15:], -(points[15:] @ weights) + 0.3 * rng.normal(size=15), rng.integers(1, 5, 15))
     features, _ = features_that_differ((a, b), 1.0)
     assert sorted(features) == [0, 1, 2], "at level 1 every feature is kept"
-    residuals = [sum(_residual(x[:, [f]], y, visits) for x, y, visits in (a, b)) for f in range(3)]
+    residuals = [fit_lines((a, b), [f])[1] for f in range(3)]
     assert residuals[features[0]] == pytest.approx(min(residuals))
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-__all__ = ["Tie", "features_that_differ", "fit_tie", "manly_lambda", "manly_transform"]
+__all__ = ["Tie", "features_that_differ", "fit_lines", "fit_tie", "manly_lambda", "manly_transform"]
 
 MANLY_SCALES = np.geomspace(0.1, 1000.0, 41)
 """The transform's candidate scales 1 / |lam|, in standard deviations of the returns, each with
@@ -68,7 +68,7 @@ def manly_transform(returns: np.ndarray, lam: float, centre: float) -> np.ndarra
     return np.expm1(lam * (np.asarray(returns, dtype=np.float64) - centre)) / lam
 
 
-def _lines(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, float, np.ndarray]:
+def fit_lines(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, float, np.ndarray]:
     """A visit-weighted line per primitive on the `features` columns: a's coefficients less b's
     (slopes, then the level), the two lines' residual, and the variances of that difference's
     terms per unit residual variance."""
@@ -93,14 +93,14 @@ def manly_lambda(a: Side, b: Side) -> float:
         return 0.0
     centre = float(returns.mean())
     features = list(range(a[0].shape[1]))
-    best, best_rss = 0.0, _lines((a, b), features)[1]
+    best, best_rss = 0.0, fit_lines((a, b), features)[1]
     with np.errstate(over="ignore", invalid="ignore"):
         for scale in MANLY_SCALES:
             for lam in (-1.0 / (scale * spread), 1.0 / (scale * spread)):
                 ys = (manly_transform(a[1], lam, centre), manly_transform(b[1], lam, centre))
                 if not all(np.isfinite(y).all() for y in ys):
                     continue
-                rss = _lines(((a[0], ys[0], a[2]), (b[0], ys[1], b[2])), features)[1]
+                rss = fit_lines(((a[0], ys[0], a[2]), (b[0], ys[1], b[2])), features)[1]
                 if rss < best_rss:
                     best, best_rss = lam, rss
     return best
@@ -109,13 +109,13 @@ def manly_lambda(a: Side, b: Side) -> float:
 def features_that_differ(sides: tuple[Side, Side], level: float) -> tuple[list[int], np.ndarray]:
     """Forward selection: from no feature, the one with which the two lines leave the least
     residual is added while its two slopes differ at `level` (a t-test on their difference); the
-    kept features and the last fit's difference (`_lines`)."""
+    kept features and the last fit's difference (`fit_lines`)."""
     dim = sides[0][0].shape[1]
     n = sum(len(y) for _, y, _ in sides)
     features: list[int] = []
-    kept = _lines(sides, features)[0]
+    kept = fit_lines(sides, features)[0]
     while len(features) < dim:
-        fits = [(f, *_lines(sides, features + [f])) for f in range(dim) if f not in features]
+        fits = [(f, *fit_lines(sides, features + [f])) for f in range(dim) if f not in features]
         feature, difference, rss, variance = min(fits, key=lambda fit: fit[2])
         dof = n - 2 * (len(features) + 2)
         if dof <= 0:
@@ -147,7 +147,7 @@ def fit_tie(a: Side, b: Side, level: float) -> Tie | None:
     dof = sum(len(y) for _, y, _ in sides) - 2 * (dim + 1)
     if dof <= 0:
         return None
-    _, rss_full, _ = _lines(sides, list(range(dim)))
+    _, rss_full, _ = fit_lines(sides, list(range(dim)))
     if rss_full <= 0.0:
         return None
     xs = [x for x, _, _ in sides]
