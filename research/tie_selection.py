@@ -114,6 +114,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"{row['seed']:4d}  {row['episodes']:8d}  {cells}  "
               + " / ".join(str(row[n + "_features"]) for n in names))
     split = [row for row in rows if row["episodes"] is not None]
+    if not split:
+        return
     base = np.array([r["backward"] if r["backward"] is not None else 9.4 for r in split])
     for name in names:
         # A choice that keeps no feature makes no split: its seed plays the one-state learner's
