@@ -99,13 +99,19 @@ def measure(seed: int, episodes: int) -> dict[str, object]:
             "features": [int(i) for i in np.flatnonzero(tie.direction)] if tie is not None else []}
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def rows_over_seeds(measure: Callable[[int, int], dict[str, object]], description: str,
+                    argv: Sequence[str] | None) -> list[dict[str, object]]:
+    """`measure(seed, episodes)` of each seed the command line names (--seeds, --episodes, --jobs)."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     parser.add_argument("--episodes", type=int, default=500, help="episodes to wait for the first split")
     parser.add_argument("--jobs", type=int, default=1)
     args = parser.parse_args(argv)
-    rows = Parallel(n_jobs=args.jobs)(delayed(measure)(seed, args.episodes) for seed in args.seeds)
+    return Parallel(n_jobs=args.jobs)(delayed(measure)(seed, args.episodes) for seed in args.seeds)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    rows = rows_over_seeds(measure, __doc__.splitlines()[0], argv)
     print("seed  episodes  scale  plain  manly  product  its features")
     for row in rows:
         if row["episodes"] is None:

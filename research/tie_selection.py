@@ -21,17 +21,15 @@ Each rule, "push left where primitive 0's fitted return is the larger", is playe
 
 from __future__ import annotations
 
-import argparse
 import itertools
 from collections.abc import Sequence
 
 import numpy as np
-from joblib import Parallel, delayed
 from scipy import stats
 
 from issrl.learner.segmented import SegmentationConfig
 from issrl.segmentation.tie import fit_lines, fit_tie, manly_lambda, manly_transform
-from research.first_tie import Side, first_record, play
+from research.first_tie import Side, first_record, play, rows_over_seeds
 
 
 def _slope_p(sides: tuple[Side, Side], features: list[int]) -> tuple[np.ndarray, float, np.ndarray]:
@@ -98,12 +96,7 @@ def measure(seed: int, episodes: int) -> dict[str, object]:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
-    parser.add_argument("--episodes", type=int, default=500, help="episodes to wait for the first split")
-    parser.add_argument("--jobs", type=int, default=1)
-    args = parser.parse_args(argv)
-    rows = Parallel(n_jobs=args.jobs)(delayed(measure)(seed, args.episodes) for seed in args.seeds)
+    rows = rows_over_seeds(measure, __doc__.splitlines()[0], argv)
     names = ("backward", "forward", "subset")
     print("seed  episodes  " + "  ".join(f"{n:>8s}" for n in names) + "  features (backward / forward / subset)")
     for row in rows:
