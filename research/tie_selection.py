@@ -1,5 +1,7 @@
-"""Which features the first tie keeps: backward elimination (research-log F56) against forward
-selection (the product's `features_that_differ`, F58) and the best subset of the same size, each fitted on the record at CartPole's
+"""Which features CartPole's first tie keeps: backward elimination, forward selection, best subset.
+
+Backward elimination (research-log F56) against forward selection (`features_that_differ`, the
+learner's since F58) and the best subset of the same size, each fitted on the record at CartPole's
 first split and played alone (docs/research-log.md F58).
 
 Each seed's learner (`ISSConfig()`) trains until its first split (`research.first_tie`); on that

@@ -14,8 +14,8 @@ are fitted to Manly's exponential transform of the returns, (exp(lam (R - mean R
 (lam = 0: the returns themselves), its lam the one whose two lines leave the least residual;
 centred at the returns' mean, its log-Jacobian sums to zero over the data, so the least residual
 is the greatest Gaussian likelihood (Manly 1976, "Exponential data transformations", The
-Statistician 25). The tie's direction keeps the features whose two slopes differ at the split's
-level, by forward selection (`features_that_differ`; docs/research-log.md F56, F58).
+Statistician 25). The tie's direction keeps features whose two slopes differ at the split's level,
+chosen by forward selection (`features_that_differ`; docs/research-log.md F56, F58).
 """
 
 from __future__ import annotations
@@ -137,7 +137,7 @@ def fit_tie(a: Side, b: Side, level: float) -> Tie | None:
     direction keeps the features whose slopes differ at `level` (`features_that_differ`): where
     two features move together in the record, as a cart's and its pole's velocities do while one
     primitive is pushed on, the split between their weights is the fit's noise (research-log F56),
-    and the one with which the lines leave the less residual is taken (F58).
+    and the one with which the lines leave the least residual is taken (F58).
     """
     dim = a[0].shape[1]
     lam = manly_lambda(a, b)
