@@ -20,6 +20,7 @@ from the learner's settings (`TaskFacts`), so a named learner means the same on 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -231,6 +232,20 @@ class ISSAgent(TrialLearner):
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)
+                    sides = getattr(states, "tie_sides", None)
+                    if sides and os.environ.get("ISS_TIE_VALUES") == "1":
+                        # Probe: each side of a later tie values each primitive by the mean step
+                        # return of its data there, so that the tie can change the action.
+                        store = states.segmentation.store
+                        n = store.n
+                        labels = states.segmentation.labels[:n]
+                        has = store.step_return_count[:n] > 0
+                        for side in sides:
+                            for m in range(values.n_primitives):
+                                rows = np.flatnonzero((labels == side) & has & (store.primitive[:n] == m))
+                                if len(rows):
+                                    values.q[side, m] = store.step_return_sum[rows].sum() / store.step_return_count[rows].sum()
+                        states.tie_sides = None
                     next_state = states.classify(s_next)
                 if done:
                     if cfg.values.replay_backward:

@@ -284,6 +284,8 @@ class SegmentedStates:
             held: set[int] = set()
             if self.paying and "tie" in self.config.split_by:
                 tied = segmentation.tie_resegment(skip={split.parent for split in splits})
+                if n_old >= 2:  # probe ISS_TIE_VALUES: a later tie's two sides
+                    self.tie_sides = [state for split in tied for state in (split.parent, split.child)]
                 held = {split.parent for split in splits + tied} | segmentation.tie_unready()
                 splits += tied
             valued = segmentation.value_resegment(skip=held)
