@@ -15,7 +15,8 @@ from issrl.learner import (
 from issrl.learner.config import merged
 from issrl.learner.norm import Norm
 from issrl.learner.rewards import action_returns
-from issrl.learner.states import FinishedTrial
+from issrl.baselines import UniformGrid
+from issrl.learner.states import FinishedTrial, FixedStates
 from issrl.learner.values import replay
 from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
@@ -564,7 +565,6 @@ def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():
     in two steps each, the last step reaching the goal (x = 3.25). With a cost of 0.1 a step and
     gamma 0.9 per step, an action of two steps pays -0.1 (1 + 0.9) = -0.19:
     Q(0, 0) = 0.25 (-0.19 + 0.9**2 * 0) = -0.0475 = Q(1, 0), and Q(2, 0) = 0.25 (1 - 0.19) = 0.2025."""
-    from issrl.baselines import UniformGrid
 
     env = Corridor(n_actions=2)
     config = ISSConfig(
@@ -595,7 +595,8 @@ def test_a_cut_primitive_goes_on_while_within_the_margin_by_hand():
     def choose(margin, state, moved=0.5):
         persist = None if margin is None else Persist(margin=margin, moved=moved)
         generator = ActionGenerator(ActionsConfig(persist=persist), 3, LostObjects(()), Norm(np.ones(1), np.ones(1, dtype=bool)))
-        return generator.choose(values, None, state, s, rng, explore=True, previous=Macro(0, 1, np.ones(1), steps=60)).action
+        two_states = FixedStates(UniformGrid((0.0,), (1.0,), bins=2))
+        return generator.choose(values, two_states, state, s, rng, explore=True, previous=Macro(0, 1, np.ones(1), steps=60)).action
 
     assert choose(0.1, 0) == 1
     assert choose(0.01, 0) == 0

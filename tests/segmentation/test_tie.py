@@ -174,6 +174,20 @@ def test_a_state_is_cut_where_its_primitives_returns_tie_and_the_cut_binds():
     assert seg.tie_resegment(skip=set()) == [], "tested again only once the support grew by half"
 
 
+def test_the_visits_a_tie_s_test_lacks_are_counted_per_primitive_by_hand():
+    store = DataStore(np.ones(1), 2, eps=1e-9, beta=0.5, max_data=10_000)
+    seg = Segmentation(store, variance_threshold=1.0, prediction_threshold=9.0, min_model_data=3, min_region_data=5,
+                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=10, rng=np.random.default_rng(0),
+                       split_by=("tie",), fit_models=False)
+    first = [seg.add(0, np.array([x]), np.array([0.0]))[0] for x in np.linspace(0.0, 1.0, 70)]
+    second = [seg.add(1, np.array([x]), np.array([0.0]))[0] for x in np.linspace(2.0, 3.0, 25)]
+    store.record_step_returns(np.array(first), np.ones(70))
+    store.record_step_returns(np.array(second[:20] * 2), np.ones(40))  # 20 data visited twice, 5 never
+    # The test needs TIE_VISITS x (dim + 1) = 60 visits of each: primitive 0 has 70, primitive 1 has 40.
+    assert seg.tie_shortfall(0).tolist() == [0.0, 20.0]
+    assert seg.tie_unready() == {0}
+
+
 def test_the_tie_cut_survives_a_save_and_a_new_norm():
     seg = _crossing()
     seg.tie_resegment(skip=set())

@@ -16,6 +16,9 @@ tried at the end of a trial after policy B and before the value and motion split
 hold back in a state until two of its primitives have the visits the tie's test needs: left free,
 the value and motion splits cut in the first trials and leave each state to one primitive under
 greedy choice, and no state then gathers the visits of two (docs/research-log.md F51, F53).
+While the space is one state, exploration makes up the visits the first tie's test lacks
+(`lacking`): greedy choice would keep that one state to the primitive that fails slowest, and the
+first cut would wait for chance tries of the other, hundreds of trials on some seeds (F57).
 
 A control step across a visibility change (an object appears or is lost: the +-L jump) is no
 gradient and is not stored (docs/design.md); it also breaks a gradient window's run.
@@ -294,6 +297,13 @@ class SegmentedStates:
         for split in splits:
             self.splits[split.policy] += 1
         return count_matrix(old_labels, segmentation.labels[: self.store.n], n_old, segmentation.n_states)
+
+    def lacking(self, state: int) -> np.ndarray | None:
+        """While the space is one state and the tie split acts, the visits each primitive lacks
+        for the tie's test (`Segmentation.tie_shortfall`); None otherwise (the module docstring)."""
+        if self.segmentation.n_states > 1 or not (self.paying and "tie" in self.config.split_by):
+            return None
+        return self.segmentation.tie_shortfall(state)
 
     def local_models(self, state: int) -> LocalModels | None:
         found = [(m, model) for m in range(self.store.n_primitives) if (model := self.segmentation.model(state, m)) is not None]

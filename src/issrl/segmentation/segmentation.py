@@ -599,6 +599,11 @@ class Segmentation:
         (`tie_resegment`)."""
         return {int(s) for s in np.flatnonzero((self._tie_support() >= self._tie_need()).sum(axis=1) < 2)}
 
+    def tie_shortfall(self, state: int) -> np.ndarray:
+        """(n_primitives,) the visits with step returns each primitive still lacks in a state
+        before its tie can be tested (`tie_resegment`), 0 where it has them."""
+        return np.maximum(self._tie_need() - self._tie_support()[state], 0.0)
+
     def _tie_need(self) -> int:
         """The visits each of two primitives needs in a state before their tie is tested."""
         return TIE_VISITS * (self.store.dim + 1)
