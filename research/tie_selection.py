@@ -78,21 +78,26 @@ def measure(seed: int, episodes: int) -> dict[str, object]:
     centre = float(np.concatenate([sides[0][1], sides[1][1]]).mean())
     moved = tuple((x, manly_transform(y, lam, centre), v) for x, y, v in sides)
     row: dict[str, object] = {"seed": seed, "episodes": taken}
+    dim = sides[0][0].shape[1]
+
+    def rule(features: list[int], difference: np.ndarray) -> tuple[list[int], np.ndarray, float]:
+        """A choice's features with its direction (zero off them) and offset."""
+        direction = np.zeros(dim)
+        direction[features] = difference[:-1]
+        return features, direction, float(difference[-1])
+
     tie = fit_tie(*sides, level)
-    chosen = {"backward": backward(moved, level),
-              "forward": None if tie is None else ([int(i) for i in np.flatnonzero(tie.direction)], None)}
-    chosen["subset"] = subset(moved, level, len(chosen["backward"][0])) if chosen["backward"][0] else None
+    chosen = {"backward": rule(*backward(moved, level)),
+              "forward": None if tie is None
+              else ([int(i) for i in np.flatnonzero(tie.direction)], tie.direction, tie.offset)}
+    size = len(chosen["backward"][0])
+    found = subset(moved, level, size) if size else None
+    chosen["subset"] = None if found is None else rule(*found)
     for name, choice in chosen.items():
         if choice is None or not choice[0]:
             row[name], row[name + "_features"] = None, []
             continue
-        features = choice[0]
-        if name == "forward":
-            direction, offset = tie.direction, tie.offset
-        else:
-            direction = np.zeros(sides[0][0].shape[1])
-            direction[features] = choice[1][:-1]
-            offset = float(choice[1][-1])
+        features, direction, offset = choice
         row[name], row[name + "_features"] = play(direction, offset, weights), features
     return row
 
