@@ -15,7 +15,8 @@ from issrl.learner import (
 from issrl.learner.config import merged
 from issrl.learner.norm import Norm
 from issrl.learner.rewards import action_returns
-from issrl.learner.states import FinishedTrial
+from issrl.baselines import UniformGrid
+from issrl.learner.states import FinishedTrial, FixedStates
 from issrl.learner.values import replay
 from issrl.segmentation.transfer import count_matrix
 from tests.tasks import Corridor, Flicker, PointRobot2D
@@ -205,11 +206,12 @@ def test_a_run_with_binding_motion_cuts_resumes_exactly(tmp_path):
 
 
 def test_the_default_balances_the_pole_by_a_tie_cut_and_resumes_exactly(tmp_path):
-    # CartPole pays +1 a step, so the tie split acts: on seed 0 the first tie cut comes within 50
-    # episodes and the pole stays up for all 500 steps of each of episodes 61-80 (F53).
+    # CartPole pays +1 a step, so the tie split acts: on seed 0 the first tie cut comes after 65
+    # episodes, once exploration has made up each primitive's visits for its test, and the pole
+    # stays up for all 500 steps of each of episodes 77-96 (F53, F61).
     env = gym.make("CartPole-v1")
     agent = ISSAgent(env.observation_space, env.action_space, seed=0)
-    first = agent.train(env, 50)
+    first = agent.train(env, 66)
     assert max(first.steps[:20]) < 30 and agent.states_.splits["T"] >= 1
     assert len(agent.states_.segmentation.tie_directions()) == agent.states_.splits["T"]
     assert agent.values_.optimism == pytest.approx(100.0)  # +1 over 1 - 0.99
@@ -219,6 +221,21 @@ def test_the_default_balances_the_pole_by_a_tie_cut_and_resumes_exactly(tmp_path
     resumed = _rows(loaded.train(env, 30))
     assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
     assert [row["steps"] for row in straight[-20:]] == [500] * 20
+
+
+def test_a_run_saved_while_its_first_tie_is_in_sight_resumes_exactly(tmp_path):
+    # On seed 0 the one state's record shows a tie after 30 episodes, short of the test's visits:
+    # exploration is making them up (F61), and a resumed run goes on doing so.
+    env = gym.make("CartPole-v1")
+    agent = ISSAgent(env.observation_space, env.action_space, seed=0)
+    agent.train(env, 30)
+    assert agent.n_states == 1 and agent.states_.tie_in_sight
+    agent.save(tmp_path / "model")
+    loaded = ISSAgent.load(tmp_path / "model")
+    assert loaded.states_.tie_in_sight
+    straight = _rows(agent.train(env, 20))
+    resumed = _rows(loaded.train(env, 20))
+    assert resumed == straight and np.array_equal(loaded.q_, agent.q_)
 
 
 def test_replay_changes_learning_only_when_asked():
@@ -564,7 +581,6 @@ def test_a_time_cost_charges_every_control_step_of_an_action_by_hand():
     in two steps each, the last step reaching the goal (x = 3.25). With a cost of 0.1 a step and
     gamma 0.9 per step, an action of two steps pays -0.1 (1 + 0.9) = -0.19:
     Q(0, 0) = 0.25 (-0.19 + 0.9**2 * 0) = -0.0475 = Q(1, 0), and Q(2, 0) = 0.25 (1 - 0.19) = 0.2025."""
-    from issrl.baselines import UniformGrid
 
     env = Corridor(n_actions=2)
     config = ISSConfig(
@@ -595,7 +611,8 @@ def test_a_cut_primitive_goes_on_while_within_the_margin_by_hand():
     def choose(margin, state, moved=0.5):
         persist = None if margin is None else Persist(margin=margin, moved=moved)
         generator = ActionGenerator(ActionsConfig(persist=persist), 3, LostObjects(()), Norm(np.ones(1), np.ones(1, dtype=bool)))
-        return generator.choose(values, None, state, s, rng, explore=True, previous=Macro(0, 1, np.ones(1), steps=60)).action
+        two_states = FixedStates(UniformGrid((0.0,), (1.0,), bins=2))
+        return generator.choose(values, two_states, state, s, rng, explore=True, previous=Macro(0, 1, np.ones(1), steps=60)).action
 
     assert choose(0.1, 0) == 1
     assert choose(0.01, 0) == 0

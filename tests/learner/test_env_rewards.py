@@ -10,10 +10,14 @@ from issrl.learner import ISSAgent, named_learner
 from issrl.learner.action_generation import ActionGenerator
 from issrl.learner.config import ActionsConfig, ISSConfig, ValuesConfig
 from issrl.learner.facts import LostObjects, TaskFacts
+from issrl.baselines import UniformGrid
 from issrl.learner.rewards import EnvRewards, PaperRewards
+from issrl.learner.states import FixedStates
 from issrl.learner.values import KNOWN_AFTER, QValues
 from issrl.trials import return_rule
 from tests.tasks import Pit
+
+ONE_STATE = FixedStates(UniformGrid((0.0,), (1.0,), bins=1))
 
 
 # ---------------------------------------------------------------- by hand
@@ -56,8 +60,32 @@ def test_an_untried_action_comes_first_only_when_exploring():
     chooser = ActionGenerator(ActionsConfig(epsilon=0.0), 3, LostObjects(), np.ones(1))
     rng = np.random.default_rng(0)
     s = np.zeros(1)
-    assert chooser.choose(values, None, 0, s, rng, explore=True).action == 0
-    assert chooser.choose(values, None, 0, s, rng, explore=False).action == 1
+    assert chooser.choose(values, ONE_STATE, 0, s, rng, explore=True).action == 0
+    assert chooser.choose(values, ONE_STATE, 0, s, rng, explore=False).action == 1
+
+
+class Lacking(FixedStates):
+    """One state whose space lacks `shortfall` visits of each primitive for a cut it waits for."""
+
+    def __init__(self, shortfall: list[float]) -> None:
+        super().__init__(UniformGrid((0.0,), (1.0,), bins=1))
+        self.shortfall = np.array(shortfall)
+
+    def lacking(self, state: int) -> np.ndarray | None:
+        return self.shortfall
+
+
+def test_a_primitive_the_state_space_lacks_visits_of_comes_after_the_untried_and_before_the_greedy():
+    values = QValues(n_states=1, n_primitives=3, initial_q=0.0, with_targets=False, track_tried=True)
+    values.update(0, 1, 5.0, 0.0, 0.5, 0.9, True)
+    values.update(0, 2, -1.0, 0.0, 0.5, 0.9, True)
+    chooser = ActionGenerator(ActionsConfig(epsilon=0.0), 3, LostObjects(), np.ones(1))
+    rng, s = np.random.default_rng(0), np.zeros(1)
+    assert chooser.choose(values, Lacking([0.0, 0.0, 40.0]), 0, s, rng, explore=True).action == 0, "untried first"
+    values.update(0, 0, 1.0, 0.0, 0.5, 0.9, True)
+    assert chooser.choose(values, Lacking([10.0, 0.0, 40.0]), 0, s, rng, explore=True).action == 2, "lacking most"
+    assert chooser.choose(values, Lacking([10.0, 0.0, 40.0]), 0, s, rng, explore=False).action == 1, "greedy"
+    assert chooser.choose(values, Lacking([0.0, 0.0, 0.0]), 0, s, rng, explore=True).action == 1, "none lacking"
 
 
 def test_a_positive_reward_makes_actions_not_yet_known_optimistic_by_hand():
@@ -74,13 +102,13 @@ def test_a_positive_reward_makes_actions_not_yet_known_optimistic_by_hand():
         values.update(0, 0, 3.0, 0.0, 1.0, 0.9, True)
     assert values.best(0, np.arange(2)) == pytest.approx(10.0), "neither action known yet"
     chooser = ActionGenerator(ActionsConfig(epsilon=0.0), 2, LostObjects(), np.ones(1))
-    assert {chooser.choose(values, None, 0, np.zeros(1), np.random.default_rng(k), explore=True).action
+    assert {chooser.choose(values, ONE_STATE, 0, np.zeros(1), np.random.default_rng(k), explore=True).action
             for k in range(8)} == {0, 1}, "19 uses: action 0 is still tried as if unknown"
     values.update(0, 0, 30.0, 0.0, 1.0, 0.9, True)
     assert values.best(0, np.arange(2)) == pytest.approx(30.0), "known after 20 uses, and above the bound"
     values.update(0, 0, 3.0, 0.0, 1.0, 0.9, True)
     assert values.best(0, np.arange(2)) == pytest.approx(10.0), "action 1, unknown, is worth the bound"
-    assert chooser.choose(values, None, 0, np.zeros(1), np.random.default_rng(0), explore=True).action == 1
+    assert chooser.choose(values, ONE_STATE, 0, np.zeros(1), np.random.default_rng(0), explore=True).action == 1
     again = QValues.from_arrays(values.arrays(), 2, 0.0, 1, False, track_tried=True)
     assert again.optimism == pytest.approx(10.0)
 
@@ -93,6 +121,7 @@ def test_without_tracking_what_was_tried_no_value_is_optimistic():
 
 # ---------------------------------------------------------------- learning
 def _pit_runs(config: ISSConfig, success_when: str) -> list[list[int]]:
+    """Steps of the last 10 of 30 trials on the pit, seeds 0-4."""
     env = Pit()
     found = []
     for seed in range(5):
@@ -103,6 +132,10 @@ def _pit_runs(config: ISSConfig, success_when: str) -> list[list[int]]:
 
 
 def test_where_termination_is_failure_the_default_learns_to_keep_away_from_it():
+    """The pit pays while it goes on, so the tie split acts; but the step into the pit is worth
+    less than keeping away wherever it was taken, no tie is in sight, and exploration does not
+    make up that step's visits for the tie's test (docs/research-log.md F61): the learner keeps
+    away from about the 20th trial on."""
     assert _pit_runs(ISSConfig(), "return>=30") == [[30] * 10] * 5
 
 

@@ -43,16 +43,16 @@ def test_a_given_radius_is_never_refined():
 def test_cartpole_with_no_settings_refines_its_radius_splits_and_balances_longer():
     # Its first trials last about ten steps, which a radius of two median steps folds into some
     # twenty data and one state, a primitive repeated until the pole falls (return 9.5). Seeds 0-2
-    # (measured): the radius ends a quarter or an eighth of the first trial's, 5-16 states after
-    # 60 episodes, mean returns 9.4-9.6 over the first 10 and 21-33 over the last 20.
+    # (measured): 2-5 states after 80 episodes (the first tie's test waits for 120 visits of each
+    # primitive, F61), mean returns 9.2-9.4 over the first 10 and 304-353 over the last 20.
     env = gym.make("CartPole-v1")
     last = []
     for seed in range(3):
         agent = ISSAgent(env.observation_space, env.action_space, seed=seed)
-        returns = agent.train(env, 60).env_return
+        returns = agent.train(env, 80).env_return
         assert agent.n_states >= 2 and np.mean(returns[:10]) < 12
         last.append(np.mean(returns[-20:]))
-    assert np.mean(last) >= 25
+    assert np.mean(last) >= 200
 
 
 def test_a_saved_run_refines_as_the_run_it_was_saved_from(tmp_path):

@@ -174,6 +174,44 @@ def test_a_state_is_cut_where_its_primitives_returns_tie_and_the_cut_binds():
     assert seg.tie_resegment(skip=set()) == [], "tested again only once the support grew by half"
 
 
+def _one_state() -> Segmentation:
+    store = DataStore(np.ones(1), 2, eps=1e-9, beta=0.5, max_data=10_000)
+    return Segmentation(store, variance_threshold=1.0, prediction_threshold=9.0, min_model_data=3, min_region_data=5,
+                        min_outcome_support=3, min_goal_share_gap=0.3, max_states=10, rng=np.random.default_rng(0),
+                        split_by=("tie",), fit_models=False)
+
+
+def test_the_visits_a_tie_s_test_lacks_are_counted_per_primitive_by_hand():
+    seg = _one_state()
+    store = seg.store
+    first = [seg.add(0, np.array([x]), np.array([0.0]))[0] for x in np.linspace(0.0, 1.0, 130)]
+    second = [seg.add(1, np.array([x]), np.array([0.0]))[0] for x in np.linspace(2.0, 3.0, 25)]
+    store.record_step_returns(np.array(first), np.ones(130))
+    store.record_step_returns(np.array(second[:20] * 2), np.ones(40))  # 20 data visited twice, 5 never
+    # The test needs TIE_VISITS x (dim + 1) = 120 visits of each: primitive 0 has 130, primitive 1 has 40.
+    assert TIE_VISITS == 60
+    assert seg.tie_shortfall(0).tolist() == [0.0, 80.0]
+    assert seg.tie_unready() == {0}
+
+
+def _partial(second: np.ndarray, returns_of_second, n: int = 20) -> Segmentation:
+    """One state short of the tie test's visits: primitive 0's n data on [0, 2], its step returns
+    5 + x, and primitive 1's at `second` with `returns_of_second` of them, each visited once."""
+    seg = _one_state()
+    wobble = lambda k: 0.05 * np.sin(np.arange(k) * 1.7)  # noqa: E731
+    xs = np.linspace(0.0, 2.0, n)
+    indices = [seg.add(0, np.array([x]), np.array([0.0]))[0] for x in xs]
+    seg.store.record_step_returns(np.array(indices), 5.0 + xs + wobble(n))
+    indices = [seg.add(1, np.array([x]), np.array([0.0]))[0] for x in second]
+    seg.store.record_step_returns(np.array(indices), returns_of_second(second) + wobble(len(second)))
+    return seg
+
+
+def _short(seg: Segmentation) -> bool:
+    """Whether each primitive still lacks visits for the tie's test (the record is partial)."""
+    return bool((seg.tie_shortfall(0) > 0).all())
+
+
 def test_the_tie_cut_survives_a_save_and_a_new_norm():
     seg = _crossing()
     seg.tie_resegment(skip=set())
@@ -187,3 +225,19 @@ def test_the_tie_cut_survives_a_save_and_a_new_norm():
     assert again.classify_many(points).tolist() == seg.classify_many(points).tolist()
     seg.reweigh(np.array([4.0]))  # the same places, measured in a norm four times as long
     assert seg.classify_many(points).tolist() == again.classify_many(points).tolist()
+
+
+def test_a_tie_is_in_sight_where_the_partial_record_s_lines_cross_inside_the_data_by_hand():
+    xs = np.linspace(0.0, 2.0, 20)
+    crossing = _partial(xs, lambda x: 7.0 - x)  # tied at x = 1, ten data on each side
+    assert _short(crossing) and crossing.tie_in_sight(0)
+    # A pit: the other primitive's returns are below everywhere (they would tie at x = -4.5).
+    below = _partial(xs, lambda x: 0.5 - 0.1 * x)
+    assert _short(below) and not below.tie_in_sight(0)
+    # Slopes that differ, tied at x = 1.9: beyond it, too few data for a state (min_region_data 5).
+    edge = _partial(xs, lambda x: np.full_like(x, 6.9))
+    assert not edge.tie_in_sight(0)
+    # Primitive 1 with two visits, no more than a line's two coefficients: nothing to fit.
+    assert not _partial(np.array([0.5, 1.5]), lambda x: 7.0 - x).tie_in_sight(0)
+
+

@@ -105,8 +105,9 @@ class ActionGenerator:
         """Epsilon-greedy over the offered actions (ties broken at random); when exploring and the
         values track what was tried (`QValues.tried`), an offered action never tried in the state
         comes before the greedy choice (once the values are optimistic, one not yet known,
-        `QValues.known`), and among equally valued ones the least used (`QValues.uses`;
-        docs/research-log.md F42).
+        `QValues.known`), then an offered primitive of which the state space lacks visits
+        (`StateSpace.lacking`, the one lacking most; docs/research-log.md F57, F61), and among equally
+        valued ones the least used (`QValues.uses`; F42).
 
         `previous`: the action that just ended. With `ActionsConfig.persist`, a repeated primitive
         cut by the step cap in the state it started in, having moved the sensor output by more
@@ -118,10 +119,16 @@ class ActionGenerator:
             return Macro(state, previous.action, s)
         known = values.known(state, columns) if explore else None
         untried = columns[~known] if known is not None else columns[:0]
+        lacking = states.lacking(state) if explore else None
+        short = columns[columns < self.n_primitives]
+        short = short[lacking[short] > 0] if lacking is not None else columns[:0]
         if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
         elif len(untried):
             action = int(untried[rng.integers(len(untried))]) if len(untried) > 1 else int(untried[0])
+        elif len(short):
+            most = short[lacking[short] == lacking[short].max()]
+            action = int(most[rng.integers(len(most))]) if len(most) > 1 else int(most[0])
         else:
             q = values.q[state, columns]
             best = columns[q == q.max()]

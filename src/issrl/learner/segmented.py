@@ -16,6 +16,11 @@ tried at the end of a trial after policy B and before the value and motion split
 hold back in a state until two of its primitives have the visits the tie's test needs: left free,
 the value and motion splits cut in the first trials and leave each state to one primitive under
 greedy choice, and no state then gathers the visits of two (docs/research-log.md F51, F53).
+While the space is one state and its record already shows a tie (`Segmentation.tie_in_sight`),
+exploration makes up the visits the first tie's test lacks (`lacking`): greedy choice would keep
+that one state to the primitive that fails slowest, and the first cut would wait for chance tries
+of the other, hundreds of trials on some seeds (F57); where no tie is in sight (the step into a
+pit) nothing is forced (F61).
 
 A control step across a visibility change (an object appears or is lost: the +-L jump) is no
 gradient and is not stored (docs/design.md); it also breaks a gradient window's run.
@@ -148,6 +153,9 @@ class SegmentedStates:
         self.paying = False
         """Whether the task has paid while it went on, as the last trial told (`FinishedTrial.paying`,
         which never goes back): the tie split acts. Not saved: a resumed run's next trial tells it."""
+        self.tie_in_sight = False
+        """Whether, at the last trial's end, the space was one state whose record shows a tie
+        (`Segmentation.tie_in_sight`) while the tie split acts: `lacking` then counts (saved)."""
         self.splits = {"A": 0, "B": 0, "V": 0, "M": 0, "T": 0}
         """Splits made so far by policy A (prediction), B (reward), the value, motion and tie
         splits, for diagnosis (not saved)."""
@@ -289,11 +297,22 @@ class SegmentedStates:
             valued = segmentation.value_resegment(skip=held)
             splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)
         splits += segmentation.resegment()
+        if end_of_trial:
+            self.tie_in_sight = (segmentation.n_states == 1 and self.paying and "tie" in self.config.split_by
+                                 and segmentation.tie_in_sight(0))
         if not splits:
             return None
         for split in splits:
             self.splits[split.policy] += 1
         return count_matrix(old_labels, segmentation.labels[: self.store.n], n_old, segmentation.n_states)
+
+    def lacking(self, state: int) -> np.ndarray | None:
+        """While the space is one state whose record shows a tie (`tie_in_sight`), the visits each
+        primitive lacks for the tie's test (`Segmentation.tie_shortfall`); None otherwise (the
+        module docstring)."""
+        if self.segmentation.n_states > 1 or not self.tie_in_sight:
+            return None
+        return self.segmentation.tie_shortfall(state)
 
     def local_models(self, state: int) -> LocalModels | None:
         found = [(m, model) for m in range(self.store.n_primitives) if (model := self.segmentation.model(state, m)) is not None]
@@ -316,6 +335,7 @@ class SegmentedStates:
     def state_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         arrays, document = self.segmentation.state_arrays()
         document["scales"] = None if self.scales is None else asdict(self.scales)
+        document["tie_in_sight"] = self.tie_in_sight
         return {**self.store.arrays(), **arrays}, document
 
     def restore(self, arrays: dict[str, np.ndarray], document: dict[str, Any]) -> None:
@@ -326,4 +346,5 @@ class SegmentedStates:
                                       cfg.max_data)
         self._over(store)
         self._data_after_trial = store.n  # a model is saved between trials
+        self.tie_in_sight = bool(document.get("tie_in_sight", False))
         self.segmentation.restore(arrays, document)

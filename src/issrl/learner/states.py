@@ -114,6 +114,11 @@ class StateSpace(Protocol):
         """Re-segment where the data ask for it; the count matrix T (old x new states) if the
         states changed, else None."""
 
+    def lacking(self, state: int) -> np.ndarray | None:
+        """(n_primitives,) the visits each primitive still lacks in a state before a cut the state
+        space waits for can be tested, which exploration makes up first
+        (`issrl.learner.action_generation.ActionGenerator.choose`); None where it waits for none."""
+
     def local_models(self, state: int) -> LocalModels | None:
         """The fitted local models of a state, for eq. 2 (None: none fitted)."""
 
@@ -181,6 +186,9 @@ class Cells:
         return None
 
     def reweigh(self) -> None:
+        return None
+
+    def lacking(self, state: int) -> np.ndarray | None:
         return None
 
     def local_models(self, state: int) -> LocalModels | None:

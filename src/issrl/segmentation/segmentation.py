@@ -56,9 +56,10 @@ side and not on the other, `issrl.segmentation.motion`) and "tie" (T: two primit
 returns tie, `issrl.segmentation.tie`; it needs the step returns recorded per datum,
 `DataStore.record_step_returns`)."""
 
-TIE_VISITS = 30
+TIE_VISITS = 60
 """The tie split tests two primitives in a state once each has this many visits per fitted
-coefficient (dim + 1) there (docs/research-log.md F51; 90, F55, was not better)."""
+coefficient (dim + 1) there (docs/research-log.md F51; 90 without the first tie's tries, F55, was
+not better; 60 with them, F61)."""
 
 
 @dataclass(frozen=True)
@@ -598,6 +599,32 @@ class Segmentation:
         """The states in which fewer than two primitives have the tie split's visits
         (`tie_resegment`)."""
         return {int(s) for s in np.flatnonzero((self._tie_support() >= self._tie_need()).sum(axis=1) < 2)}
+
+    def tie_in_sight(self, state: int) -> bool:
+        """Whether the record of a state, short of the visits the tie's test needs, already shows
+        two primitives' tie that would divide its data: `fit_tie` passes at `value_split_p` and
+        both sides keep `min_region_data` (`tie_resegment`'s test and halves). Where one
+        primitive's returns lie below the other's everywhere (a step into a pit), no tie is in
+        sight, and exploration does not make up its visits (docs/research-log.md F61)."""
+        support = self._tie_support()
+        members = self.members(state)
+        scaled = self.store.scaled(self.store.s[members])
+        for a in range(self.store.n_primitives):
+            for b in range(a + 1, self.store.n_primitives):
+                if min(support[state, a], support[state, b]) <= self.store.dim + 1:
+                    continue  # a line per primitive needs more visits than coefficients
+                tie = self._tie_between(state, a, b)
+                if tie is None or tie.p > self.value_split_p:
+                    continue
+                beyond = tie.beyond(scaled)
+                if self._halves_if_large(members[~beyond], members[beyond]) is not None:
+                    return True
+        return False
+
+    def tie_shortfall(self, state: int) -> np.ndarray:
+        """(n_primitives,) the visits with step returns each primitive still lacks in a state
+        before its tie can be tested (`tie_resegment`), 0 where it has them."""
+        return np.maximum(self._tie_need() - self._tie_support()[state], 0.0)
 
     def _tie_need(self) -> int:
         """The visits each of two primitives needs in a state before their tie is tested."""
