@@ -8,8 +8,8 @@ themselves on every feature ("plain", the tie before F56), to their Manly transf
 `value_split_p`: the transform and the features whose slopes differ, "product"). Each fit's rule,
 "push left where primitive 0's fitted return is the larger", is played alone over reset seeds
 1000-1019. A seed whose state never splits within `--episodes` reports none. The record is
-today's learner's; its first split is tested on the transformed returns, and on the seeds of F56
-it came at the episode F53's default made it.
+today's learner's: since F61 the one exploration makes up for the tie's test, 60 visits per
+coefficient of each primitive; F55 and F56 ran on the records of greedy choice at 30.
 
     python -m research.first_tie --seeds 0 1 2 3 4 5 6 7 8 9 --jobs 2
 """

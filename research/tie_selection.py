@@ -2,7 +2,8 @@
 
 Backward elimination (research-log F56) against forward selection (`features_that_differ`, the
 learner's since F58) and the best subset of the same size, each fitted on the record at CartPole's
-first split and played alone (docs/research-log.md F58).
+first split and played alone (docs/research-log.md F58, on the records of greedy choice; since F61
+the record is the one exploration makes up, on which the three mostly agree).
 
 Each seed's learner (`ISSConfig()`) trains until its first split (`research.first_tie`); on that
 record the two primitives' lines are fitted to the Manly-transformed returns (`manly_lambda`) on

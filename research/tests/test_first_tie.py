@@ -15,7 +15,7 @@ def test_the_plain_line_of_two_crossing_primitives_by_hand():
 
 
 def test_a_seed_that_has_not_split_reports_none(capsys):
-    # seed 0's first split comes at its 49th episode: after 10 its one state is whole.
+    # seed 0's first split comes at its 65th episode: after 10 its one state is whole.
     assert measure(0, 10) == {"seed": 0, "episodes": None}
     main(["--seeds", "0", "--episodes", "10"])
     assert "   0  none" in capsys.readouterr().out

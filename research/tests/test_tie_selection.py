@@ -24,15 +24,18 @@ def test_of_two_features_that_move_together_the_elimination_kept_the_one_the_ret
 
 
 def test_a_seed_that_has_not_split_reports_none(capsys):
-    # seed 0's first split comes at its 49th episode: after 10 its one state is whole.
+    # seed 0's first split comes at its 65th episode: after 10 its one state is whole.
     assert measure(0, 10) == {"seed": 0, "episodes": None}
     main(["--seeds", "0", "--episodes", "10"])
     out = capsys.readouterr().out
     assert "   0  none" in out and "mean" not in out
 
 
-def test_on_seed_106_the_elimination_keeps_the_carts_position_and_forward_selection_the_pole():
-    row = measure(106, 100)
-    assert row["episodes"] == 43
-    assert row["backward_features"] == [0, 2, 3] and sorted(row["forward_features"]) == [2, 3]
-    assert row["forward"] == 500.0 and row["backward"] < 300.0
+def test_on_seed_115_the_three_choices_keep_different_features_and_each_holds_the_pole():
+    # Under the product since F61 the first split's record is the one exploration made up; on it
+    # the three choices differ on seed 115 of 100-139, and every choice holds the pole on 39 of 40.
+    row = measure(115, 100)
+    assert row["episodes"] == 65
+    assert row["backward_features"] == [0, 2, 3] and row["forward_features"] == [0, 1, 2, 3]
+    assert row["subset_features"] == [1, 2, 3]
+    assert row["backward"] == row["forward"] == row["subset"] == 500.0
