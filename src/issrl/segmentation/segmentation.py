@@ -584,9 +584,7 @@ class Segmentation:
             if best is None:
                 continue
             tie = best
-            members = self.members(state)
-            beyond = tie.beyond(store.scaled(store.s[members]))
-            halves = self._halves_if_large(members[~beyond], members[beyond])
+            halves = self._tie_halves(tie, self.members(state))
             if halves is None:
                 continue
             length = float(np.linalg.norm(tie.direction))
@@ -608,16 +606,12 @@ class Segmentation:
         sight, and exploration does not make up its visits (docs/research-log.md F61)."""
         support = self._tie_support()
         members = self.members(state)
-        scaled = self.store.scaled(self.store.s[members])
         for a in range(self.store.n_primitives):
             for b in range(a + 1, self.store.n_primitives):
                 if min(support[state, a], support[state, b]) <= self.store.dim + 1:
                     continue  # a line per primitive needs more visits than coefficients
                 tie = self._tie_between(state, a, b)
-                if tie is None or tie.p > self.value_split_p:
-                    continue
-                beyond = tie.beyond(scaled)
-                if self._halves_if_large(members[~beyond], members[beyond]) is not None:
+                if tie is not None and tie.p <= self.value_split_p and self._tie_halves(tie, members) is not None:
                     return True
         return False
 
@@ -639,6 +633,12 @@ class Segmentation:
         has = counts > 0
         support = np.bincount(pair[has], weights=counts[has], minlength=self.n_states * n_primitives)
         return support.reshape(self.n_states, n_primitives)
+
+    def _tie_halves(self, tie: Tie, members: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """A state's `members` on either side of `tie` (beyond it second), or None if a side would
+        hold fewer than `min_region_data`."""
+        beyond = tie.beyond(self.store.scaled(self.store.s[members]))
+        return self._halves_if_large(members[~beyond], members[beyond])
 
     def _tie_between(self, state: int, a: int, b: int) -> Tie | None:
         """`fit_tie` of primitives a and b over a state's data with step returns."""
