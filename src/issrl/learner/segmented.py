@@ -149,6 +149,7 @@ class SegmentedStates:
         self._data_after_trial = 0
         """The data stored when the last trial ended (a trial that adds none may refine the radius)."""
         self.paying = False
+        self._in_sight = False  # probe: the record shows a tie (Segmentation.tie_in_sight)
         """Whether the task has paid while it went on, as the last trial told (`FinishedTrial.paying`,
         which never goes back): the tie split acts. Not saved: a resumed run's next trial tells it."""
         self.splits = {"A": 0, "B": 0, "V": 0, "M": 0, "T": 0}
@@ -292,6 +293,9 @@ class SegmentedStates:
             valued = segmentation.value_resegment(skip=held)
             splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)
         splits += segmentation.resegment()
+        if end_of_trial:
+            self._in_sight = (segmentation.n_states == 1 and self.paying and "tie" in self.config.split_by
+                              and segmentation.tie_in_sight(0))
         if not splits:
             return None
         for split in splits:
@@ -302,6 +306,8 @@ class SegmentedStates:
         """While the space is one state and the tie split acts, the visits each primitive lacks
         for the tie's test (`Segmentation.tie_shortfall`); None otherwise (the module docstring)."""
         if self.segmentation.n_states > 1 or not (self.paying and "tie" in self.config.split_by):
+            return None
+        if __import__("os").environ.get("ISS_IN_SIGHT") == "1" and not self._in_sight:
             return None
         return self.segmentation.tie_shortfall(state)
 

@@ -56,7 +56,7 @@ side and not on the other, `issrl.segmentation.motion`) and "tie" (T: two primit
 returns tie, `issrl.segmentation.tie`; it needs the step returns recorded per datum,
 `DataStore.record_step_returns`)."""
 
-TIE_VISITS = 30
+TIE_VISITS = int(__import__("os").environ.get("ISS_TIE_VISITS", "30"))
 """The tie split tests two primitives in a state once each has this many visits per fitted
 coefficient (dim + 1) there (docs/research-log.md F51; 90, F55, was not better)."""
 
@@ -598,6 +598,24 @@ class Segmentation:
         """The states in which fewer than two primitives have the tie split's visits
         (`tie_resegment`)."""
         return {int(s) for s in np.flatnonzero((self._tie_support() >= self._tie_need()).sum(axis=1) < 2)}
+
+    def tie_in_sight(self, state: int) -> bool:
+        """Probe: whether the record so far, short of the test's visits, already shows a tie of two
+        primitives in a state that would divide its data (`tie_resegment`'s test and halves)."""
+        support = self._tie_support()
+        n_primitives = self.store.n_primitives
+        members = self.members(state)
+        for a in range(n_primitives):
+            for b in range(a + 1, n_primitives):
+                if min(support[state, a], support[state, b]) <= self.store.dim + 1:
+                    continue
+                tie = self._tie_between(state, a, b)
+                if tie is None or tie.p > self.value_split_p:
+                    continue
+                beyond = tie.beyond(self.store.scaled(self.store.s[members]))
+                if self._halves_if_large(members[~beyond], members[beyond]) is not None:
+                    return True
+        return False
 
     def tie_shortfall(self, state: int) -> np.ndarray:
         """(n_primitives,) the visits with step returns each primitive still lacks in a state
