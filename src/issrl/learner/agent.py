@@ -231,6 +231,7 @@ class ISSAgent(TrialLearner):
                 t = states.resegment(end_of_trial=done)
                 if t is not None:
                     values.transfer(t)
+                    _retry(states, values)
                     next_state = states.classify(s_next)
                 if done:
                     if cfg.values.replay_backward:
@@ -382,3 +383,25 @@ class ISSAgent(TrialLearner):
         self.values_ = QValues.from_arrays(arrays, self.n_primitives, cfg.values.initial_q, self.states_.n_states,
                                            cfg.actions.mode == "paper", track_tried=cfg.values.untried_first)
         self.trials_done_ = int(document["trials_done"])
+
+
+import os as _os
+
+
+def _retry(states, values) -> None:
+    """Probe (ISS_TIE_RETRY=1): after a tie split, on each side where the primitive the tie
+    favours is not the greedy one, that primitive is made unknown again, so it is tried."""
+    seg = getattr(states, "segmentation", None)
+    if seg is None or not getattr(seg, "tie_favours", None):
+        return
+    favours, seg.tie_favours = seg.tie_favours, []
+    if _os.environ.get("ISS_TIE_RETRY") != "1" or values.uses is None:
+        return
+    mode = _os.environ.get("ISS_TIE_RETRY_MODE", "all")
+    for parent, child, b, a in favours:
+        if mode == "later" and values.n_states <= 2:
+            continue
+        for side, fav in ((child, a), (parent, b)):
+            q = values.q[side, : values.n_primitives]
+            if q[fav] < q.max():
+                values.uses[side, fav] = 0

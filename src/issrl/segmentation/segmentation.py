@@ -148,6 +148,7 @@ class Segmentation:
         """The tie cuts' unit directions in scaled coordinates: a cut side's axis dim + k is the
         projection on row k (`_augmented`)."""
         self._tie_checked: dict[tuple[int, int], int] = {}
+        self.tie_favours: list[tuple[int, int, int, int]] = []  # probe: (parent, child, b, a)
         self._last_query: tuple[tuple[int, bytes], tuple[tuple[np.ndarray, np.ndarray], int]] | None = None
 
     # ------------------------------------------------------------------ lookups
@@ -572,6 +573,7 @@ class Segmentation:
                 continue
             ready = np.flatnonzero(support[state] >= self._tie_need())
             best: Tie | None = None
+            pair = None
             for i, a in enumerate(ready):
                 for b in ready[i + 1:]:
                     key = (state, int(a) * n_primitives + int(b))
@@ -580,6 +582,7 @@ class Segmentation:
                     tie = self._tie_between(state, int(a), int(b))
                     if tie is not None and tie.p <= self.value_split_p and (best is None or tie.p < best.p):
                         best = tie
+                        pair = (int(a), int(b))
             if best is None:
                 continue
             tie = best
@@ -592,6 +595,7 @@ class Segmentation:
             self._tie_axes = np.vstack([self._tie_axes, tie.direction / length])
             cut = AxisCut(dim + len(self._tie_axes) - 1, -tie.offset / length, 1.0)
             splits.append(self._keep_split(state, halves, "T", split_states, cut))
+            self.tie_favours.append((state, splits[-1].child, pair[1], pair[0]))
         return splits
 
     def tie_unready(self) -> set[int]:
