@@ -43,7 +43,7 @@ def test_a_given_radius_is_never_refined():
 def test_cartpole_with_no_settings_refines_its_radius_splits_and_balances_longer():
     # Its first trials last about ten steps, which a radius of two median steps folds into some
     # twenty data and one state, a primitive repeated until the pole falls (return 9.5). Seeds 0-2
-    # (measured): 2-5 states after 80 episodes (the first tie's test waits for 120 visits of each
+    # (measured): 2-5 states after 80 episodes (the first tie's test waits for 300 visits of each
     # primitive, F61), mean returns 9.2-9.4 over the first 10 and 304-353 over the last 20.
     env = gym.make("CartPole-v1")
     last = []
