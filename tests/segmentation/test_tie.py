@@ -145,13 +145,18 @@ def test_the_tie_does_not_depend_on_the_returns_units_or_level(seed, power, shif
     assert one.offset / length == pytest.approx(other.offset / other_length, abs=1e-6)
 
 
+def _one_state() -> Segmentation:
+    store = DataStore(np.ones(1), 2, eps=1e-9, beta=0.5, max_data=10_000)
+    return Segmentation(store, variance_threshold=1.0, prediction_threshold=9.0, min_model_data=3, min_region_data=5,
+                        min_outcome_support=3, min_goal_share_gap=0.3, max_states=10, rng=np.random.default_rng(0),
+                        split_by=("tie",), fit_models=False)
+
+
 def _crossing() -> Segmentation:
     """One state of 1-D data on [0, 2], primitive 0's step returns rising with x and primitive 1's
     falling, tied at x = 1; every datum visited once."""
-    store = DataStore(np.ones(1), 2, eps=1e-9, beta=0.5, max_data=10_000)
-    seg = Segmentation(store, variance_threshold=1.0, prediction_threshold=9.0, min_model_data=3, min_region_data=5,
-                       min_outcome_support=3, min_goal_share_gap=0.3, max_states=10, rng=np.random.default_rng(0),
-                       split_by=("tie",), fit_models=False)
+    seg = _one_state()
+    store = seg.store
     n = TIE_VISITS * 2 + 10  # past the visits the test needs per primitive (dim + 1 = 2 coefficients)
     xs = np.linspace(0.0, 2.0, n)
     wobble = 0.05 * np.sin(np.arange(n) * 1.7)
@@ -172,13 +177,6 @@ def test_a_state_is_cut_where_its_primitives_returns_tie_and_the_cut_binds():
     assert seg.classify(np.array([-50.0])) == below and seg.classify(np.array([50.0])) != below
     assert seg.tie_directions().shape == (1, 1) and abs(seg.tie_directions()[0, 0]) == pytest.approx(1.0)
     assert seg.tie_resegment(skip=set()) == [], "tested again only once the support grew by half"
-
-
-def _one_state() -> Segmentation:
-    store = DataStore(np.ones(1), 2, eps=1e-9, beta=0.5, max_data=10_000)
-    return Segmentation(store, variance_threshold=1.0, prediction_threshold=9.0, min_model_data=3, min_region_data=5,
-                        min_outcome_support=3, min_goal_share_gap=0.3, max_states=10, rng=np.random.default_rng(0),
-                        split_by=("tie",), fit_models=False)
 
 
 def test_the_visits_a_tie_s_test_lacks_are_counted_per_primitive_by_hand():
@@ -239,5 +237,7 @@ def test_a_tie_is_in_sight_where_the_partial_record_s_lines_cross_inside_the_dat
     assert not edge.tie_in_sight(0)
     # Primitive 1 with two visits, no more than a line's two coefficients: nothing to fit.
     assert not _partial(np.array([0.5, 1.5]), lambda x: 7.0 - x).tie_in_sight(0)
+    # With the test's visits there is nothing to make up: the test itself decides.
+    assert not _crossing().tie_in_sight(0)
 
 

@@ -120,8 +120,10 @@ class ActionGenerator:
         known = values.known(state, columns) if explore else None
         untried = columns[~known] if known is not None else columns[:0]
         lacking = states.lacking(state) if explore else None
-        short = columns[columns < self.n_primitives]
-        short = short[lacking[short] > 0] if lacking is not None else columns[:0]
+        short = columns[:0]
+        if lacking is not None:
+            primitives = columns[columns < self.n_primitives]
+            short = primitives[lacking[primitives] > 0]
         if explore and rng.random() < self.config.epsilon:
             action = int(columns[rng.integers(len(columns))])
         elif len(untried):

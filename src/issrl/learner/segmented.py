@@ -287,10 +287,11 @@ class SegmentedStates:
         old_labels = segmentation.labels[: self.store.n].copy()
         n_old = segmentation.n_states
         splits = []
+        tying = self.paying and "tie" in self.config.split_by
         if end_of_trial:
             splits = segmentation.reward_resegment()
             held: set[int] = set()
-            if self.paying and "tie" in self.config.split_by:
+            if tying:
                 tied = segmentation.tie_resegment(skip={split.parent for split in splits})
                 held = {split.parent for split in splits + tied} | segmentation.tie_unready()
                 splits += tied
@@ -298,8 +299,7 @@ class SegmentedStates:
             splits += valued + segmentation.motion_resegment(skip={split.parent for split in valued} | held)
         splits += segmentation.resegment()
         if end_of_trial:
-            self.tie_in_sight = (segmentation.n_states == 1 and self.paying and "tie" in self.config.split_by
-                                 and segmentation.tie_in_sight(0))
+            self.tie_in_sight = tying and segmentation.n_states == 1 and segmentation.tie_in_sight(0)
         if not splits:
             return None
         for split in splits:

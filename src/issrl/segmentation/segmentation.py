@@ -603,7 +603,10 @@ class Segmentation:
         two primitives' tie that would divide its data: `fit_tie` passes at `value_split_p` and
         both sides keep `min_region_data` (`tie_resegment`'s test and halves). Where one
         primitive's returns lie below the other's everywhere (a step into a pit), no tie is in
-        sight, and exploration does not make up its visits (docs/research-log.md F61)."""
+        sight, and exploration does not make up its visits (docs/research-log.md F61). False
+        where no primitive lacks visits: the test itself has then been made (`tie_resegment`)."""
+        if not self.tie_shortfall(state).any():
+            return False
         support = self._tie_support()
         members = self.members(state)
         for a in range(self.store.n_primitives):
